@@ -1,0 +1,50 @@
+// The one interface every culling backend implements. A backend reads the front end's
+// buffers (shading layout) and writes the indirect light of each shading pixel.
+#pragma once
+#include "vk.h"
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace slc {
+
+struct FrameInputs {
+  const Buffer& frame;      // gpu::FrameData
+  const Buffer& samples;    // gpu::GSample per shading pixel
+  const Buffer& materials;  // gpu::Material
+  const Buffer& vpls;       // gpu::Vpl, packed
+  const Buffer& bounds;     // gpu::VplBounds per VPL
+  const Buffer& counts;     // uint: [0] VPLs
+  const Buffer& shading;    // out: vec4 indirect per shading pixel
+  const Buffer& stats;      // out in stats frames: uvec2 (VPLs tested, accepted) per shading pixel
+};
+
+struct FrameLayout {  // sizes fixed for the life of a backend
+  uint32_t shading_width = 0, shading_height = 0, sub_width = 0, sub_height = 0, interleave = 1;
+  uint32_t vpl_slots = 0;
+};
+
+struct BackendOptions {
+  uint32_t tile = 16;                  // tiled: tile side in pixels of the shading layout
+  uint32_t cluster_tile = 32;          // clustered: screen tile side of a froxel
+  uint32_t cluster_slices = 16;        // clustered: exponential depth slices
+  uint64_t node_buffer = 0;            // clustered: list nodes (0: sized from the VPL count)
+  std::string conservative = "auto";   // clustered: ext | emulated | auto
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  // Records this backend's passes, each timed under its own name. STATS fills inputs.stats.
+  virtual void record(VkCommandBuffer cmd, const FrameInputs& inputs, GpuTimer& timer, bool stats) = 0;
+  virtual uint64_t memory_bytes() const = 0;            // device memory this backend allocated
+  virtual nlohmann::json report() { return nlohmann::json::object(); }  // backend-specific results, read after a frame
+  virtual bool has_stats() const { return true; }
+};
+
+// NAME: reference, unculled, tiled, splatting, clustered. Throws slc::Error on an unknown name.
+std::unique_ptr<Backend> create_backend(Device& device, const std::string& name, const FrameLayout& layout,
+                                        const BackendOptions& options);
+std::vector<std::string> backend_names();
+
+} // namespace slc

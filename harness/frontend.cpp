@@ -1,0 +1,258 @@
+#include "frontend.h"
+#include "error.h"
+
+#include <cstring>
+#include <fmt/core.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace slc {
+
+static const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+static const VkDescriptorType kImg = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+
+struct RasterPush {
+  glm::mat4 view_proj;
+  glm::vec4 eye, forward;
+};
+
+static Buffer upload(Device& device, const void* data, VkDeviceSize size) {
+  Buffer staging = create_buffer(device, size, true);
+  memcpy(staging.data, data, size);
+  Buffer buffer = create_buffer(device, size);
+  VkCommandBuffer cmd = begin_commands(device);
+  copy_buffer(cmd, staging, buffer, size);
+  submit_and_wait(device);
+  destroy_buffer(device, staging);
+  return buffer;
+}
+
+static float scene_extent(const Scene& scene) {
+  return glm::length(scene.bounds_max - scene.bounds_min) * 1.001f;
+}
+
+Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& s, const Effects& effects) {
+  if (s.width <= 0 || s.height <= 0) throw Error(fmt::format("--resolution: {}x{}: must be positive", s.width, s.height));
+  if (s.rsm <= 0) throw Error(fmt::format("--rsm: {}: must be positive", s.rsm));
+  if (s.interleave < 1) throw Error(fmt::format("--interleave: {}: must be >= 1", s.interleave));
+  if (!(s.delta > 0) || !std::isfinite(s.delta)) throw Error(fmt::format("--error-bound: {}: must be > 0", s.delta));
+  if (!(s.dmin > 0) || !std::isfinite(s.dmin)) throw Error(fmt::format("dmin: {}: must be > 0", s.dmin));
+  if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
+
+  Frontend f;
+  f.device = &device;
+  f.settings = s;
+  f.effects = effects;
+  uint32_t n = uint32_t(s.interleave), w = uint32_t(s.width), h = uint32_t(s.height), rsm = uint32_t(s.rsm);
+  uint32_t lobes = uint32_t(effects.diffuse) + uint32_t(effects.glossy);
+  f.layout.interleave = n;
+  f.layout.sub_width = (w + n - 1) / n;
+  f.layout.sub_height = (h + n - 1) / n;
+  f.layout.shading_width = f.layout.sub_width * n;
+  f.layout.shading_height = f.layout.sub_height * n;
+  f.layout.vpl_slots = std::max(lobes, 1u) * rsm * rsm;
+
+  VkImageUsageFlags attachment = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
+  f.gbuf_pos = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.gbuf_normal = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.gbuf_depth = create_image(device, w, h, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  f.rsm_pos = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.rsm_normal = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.rsm_depth = create_image(device, rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+
+  std::vector<gpu::Material> materials;
+  for (auto& m : scene.materials)
+    materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
+  f.vertex_count = uint32_t(scene.vertices.size());
+  f.vertices = upload(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
+  f.materials = upload(device, materials.data(), materials.size() * sizeof(gpu::Material));
+
+  VkDeviceSize slots = f.layout.vpl_slots, shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
+  f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
+  f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
+  f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
+  f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
+  f.counts = create_buffer(device, 16 * sizeof(uint32_t), true);
+  f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
+  f.shading = create_buffer(device, shading_pixels * 16);
+  f.stats = create_buffer(device, shading_pixels * 8, true);
+  f.direct = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+  f.indirect = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+  f.final_image = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+
+  GraphicsState raster;
+  raster.vert = "raster.vert";
+  raster.frag = "raster.frag";
+  raster.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
+  raster.depth_format = VK_FORMAT_D32_SFLOAT;
+  raster.depth_test = raster.depth_write = true;
+  raster.vertex_stride = sizeof(Vertex);
+  raster.vertex_attributes = 2;
+  f.raster = create_graphics_pipeline(device, raster, {}, sizeof(RasterPush));
+  f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
+                                       {effects.diffuse, effects.glossy});
+  f.compact = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
+  f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
+  f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", {kBuf, kImg, kImg, kBuf}, 0);
+  f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0);
+  f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
+
+  set_frame(f, scene, s.seed);
+  return f;
+}
+
+void destroy_frontend(Frontend& f) {
+  Device& d = *f.device;
+  for (Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth})
+    destroy_image(d, *i);
+  for (Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds, &f.samples,
+                    &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image})
+    destroy_buffer(d, *b);
+  for (Pipeline* p : {&f.raster, &f.generate, &f.compact, &f.vpl_bounds, &f.interleave, &f.resolve, &f.direct_light})
+    destroy_pipeline(d, *p);
+}
+
+// Vulkan clip space: y down, depth in [0, 1] (GLM_FORCE_DEPTH_ZERO_TO_ONE).
+static glm::mat4 projection(float fovy, float aspect, float near, float far) {
+  glm::mat4 p = glm::perspective(fovy, aspect, near, far);
+  p[1][1] = -p[1][1];
+  return p;
+}
+
+void set_frame(Frontend& f, const Scene& scene, uint32_t seed) {
+  const FrameSettings& s = f.settings;
+  gpu::FrameData& d = f.data;
+  const Camera& c = scene.camera;
+  float aspect = float(s.width) / float(s.height);
+  float fov = glm::radians(c.fov_deg);  // along the smaller image axis
+  float fovy = aspect >= 1 ? fov : 2 * std::atan(std::tan(fov / 2) / aspect);
+  d.view_proj = projection(fovy, aspect, c.near, c.far) * glm::lookAt(c.origin, c.target, c.up);
+  d.eye = glm::vec4(c.origin, 0);
+  f.camera_forward = glm::normalize(c.target - c.origin);
+
+  const SpotLight& l = scene.light;
+  float extent = scene_extent(scene);
+  glm::vec3 up = std::abs(l.direction.y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+  float reach = glm::length(l.position - 0.5f * (scene.bounds_min + scene.bounds_max)) + extent;
+  float cutoff = glm::radians(l.cutoff_deg);
+  d.light_view_proj = projection(2 * cutoff, 1, reach * 1e-5f, reach) * glm::lookAt(l.position, l.position + l.direction, up);
+  d.light_pos = glm::vec4(l.position, std::tan(cutoff));
+  d.light_dir = glm::vec4(l.direction, 0);
+  d.light_intensity = glm::vec4(l.intensity, 0);
+  d.spot = glm::vec4(glm::radians(l.beam_deg), cutoff, 0, 0);
+  d.culling = glm::vec4(s.delta, s.dmin, extent, 0);
+  d.screen = glm::uvec4(s.width, s.height, s.interleave, s.rsm);
+  d.shading = glm::uvec4(f.layout.shading_width, f.layout.shading_height, f.layout.sub_width, f.layout.sub_height);
+  d.vpl = glm::uvec4(f.layout.vpl_slots, seed,
+                     (s.fixed_range ? SLC_FLAG_FIXED_RANGE : 0) | (s.sphere_bounds ? SLC_FLAG_SPHERE_BOUNDS : 0), 0);
+  memcpy(f.frame.data, &d, sizeof(d));
+}
+
+static void rasterize(VkCommandBuffer cmd, Frontend& f, const Image& pos, const Image& normal, const Image& depth,
+                      const RasterPush& push) {
+  VkRenderingAttachmentInfo colors[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}, {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
+  const Image* images[2] = {&pos, &normal};
+  for (int i = 0; i < 2; ++i) {
+    colors[i].imageView = images[i]->view;
+    colors[i].imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+    colors[i].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    colors[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  }
+  VkRenderingAttachmentInfo depth_attachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  depth_attachment.imageView = depth.view;
+  depth_attachment.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+  depth_attachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  depth_attachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  depth_attachment.clearValue.depthStencil = {1.0f, 0};
+  VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  info.renderArea = {{0, 0}, {pos.width, pos.height}};
+  info.layerCount = 1;
+  info.colorAttachmentCount = 2;
+  info.pColorAttachments = colors;
+  info.pDepthAttachment = &depth_attachment;
+  vkCmdBeginRendering(cmd, &info);
+  VkViewport viewport{0, 0, float(pos.width), float(pos.height), 0, 1};
+  VkRect2D scissor{{0, 0}, {pos.width, pos.height}};
+  vkCmdSetViewport(cmd, 0, 1, &viewport);
+  vkCmdSetScissor(cmd, 0, 1, &scissor);
+  bind(*f.device, cmd, f.raster, {}, &push);
+  VkDeviceSize offset = 0;
+  vkCmdBindVertexBuffers(cmd, 0, 1, &f.vertices.buffer, &offset);
+  vkCmdDraw(cmd, f.vertex_count, 1, 0, 0);
+  vkCmdEndRendering(cmd);
+}
+
+void record_front(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
+  Device& d = *f.device;
+  const FrameLayout& l = f.layout;
+  uint32_t rsm = uint32_t(f.settings.rsm);
+  fill_buffer(cmd, f.counts, 0);
+  pass_barrier(cmd);
+
+  timer_begin(cmd, timer, "gbuffer");
+  rasterize(cmd, f, f.gbuf_pos, f.gbuf_normal, f.gbuf_depth,
+            {f.data.view_proj, glm::vec4(glm::vec3(f.data.eye), 0), glm::vec4(f.camera_forward, 0)});
+  timer_end(cmd, timer);
+  timer_begin(cmd, timer, "rsm");
+  rasterize(cmd, f, f.rsm_pos, f.rsm_normal, f.rsm_depth,
+            {f.data.light_view_proj, glm::vec4(glm::vec3(f.data.light_pos), 1), f.data.light_dir});
+  timer_end(cmd, timer);
+  pass_barrier(cmd);
+
+  timer_begin(cmd, timer, "vpl_generate");
+  bind(d, cmd, f.generate, {f.frame, f.rsm_pos, f.rsm_normal, f.materials, f.candidates, f.counts});
+  vkCmdDispatch(cmd, groups(rsm, SLC_GROUP_2D), groups(rsm, SLC_GROUP_2D), 1);
+  pass_barrier(cmd);
+  bind(d, cmd, f.compact, {f.frame, f.candidates, f.vpls, f.counts});
+  vkCmdDispatch(cmd, 1, 1, 1);
+  timer_end(cmd, timer);
+  pass_barrier(cmd);
+
+  timer_begin(cmd, timer, "vpl_bounds");
+  bind(d, cmd, f.vpl_bounds, {f.frame, f.vpls, f.counts, f.bounds});
+  vkCmdDispatch(cmd, groups(l.vpl_slots, SLC_GROUP_1D), 1, 1);
+  timer_end(cmd, timer);
+  timer_begin(cmd, timer, "interleave");
+  bind(d, cmd, f.interleave, {f.frame, f.gbuf_pos, f.gbuf_normal, f.samples});
+  vkCmdDispatch(cmd, groups(l.shading_width, SLC_GROUP_2D), groups(l.shading_height, SLC_GROUP_2D), 1);
+  timer_end(cmd, timer);
+  if (f.effects.direct) {
+    timer_begin(cmd, timer, "direct");
+    bind(d, cmd, f.direct_light, {f.frame, f.gbuf_pos, f.gbuf_normal, f.rsm_pos, f.materials, f.direct});
+    vkCmdDispatch(cmd, groups(f.settings.width, SLC_GROUP_2D), groups(f.settings.height, SLC_GROUP_2D), 1);
+    timer_end(cmd, timer);
+  } else {
+    fill_buffer(cmd, f.direct, 0);
+  }
+  pass_barrier(cmd);
+}
+
+void record_resolve(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
+  pass_barrier(cmd);
+  timer_begin(cmd, timer, "resolve");
+  bind(*f.device, cmd, f.resolve, {f.frame, f.samples, f.shading, f.direct, f.indirect, f.final_image});
+  vkCmdDispatch(cmd, groups(f.settings.width, SLC_GROUP_2D), groups(f.settings.height, SLC_GROUP_2D), 1);
+  timer_end(cmd, timer);
+  pass_barrier(cmd);
+}
+
+FrameInputs frame_inputs(const Frontend& f) {
+  return {f.frame, f.samples, f.materials, f.vpls, f.bounds, f.counts, f.shading, f.stats};
+}
+
+VplCounts read_counts(const Frontend& f) {
+  const uint32_t* c = static_cast<const uint32_t*>(f.counts.data);
+  return {c[0], c[1], c[2], c[3]};
+}
+
+uint64_t frontend_memory_bytes(const Frontend& f) {
+  uint64_t bytes = 0;
+  for (const Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds,
+                          &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image})
+    bytes += b->size;
+  for (const Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.rsm_pos, &f.rsm_normal})
+    bytes += uint64_t(i->width) * i->height * 16;
+  for (const Image* i : {&f.gbuf_depth, &f.rsm_depth}) bytes += uint64_t(i->width) * i->height * 4;
+  return bytes;
+}
+
+} // namespace slc

@@ -1,0 +1,53 @@
+// The front end every backend shares: G-buffer, RSM, VPLs and their bounds, interleaving,
+// then (after the backend) de-interleave + filter, direct light and the composite.
+#pragma once
+#include "backend.h"
+#include "config.h"
+#include "scene.h"
+#include "vk.h"
+
+namespace slc {
+
+struct Effects {
+  bool direct = true, diffuse = true, glossy = true;  // glossy: GGX VPLs and their spheroids
+};
+
+struct FrameSettings {
+  int width = 640, height = 360, rsm = 256, interleave = 8;
+  float delta = 5e-4f, dmin = 0.01f;
+  uint32_t seed = 1;
+  bool fixed_range = false, sphere_bounds = false;
+};
+
+struct Frontend {
+  Device* device = nullptr;
+  FrameSettings settings;
+  Effects effects;
+  FrameLayout layout;
+  gpu::FrameData data{};
+  glm::vec3 camera_forward{0, 0, -1};
+  uint32_t vertex_count = 0;
+  Image gbuf_pos, gbuf_normal, gbuf_depth, rsm_pos, rsm_normal, rsm_depth;
+  Buffer frame, vertices, materials, candidates, vpls, counts, bounds, samples, shading, stats;
+  Buffer direct, indirect, final_image;  // screen layout, host visible
+  Pipeline raster, generate, compact, vpl_bounds, interleave, resolve, direct_light;
+};
+
+Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects);
+void destroy_frontend(Frontend& frontend);
+// Camera, light and seed of the frame (scene animation changes them between frames).
+void set_frame(Frontend& frontend, const Scene& scene, uint32_t seed);
+
+// G-buffer, RSM, VPL generation and compaction, bounds, G-buffer interleaving.
+void record_front(VkCommandBuffer cmd, Frontend& frontend, GpuTimer& timer);
+// De-interleave and filter the backend's output, direct light, composite.
+void record_resolve(VkCommandBuffer cmd, Frontend& frontend, GpuTimer& timer);
+FrameInputs frame_inputs(const Frontend& frontend);
+
+struct VplCounts {
+  uint32_t vpls = 0, diffuse = 0, glossy = 0, texels_dropped = 0;
+};
+VplCounts read_counts(const Frontend& frontend);
+uint64_t frontend_memory_bytes(const Frontend& frontend);
+
+} // namespace slc

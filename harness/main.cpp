@@ -1,0 +1,119 @@
+// slcbench: devices | run. Every error ends in one message and a non-zero exit, with no
+// partial output left behind.
+#include "error.h"
+#include "images.h"
+#include "run.h"
+#include "vk.h"
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+using namespace slc;
+
+static void parse_resolution(const std::string& text, RunOptions& o) {
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+    throw Error(fmt::format("--resolution: {}: expected WxH with positive integers, e.g. 640x360", text));
+  o.width = w, o.height = h;
+}
+
+static void print_devices() {
+  for (const DeviceInfo& i : list_devices()) {
+    fmt::print("[{}] {} ({}, {})\n", i.index, i.name, i.type, i.driver);
+    fmt::print("    Vulkan {}.{}.{}  timestamps: {}  geometry shaders: {}  VK_EXT_conservative_rasterization: {}\n",
+               VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version), VK_API_VERSION_PATCH(i.api_version),
+               i.timestamps ? "yes" : "no", i.geometry_shader ? "yes" : "no", i.conservative_raster ? "yes" : "no");
+    fmt::print("    shared memory: {} KiB  subgroup size: {}  maxStorageBufferRange: {} MiB  device-local memory: {} MiB\n",
+               i.shared_memory / 1024, i.subgroup_size, i.max_storage_buffer_range >> 20, i.device_local_bytes >> 20);
+  }
+}
+
+static void print_table(const std::vector<nlohmann::json>& runs) {
+  fmt::print("{:<10} {:>12} {:>12} {:>10} {:>10} {:>12}\n", "backend", "backend ms", "frame ms", "VPLs/px", "FP/px", "RMSE");
+  for (auto& r : runs) {
+    auto stat = [&](const char* k) { return r.contains("stats") ? fmt::format("{:.2f}", r["stats"][k].get<double>()) : std::string("-"); };
+    std::string rmse = r.contains("error") ? fmt::format("{:.4g}", r["error"]["indirect"]["rmse"].get<double>()) : "-";
+    fmt::print("{:<10} {:>12.3f} {:>12.3f} {:>10} {:>10} {:>12}\n", r["backend"].get<std::string>(),
+               r["times_ms"]["backend"]["median"].get<double>(), r["times_ms"]["frame"]["median"].get<double>(),
+               stat("vpls_per_pixel"), stat("fp_vpls_per_pixel"), rmse);
+  }
+}
+
+int main(int argc, char** argv) {
+  CLI::App app{"slcbench: stochastic light culling of VPLs, three culling backends on the same frames"};
+  app.require_subcommand(1);
+  app.add_subcommand("devices", "list Vulkan devices and the features that matter here");
+
+  RunOptions o;
+  std::string device, out, resolution;
+  bool validation = false;
+  auto* run = app.add_subcommand("run", "render one configuration with one or more backends");
+  std::vector<std::string> scenes{"cornell-box"};
+  run->add_option("--scene", scenes, "built-in scene name or path to a scene JSON (repeat for several)")->capture_default_str();
+  std::string backend = "reference";
+  run->add_option("--backend", backend, "reference | unculled | tiled | splatting | clustered | all")->capture_default_str();
+  run->add_option("--resolution", resolution, "WxH (default: the scene's)");
+  run->add_option("--rsm", o.rsm, "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)");
+  run->add_option("--frames", o.frames, "timed frames")->capture_default_str();
+  run->add_option("--warmup", o.warmup, "untimed frames first")->capture_default_str();
+  run->add_option("--seed", o.seed, "seed of xi")->capture_default_str();
+  run->add_option("--error-bound", o.error_bound, "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's");
+  run->add_option("--dmin", o.dmin, "distance clamp in scene units (default: the scene's)");
+  run->add_option("--range", o.range, "stochastic | fixed")->capture_default_str();
+  run->add_option("--bounds", o.bounds, "ellipsoid | sphere (glossy VPL volumes)")->capture_default_str();
+  run->add_option("--interleave", o.interleave, "N: N x N interleaved sampling, 1 turns it off (default: the scene's)");
+  run->add_option("--alpha", o.alpha, "override the GGX alpha of every glossy material, in (0, 1]");
+  run->add_option("--effects", o.effects, "comma list of direct, diffuse, glossy (default: what the scene's materials call for)");
+  run->add_option("--tile", o.backend.tile, "tiled: tile side in pixels")->capture_default_str();
+  run->add_option("--cluster-tile", o.backend.cluster_tile, "clustered: froxel tile side in pixels")->capture_default_str();
+  run->add_option("--cluster-slices", o.backend.cluster_slices, "clustered: depth slices")->capture_default_str();
+  run->add_option("--node-buffer", o.backend.node_buffer, "clustered: list nodes (0: sized from the VPL count)");
+  run->add_option("--conservative", o.backend.conservative, "clustered: ext | emulated | auto")->capture_default_str();
+  run->add_option("--assets", o.assets, "folder with the scene assets (else SLC_ASSETS)");
+  run->add_option("--device", device, "device index or name substring (default: a discrete GPU, else lavapipe)");
+  run->add_option("--out", out, "results JSON");
+  run->add_option("--images", o.images, "folder for the EXR images");
+  run->add_flag("--validation", validation, "enable the Khronos validation layer");
+  bool no_errors = false;
+  run->add_flag("--no-errors", no_errors, "skip the reference and the error metrics");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (app.got_subcommand("devices")) {
+      print_devices();
+      return 0;
+    }
+    if (!resolution.empty()) parse_resolution(resolution, o);
+    o.backends = {backend};
+    o.errors = !no_errors;
+    Device d = create_device(device, validation);
+    int status = 0;
+    try {
+      nlohmann::json results = results_header(d);
+      for (auto& scene : scenes) {
+        o.scene = scene;
+        for (auto& r : run_all(d, o)) results["runs"].push_back(r);
+      }
+      if (!out.empty()) write_file_atomic(out, results.dump(2) + "\n");
+      print_table(results["runs"]);
+      if (d.validation_messages && *d.validation_messages) {
+        fmt::print(stderr, "slcbench: {} validation messages\n", *d.validation_messages);
+        status = 3;
+      }
+    } catch (...) {
+      destroy_device(d);
+      throw;
+    }
+    destroy_device(d);
+    return status;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "slcbench: error: {}\n", e.what());
+    return 1;
+  }
+}

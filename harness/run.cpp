@@ -1,0 +1,307 @@
+#include "run.h"
+#include "error.h"
+#include "images.h"
+#include "metrics.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fmt/core.h>
+
+namespace slc {
+
+using nlohmann::json;
+
+Scene prepare_scene(const RunOptions& o) {
+  Scene scene = load_scene(o.scene, o.assets);
+  if (o.alpha >= 0) {
+    if (!(o.alpha > 0 && o.alpha <= 1))
+      throw Error(fmt::format("--alpha: {}: must be in (0, 1] (the GGX bound needs D to decrease with angle)", o.alpha));
+    for (auto& m : scene.materials)
+      if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = o.alpha;
+  }
+  return scene;
+}
+
+FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
+  const RenderSettings& d = scene.defaults;
+  FrameSettings s;
+  s.width = o.width ? o.width : d.width;
+  s.height = o.height ? o.height : d.height;
+  s.rsm = o.rsm ? o.rsm : d.rsm;
+  s.interleave = o.interleave ? o.interleave : d.interleave;
+  s.delta = o.error_bound ? o.error_bound : d.error_bound;
+  s.dmin = o.dmin ? o.dmin : d.dmin;
+  s.seed = o.seed;
+  if (o.range != "stochastic" && o.range != "fixed")
+    throw Error(fmt::format("--range: {}: must be stochastic or fixed", o.range));
+  if (o.bounds != "ellipsoid" && o.bounds != "sphere")
+    throw Error(fmt::format("--bounds: {}: must be ellipsoid or sphere", o.bounds));
+  s.fixed_range = o.range == "fixed";
+  s.sphere_bounds = o.bounds == "sphere";
+  return s;
+}
+
+Effects effects_for(const Scene& scene, const RunOptions& o) {
+  Effects e;
+  e.glossy = has_glossy(scene);
+  e.diffuse = false;
+  for (auto& m : scene.materials) e.diffuse |= std::max({m.diffuse.x, m.diffuse.y, m.diffuse.z}) > 0;
+  if (!o.effects.empty()) {
+    e = Effects{false, false, false};
+    size_t start = 0;
+    while (start <= o.effects.size()) {
+      size_t end = o.effects.find(',', start);
+      std::string item = o.effects.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      if (item == "direct") e.direct = true;
+      else if (item == "diffuse") e.diffuse = true;
+      else if (item == "glossy") e.glossy = true;
+      else throw Error(fmt::format("--effects: {}: unknown effect (direct, diffuse, glossy)", item));
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+  }
+  return e;
+}
+
+static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
+  const float* p = static_cast<const float*>(b.data);
+  return std::vector<float>(p, p + pixels * 4);
+}
+
+Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
+                const std::string& backend_name, const BackendOptions& options, int frames, int warmup) {
+  if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
+  if (warmup < 0) throw Error(fmt::format("--warmup: {}: must be >= 0", warmup));
+  Frontend f = create_frontend(device, scene, settings, effects);
+  Rendered r;
+  try {
+    std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
+    GpuTimer timer = create_timer(device, 64);
+    FrameInputs inputs = frame_inputs(f);
+    size_t pixels = size_t(settings.width) * settings.height;
+    auto frame = [&](bool stats) {
+      VkCommandBuffer cmd = begin_commands(device);
+      timer_reset(cmd, timer);
+      record_front(cmd, f, timer);
+      if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
+      backend->record(cmd, inputs, timer, stats);
+      record_resolve(cmd, f, timer);
+      submit_and_wait(device);
+    };
+    for (int i = 0; i < warmup + frames; ++i) {
+      frame(false);
+      if (i < warmup) continue;
+      std::map<std::string, double> times;
+      r.passes.clear();
+      for (auto& [name, ms] : timer_read(device, timer)) {
+        if (!times.count(name)) r.passes.push_back(name);
+        times[name] += ms;
+      }
+      r.frame_times.push_back(times);
+    }
+    r.direct = read_rgba(f.direct, pixels);
+    r.indirect = read_rgba(f.indirect, pixels);
+    r.final_image = read_rgba(f.final_image, pixels);
+    r.vpls = read_counts(f);
+    r.report = backend->report();
+    r.has_stats = backend->has_stats();
+    if (r.has_stats) {
+      frame(true);
+      const uint32_t* stats = static_cast<const uint32_t*>(f.stats.data);
+      r.counts.assign(pixels * 4, 0.0f);
+      uint64_t tested = 0, rejected = 0;
+      uint32_t n = f.layout.interleave;
+      for (uint32_t y = 0; y < uint32_t(settings.height); ++y)
+        for (uint32_t x = 0; x < uint32_t(settings.width); ++x) {
+          size_t p = size_t(y) * settings.width + x;
+          if (!(r.indirect[p * 4 + 3] > 0)) continue;
+          size_t s = size_t((y % n) * f.layout.sub_height + y / n) * f.layout.shading_width + (x % n) * f.layout.sub_width + x / n;
+          uint32_t t = stats[2 * s], a = stats[2 * s + 1];
+          r.counts[p * 4 + 0] = float(t), r.counts[p * 4 + 1] = float(t - a), r.counts[p * 4 + 2] = float(a);
+          r.counts[p * 4 + 3] = 1;
+          tested += t, rejected += t - a;
+          ++r.covered_pixels;
+        }
+      if (r.covered_pixels) {
+        r.vpls_per_pixel = double(tested) / double(r.covered_pixels);
+        r.fp_vpls_per_pixel = double(rejected) / double(r.covered_pixels);
+      }
+      r.report = backend->report();
+    }
+    r.backend_memory = backend->memory_bytes();
+    r.frontend_memory = frontend_memory_bytes(f);
+    destroy_timer(device, timer);
+  } catch (...) {
+    destroy_frontend(f);
+    throw;
+  }
+  destroy_frontend(f);
+  return r;
+}
+
+const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
+  static std::map<std::string, Rendered> cache;
+  // The exact sum does not depend on xi, delta or the bound type.
+  s.seed = 1, s.delta = 1, s.fixed_range = false, s.sphere_bounds = false;
+  std::string key = fmt::format("{}|{}|{}x{}|{}|{}|{}|{}{}{}", scene.path, scene.name, s.width, s.height, s.rsm,
+                                s.interleave, s.dmin, effects.direct, effects.diffuse, effects.glossy);
+  for (auto& m : scene.materials) key += fmt::format("|{}", m.alpha);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, render(device, scene, s, effects, "reference", {}, 1, 0)).first;
+  return it->second;
+}
+
+json device_json(const Device& d) {
+  const DeviceInfo& i = d.info;
+  return {{"name", i.name},
+          {"type", i.type},
+          {"driver", i.driver},
+          {"api_version", fmt::format("{}.{}.{}", VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version),
+                                      VK_API_VERSION_PATCH(i.api_version))},
+          {"index", i.index},
+          {"timestamps", i.timestamps},
+          {"geometry_shader", i.geometry_shader},
+          {"conservative_rasterization", i.conservative_raster},
+          {"shared_memory_bytes", i.shared_memory},
+          {"subgroup_size", i.subgroup_size},
+          {"max_storage_buffer_range", i.max_storage_buffer_range},
+          {"device_local_bytes", i.device_local_bytes}};
+}
+
+static std::string git_commit() {
+  std::string out;
+  if (FILE* p = popen("git -C \"" SLC_SOURCE_DIR "\" rev-parse HEAD 2>/dev/null", "r")) {
+    char line[128] = {};
+    if (fgets(line, sizeof line, p)) out = line;
+    pclose(p);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out.empty() ? "unknown" : out;
+}
+
+json results_header(const Device& device) {
+  char stamp[32];
+  std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+#ifdef NDEBUG
+  const char* build = "Release";
+#else
+  const char* build = "Debug";
+#endif
+  return {{"schema_version", 1},
+          {"tool", {{"name", "slcbench"}, {"git_commit", git_commit()}, {"build_type", build}}},
+          {"created", stamp},
+          {"device", device_json(device)},
+          {"runs", json::array()}};
+}
+
+static json error_json(const ImageError& e) {
+  return {{"rmse", e.rmse}, {"rel_mse", e.rel_mse}, {"mean_rel_bias", e.mean_rel_bias}, {"max_abs", e.max_abs}};
+}
+
+static json time_stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
+}
+
+static const std::vector<std::string> kFrontPasses{"gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
+
+std::vector<json> run_all(Device& device, const RunOptions& o) {
+  Scene scene = prepare_scene(o);
+  FrameSettings settings = frame_settings(scene, o);
+  Effects effects = effects_for(scene, o);
+  std::vector<std::string> backends = o.backends;
+  if (backends.size() == 1 && backends[0] == "all") backends = backend_names();
+
+  struct Output { std::string path; std::vector<float> image; int w, h; };
+  std::vector<Output> images;
+  std::vector<json> runs;
+  for (const std::string& name : backends) {
+    Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup);
+    json run;
+    run["scene"] = scene.name;
+    run["scene_path"] = scene.path;
+    run["backend"] = name;
+    run["status"] = r.report.value("status", std::string("ok"));
+    std::vector<std::string> effect_names;
+    if (effects.direct) effect_names.push_back("direct");
+    if (effects.diffuse) effect_names.push_back("diffuse");
+    if (effects.glossy) effect_names.push_back("glossy");
+    run["parameters"] = {{"width", settings.width}, {"height", settings.height}, {"rsm", settings.rsm},
+                         {"interleave", settings.interleave}, {"error_bound", settings.delta},
+                         {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
+                         {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup},
+                         {"alpha", o.alpha >= 0 ? json(o.alpha) : json(nullptr)}, {"effects", effect_names},
+                         {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
+                         {"cluster_slices", o.backend.cluster_slices}};
+    run["passes"] = r.passes;
+    json times = json::object();
+    std::vector<double> frame_total, backend_total;
+    for (auto& pass : r.passes) {
+      std::vector<double> v;
+      for (auto& t : r.frame_times) v.push_back(t.at(pass));
+      times[pass] = time_stats(v);
+    }
+    for (auto& t : r.frame_times) {
+      double all = 0, own = 0;
+      for (auto& [pass, ms] : t) {
+        all += ms;
+        if (std::find(kFrontPasses.begin(), kFrontPasses.end(), pass) == kFrontPasses.end()) own += ms;
+      }
+      frame_total.push_back(all), backend_total.push_back(own);
+    }
+    times["frame"] = time_stats(frame_total);
+    times["backend"] = time_stats(backend_total);
+    run["times_ms"] = times;
+    run["frame_times_ms"] = frame_total;
+    run["vpls"] = {{"generated", r.vpls.vpls}, {"diffuse", r.vpls.diffuse}, {"glossy", r.vpls.glossy},
+                   {"texels_dropped", r.vpls.texels_dropped}, {"slots", settings.rsm * settings.rsm * (int(effects.diffuse) + int(effects.glossy))}};
+    if (r.has_stats)
+      run["stats"] = {{"vpls_per_pixel", r.vpls_per_pixel}, {"fp_vpls_per_pixel", r.fp_vpls_per_pixel},
+                      {"covered_pixels", r.covered_pixels}};
+    run["memory_bytes"] = {{"frontend", r.frontend_memory}, {"backend", r.backend_memory}};
+    run["backend_report"] = r.report;
+
+    std::string stem = o.images.empty() ? "" : o.images + "/" + scene.name + "_" + name;
+    json paths = json::object();
+    auto add = [&](const std::string& kind, const std::vector<float>& image) {
+      if (stem.empty() || image.empty()) return;
+      paths[kind] = stem + "_" + kind + ".exr";
+      images.push_back({paths[kind], image, settings.width, settings.height});
+    };
+    add("direct", r.direct);
+    add("indirect", r.indirect);
+    add("final", r.final_image);
+    add("counts", r.counts);
+
+    if (o.errors) {
+      FrameSettings exact = settings;
+      exact.interleave = 1;
+      const Rendered& ref = reference_for(device, scene, exact, effects);
+      json err = {{"indirect", error_json(image_error(r.indirect, ref.indirect))},
+                  {"final", error_json(image_error(r.final_image, ref.final_image))}};
+      if (settings.interleave > 1) {
+        const Rendered& iref = reference_for(device, scene, settings, effects);
+        err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, iref.indirect));
+      }
+      run["error"] = err;
+      add("error", error_image(r.indirect, ref.indirect));
+      if (!stem.empty()) {
+        std::string ref_path = o.images + "/" + scene.name + "_reference_exact_indirect.exr";
+        paths["reference_indirect"] = ref_path;
+        images.push_back({ref_path, ref.indirect, settings.width, settings.height});
+      }
+    }
+    run["images"] = paths;
+    runs.push_back(run);
+  }
+  for (auto& i : images) write_exr(i.path, i.w, i.h, i.image);
+  return runs;
+}
+
+} // namespace slc

@@ -1,0 +1,59 @@
+// One configuration rendered by one or more backends on the same frames: timings, counts,
+// error against the exact reference, images and the results record.
+#pragma once
+#include "backend.h"
+#include "frontend.h"
+#include "scene.h"
+#include "vk.h"
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace slc {
+
+struct RunOptions {
+  std::string scene = "cornell-box", assets;
+  std::vector<std::string> backends{"reference"};
+  // Overrides of the scene's render defaults; 0 (or a negative alpha) keeps the default.
+  int width = 0, height = 0, rsm = 0, interleave = 0;
+  float error_bound = 0, dmin = 0, alpha = -1;
+  uint32_t seed = 1;
+  std::string range = "stochastic", bounds = "ellipsoid", effects;
+  int frames = 5, warmup = 1;
+  BackendOptions backend;
+  std::string images;  // folder for EXR images; empty: none
+  bool errors = true;  // compare against the exact (and the interleaved) reference
+};
+
+// Rendered output of one backend on one configuration (screen layout, RGBA, A = coverage).
+struct Rendered {
+  std::vector<float> direct, indirect, final_image, counts;  // counts: R tested, G false positives, B accepted
+  std::vector<std::map<std::string, double>> frame_times;  // per timed frame: pass -> ms
+  std::vector<std::string> passes;
+  VplCounts vpls;
+  double vpls_per_pixel = 0, fp_vpls_per_pixel = 0;
+  size_t covered_pixels = 0;
+  bool has_stats = false;
+  uint64_t backend_memory = 0, frontend_memory = 0;
+  nlohmann::json report;
+};
+
+Scene prepare_scene(const RunOptions& options);
+FrameSettings frame_settings(const Scene& scene, const RunOptions& options);
+Effects effects_for(const Scene& scene, const RunOptions& options);
+
+// Renders WARMUP + FRAMES timed frames and, when the backend can count, one stats frame.
+Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
+                const std::string& backend, const BackendOptions& options, int frames, int warmup);
+
+// Exact reference (no culling) of a configuration, cached in memory by everything it depends on.
+const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings settings, const Effects& effects);
+
+nlohmann::json device_json(const Device& device);
+nlohmann::json results_header(const Device& device);
+// Runs every backend of OPTIONS on the same configuration; one record per backend.
+std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options);
+
+} // namespace slc

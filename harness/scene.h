@@ -1,0 +1,67 @@
+// Scenes: JSON files (scenes/README.md) turned into one flat triangle list with materials.
+#pragma once
+#include <glm/glm.hpp>
+#include <string>
+#include <vector>
+
+namespace slc {
+
+struct Camera {
+  glm::vec3 origin{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
+  float fov_deg = 40;  // along the smaller image axis
+  float near = 0.01f, far = 100;
+};
+
+struct SpotLight {
+  glm::vec3 position{0}, direction{0, -1, 0};  // direction is unit
+  glm::vec3 intensity{1};                      // W/sr on the axis, per channel
+  float cutoff_deg = 60, beam_deg = 50;        // full intensity to beam, linear in angle to 0 at cutoff
+};
+
+struct Material {
+  std::string name;
+  glm::vec3 diffuse{0};  // Lambertian albedo
+  glm::vec3 f0{0};       // GGX specular colour; zero means no glossy lobe
+  float alpha = 1;       // GGX alpha of D, in (0, 1]
+};
+
+struct Vertex {
+  glm::vec3 pos;
+  float material;  // index into Scene::materials
+  glm::vec3 normal;
+  float pad;
+};
+
+struct RenderSettings {  // a scene's defaults; command-line options override them
+  int width = 640, height = 360;
+  int rsm = 256;              // RSM is rsm x rsm texels
+  int interleave = 8;
+  float error_bound = 5e-4f;  // delta, irradiance units (W/m^2 in metre scenes)
+  float dmin = 0.01f;         // distance clamp, scene units
+};
+
+struct Scene {
+  std::string name;  // file stem
+  std::string path;  // the JSON file it came from
+  std::string description;
+  Camera camera;
+  SpotLight light;
+  std::vector<Material> materials;
+  std::vector<Vertex> vertices;  // triangle list, 3 per triangle
+  RenderSettings defaults;
+  glm::vec3 bounds_min{0}, bounds_max{0};  // of every vertex
+};
+
+// NAME is a built-in scene (scenes/NAME.json) or a path to a JSON file. ASSETS is the folder
+// that relative asset paths (OBJ, PLY) resolve against when they are not next to the scene.
+// Throws slc::Error naming the file, field and value on any bad input.
+Scene load_scene(const std::string& name_or_path, const std::string& assets_dir = "");
+
+// Uniformly scales geometry, camera, light position and dmin by S (the hard case of
+// method.md: a scene scaled by 1e-3 or 1e3 must give the same image scaled by 1/S^2).
+void scale_scene(Scene& scene, float s);
+
+// Does the scene have a material with a glossy (GGX) lobe.
+bool has_glossy(const Scene& scene);
+
+} // namespace slc

@@ -1,0 +1,271 @@
+// The stochastic light culling math of method.md, in C++. shaders/slc_math.glsl mirrors it
+// formula for formula (same names, same guards); tests/test_glsl_mirror.cpp holds them equal.
+// Templated on the scalar so the CPU oracle can run in double and the mirror test in float.
+#pragma once
+#include "config.h"
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <glm/glm.hpp>
+
+namespace slc {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr float kBoundMargin = 1e-4f;  // relative inflation of every volume: float round-off
+// Float slack of the exact test that a relative margin cannot cover:
+// - kDirMargin: angular error (radians, ~8 ulps) of the float direction w = normalize(p - q);
+//   through h = normalize(wi + w) and a GGX lobe of width alpha it becomes a relative range
+//   error of up to kDirMargin / (alpha (cos_i + alpha)): 1% at alpha 1e-4, x2 at alpha 1e-3
+//   with cos_i 1e-6 (wi + w cancels at grazing incidence).
+// - kPosMargin: absolute error of float positions and of the float volume test relative to the
+//   coordinates' magnitude (~32 ulps): every volume grows by kPosMargin (|q|_max + radius).
+constexpr float kDirMargin = 1e-6f;
+constexpr float kPosMargin = 4e-6f;
+
+template <class T> using vec3t = glm::vec<3, T>;
+
+template <class T> struct VplT {
+  vec3t<T> pos, normal, wi, flux, f0;
+  T alpha = 1, cos_i = 1;
+  int kind = SLC_KIND_DIFFUSE;
+};
+
+template <class T> VplT<T> unpack_vpl(const gpu::Vpl& v) {
+  VplT<T> o;
+  o.pos = vec3t<T>(glm::vec3(v.pos)), o.normal = vec3t<T>(glm::vec3(v.normal));
+  o.wi = vec3t<T>(glm::vec3(v.wi)), o.flux = vec3t<T>(glm::vec3(v.flux));
+  o.f0 = vec3t<T>(glm::vec3(v.f0));
+  o.alpha = T(v.normal.w), o.cos_i = T(v.wi.w), o.kind = int(v.pos.w);
+  return o;
+}
+
+// PCG hash (Jarzynski & Olano, JCGT 2020): a counter-based generator, so xi_j needs no state.
+inline uint32_t pcg_hash(uint32_t v) {
+  uint32_t state = v * 747796405u + 2891336453u;
+  uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+
+// xi_j in (0, 1]: 24 random bits, +1 so that xi is never 0 (range to infinity).
+inline float vpl_xi(uint32_t seed, uint32_t j) {
+  return float((pcg_hash(j ^ pcg_hash(seed)) >> 8u) + 1u) * (1.0f / 16777216.0f);
+}
+
+template <class T> T safe_sqrt(T x) { return std::sqrt(std::max(x, T(0))); }
+template <class T> T max3(vec3t<T> v) { return std::max(v.x, std::max(v.y, v.z)); }
+
+// GGX normal distribution D(h) from cos(h, n) [Walter07]; the denominator floor guards alpha -> 0.
+// k = cos^2 (a^2 - 1) + 1 = a^2 + (1 - a^2) sin^2, with sin^2 = (1 - cos)(1 + cos) >= 0: the
+// naive form cancels near cos = 1 (float: a^2 - 1 == -1 for alpha 1e-4, so k = 0 and D = 3e21),
+// this one keeps k >= a^2, so D <= 1 / (pi a^2) as the bounds assume.
+// ggx_d_sin2 takes sin^2(h, n) directly: near the peak a float cosine resolves sin^2 only to
+// ~1e-7, which is 10% of alpha^2 at alpha 1e-3; |n x h|^2 keeps its relative precision.
+template <class T> T ggx_d_sin2(T sin2_h, T alpha) {
+  T a2 = alpha * alpha;
+  T k = a2 + (T(1) - a2) * sin2_h;
+  return a2 / (T(kPi) * std::max(k * k, T(1e-30)));
+}
+template <class T> T ggx_d(T cos_h, T alpha) {
+  return ggx_d_sin2(std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
+}
+
+// G1(wi) / cos_i with Lambda = (-1 + sqrt(1 + a^2 tan^2)) / 2, multiplied through by cos_i:
+// finite at grazing incidence, so never form G1 and divide by a vanishing cosine.
+template <class T> T ggx_g1_over_cos(T cos_i, T alpha) {
+  T a2 = alpha * alpha;
+  return T(2) / (cos_i + safe_sqrt(a2 + (T(1) - a2) * cos_i * cos_i));
+}
+
+// f * cos_b without Fresnel = D * G2 / (4 cos_a), G2 the height-correlated Smith term:
+// G2 / (4 cos_a cos_b) * cos_b = cos_b / (2 (cos_a sqrt(c_b^2 (1-a^2) + a^2) + cos_b sqrt(c_a^2 (1-a^2) + a^2))).
+// For cos_b > 0 the denominator is at least 2 cos_b alpha: finite as cos_a -> 0.
+template <class T> T ggx_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
+  T a2 = alpha * alpha;
+  T la = cos_a * safe_sqrt(cos_b * cos_b * (T(1) - a2) + a2);
+  T lb = cos_b * safe_sqrt(cos_a * cos_a * (T(1) - a2) + a2);
+  return ggx_d_sin2(sin2_h, alpha) * cos_b / (T(2) * std::max(la + lb, T(1e-30)));
+}
+template <class T> T ggx_f_cos(T cos_a, T cos_b, T cos_h, T alpha) {
+  return ggx_f_cos_sin2(cos_a, cos_b, std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
+}
+
+template <class T> vec3t<T> fresnel_schlick(vec3t<T> f0, T cos_d) {
+  T m = std::clamp(T(1) - cos_d, T(0), T(1));
+  return f0 + (vec3t<T>(1) - f0) * (m * m * m * m * m);
+}
+
+// Radiant intensity of the VPL towards unit w: I(w) = Phi f(wi, w) max(n.w, 0).
+// alpha is floored as in vpl_bounds (a smaller alpha would peak above the bound), and D takes
+// sin^2(h, n) = |n x h|^2, precise near the peak (see ggx_d_sin2).
+template <class T> vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
+  T cos_o = glm::dot(v.normal, w);
+  if (!(cos_o > T(0))) return vec3t<T>(0);
+  if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / T(kPi));
+  vec3t<T> h = glm::normalize(v.wi + w);
+  vec3t<T> nxh = glm::cross(v.normal, h);
+  vec3t<T> f = fresnel_schlick(v.f0, glm::dot(v.wi, h));
+  T alpha = std::max(v.alpha, T(SLC_ALPHA_MIN));
+  return v.flux * f * ggx_f_cos_sin2(v.cos_i, cos_o, glm::dot(nxh, nxh), alpha);
+}
+
+// Receiver BRDF times cos towards the VPL: kd / pi cos_l + Schlick * GGX.
+template <class T>
+vec3t<T> surface_f_cos(vec3t<T> n, vec3t<T> l, vec3t<T> v, vec3t<T> kd, vec3t<T> f0, T alpha) {
+  T cos_l = glm::dot(n, l);
+  if (!(cos_l > T(0))) return vec3t<T>(0);
+  vec3t<T> result = kd * (cos_l / T(kPi));
+  T cos_v = glm::dot(n, v);
+  if (max3(f0) > T(0) && cos_v > T(0)) {
+    vec3t<T> h = glm::normalize(l + v);
+    result += fresnel_schlick(f0, glm::dot(v, h)) * ggx_f_cos(cos_v, cos_l, glm::dot(n, h), alpha);
+  }
+  return result;
+}
+
+// Unculled contribution c(z) of a VPL, with d^2 clamped at dmin^2. Also returns the
+// squared distance and Ibar(w) (max over RGB: the conservative scalar) for the RR test.
+template <class T> struct Contribution {
+  vec3t<T> c;
+  T d2, ibar;
+};
+
+template <class T>
+Contribution<T> vpl_contribution(const VplT<T>& v, vec3t<T> p, vec3t<T> n, vec3t<T> wv,
+                                 vec3t<T> kd, vec3t<T> f0, T alpha, T dmin) {
+  vec3t<T> dv = p - v.pos;
+  T len2 = glm::dot(dv, dv);
+  // d -> 0: the direction is undefined; take the VPL normal (the receiver's cosine then decides).
+  vec3t<T> w = len2 > T(0) ? dv / std::sqrt(len2) : v.normal;
+  vec3t<T> i = vpl_intensity(v, w);
+  T d2 = std::max(len2, dmin * dmin);
+  Contribution<T> o;
+  o.c = surface_f_cos(n, -w, wv, kd, f0, alpha) * i / d2;
+  o.d2 = d2, o.ibar = max3(i);
+  return o;
+}
+
+// Russian roulette: survive iff xi < P(z) = min(Ibar / (delta d^2), 1), i.e. xi delta d^2 < Ibar.
+// The fixed-range mode passes xi = 1: accept iff d < sqrt(Ibar / delta).
+template <class T> bool rr_accept(T xi, T delta, T d2, T ibar) { return xi * delta * d2 < ibar; }
+
+// 1 / P(z) for survivors (unbiased); the fixed-range mode does not divide.
+template <class T> T rr_weight(T delta, T d2, T ibar, bool fixed_range) {
+  return fixed_range ? T(1) : std::max(T(1), delta * d2 / ibar);
+}
+
+// c~(z) = c(z) / P(z) when the RR test passes, else 0.
+template <class T> vec3t<T> rr_estimate(const Contribution<T>& c, T xi, T delta, bool fixed_range, bool& accepted) {
+  accepted = rr_accept(xi, delta, c.d2, c.ibar);
+  return accepted ? c.c * rr_weight(delta, c.d2, c.ibar, fixed_range) : vec3t<T>(0);
+}
+
+// Diffuse VPL: accepted region d < R sqrt(cos theta), R = sqrt(Phibar_kd / (pi delta xi)).
+// Its tight bounding sphere (touching at theta = 54.74 deg): centre q + 3^(-3/4) R n, radius (4/27)^(1/4) R.
+template <class T> T diffuse_range(T flux_bar, T delta, T xi) {
+  return std::sqrt(flux_bar / (T(kPi) * delta * xi));
+}
+template <class T> T diffuse_sphere_offset(T range) { return T(0.43869133765083085) * range; }
+template <class T> T diffuse_sphere_radius(T range) { return T(0.62040323940139973) * range; }
+
+// GGX VPL range along the mirror direction: Ibar(w) <= Phibar Fmax G1/(4 cos_i) D(cos(theta/2)),
+// with Fmax = 1, so r = sqrt(Phibar G1/cos_i / (4 pi alpha^2 delta xi)).
+template <class T> T ggx_range(T flux_bar, T cos_i, T alpha, T delta, T xi) {
+  return std::sqrt(flux_bar * ggx_g1_over_cos(cos_i, alpha) / (T(4 * kPi) * alpha * alpha * delta * xi));
+}
+
+// The iso-surface of that bound is a prolate spheroid with a focus at q and its major axis along wr.
+template <class T> struct Spheroid {
+  T a, b, e;  // semi-major, semi-minor, eccentricity; centre = q + a e wr
+};
+template <class T> Spheroid<T> ggx_spheroid(T range, T alpha) {
+  T a2 = alpha * alpha;
+  Spheroid<T> s;
+  s.a = range * (T(1) + a2) / T(2);
+  s.b = range * alpha;
+  s.e = (T(1) - a2) / (T(1) + a2);
+  return s;
+}
+
+template <class T> vec3t<T> mirror_dir(vec3t<T> wi, vec3t<T> n) { return T(2) * glm::dot(n, wi) * n - wi; }
+
+// Orthonormal basis around unit z [Duff et al. 2017, JCGT]: branchless and continuous.
+template <class T> void orthonormal_basis(vec3t<T> z, vec3t<T>& x, vec3t<T>& y) {
+  T sign = z.z >= T(0) ? T(1) : T(-1);
+  T a = T(-1) / (sign + z.z);
+  T b = z.x * z.y * a;
+  x = vec3t<T>(T(1) + sign * z.x * z.x * a, sign * b, -sign * z.x);
+  y = vec3t<T>(b, sign + z.y * z.y * a, -z.y);
+}
+
+// Culling volume of one VPL. SCENE_EXTENT (the scene's bounding-box diagonal) clamps every
+// volume: no shading point lies farther than that from q, so the ball (q, extent) always bounds.
+template <class T>
+gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool sphere_bounds) {
+  gpu::VplBounds o{};
+  o.shape.z = float(xi);
+  T flux_bar = max3(v.flux);
+  if (!(flux_bar > T(0)) || !std::isfinite(flux_bar)) return o;  // reaches nothing
+  T m = T(1) + T(kBoundMargin);
+  T pos_mag = max3(glm::abs(v.pos));
+  vec3t<T> centre = v.pos;
+  T radius = scene_extent;
+  if (v.kind == SLC_KIND_DIFFUSE) {
+    T range = diffuse_range(flux_bar, delta, xi);
+    if (diffuse_sphere_radius(range) < scene_extent) {
+      centre = v.pos + diffuse_sphere_offset(range) * v.normal;
+      radius = diffuse_sphere_radius(range);
+    }
+  } else {
+    T alpha = std::max(v.alpha, T(SLC_ALPHA_MIN));
+    T range = ggx_range(flux_bar, v.cos_i, alpha, delta, xi);
+    // The sphere of radius r around q bounds the lobe (float D never exceeds 1 / (pi a^2)); the
+    // comparison also sends a NaN range (degenerate cos_i) to the scene ball.
+    radius = range < scene_extent ? range : scene_extent;
+    // The spheroid follows the lobe's shape, so it must also absorb the float error of the half
+    // vector h = normalize(wi + w): relative range error kDirMargin / (alpha (cos_i + alpha)),
+    // which grows towards grazing incidence, where wi + w cancels.
+    Spheroid<T> s = ggx_spheroid(range * (T(1) + T(kDirMargin) / (alpha * (v.cos_i + alpha))), alpha);
+    // Absolute float slack eps: the spheroid scaled about its centre by 1 + eps / b contains its
+    // eps-neighbourhood (b is its inradius).
+    T f = m + T(kPosMargin) * (pos_mag + s.a) / s.b;
+    T a = s.a * f, b = s.b * f;
+    if (!sphere_bounds && a * b * b < scene_extent * scene_extent * scene_extent && b > T(1e-30)) {
+      // The spheroid is smaller than the scene ball: use it. Here r < (2 extent^3 / alpha^2)^(1/3).
+      // (b > 1e-30 keeps 1 / b finite when the range underflows; NaN fails every test.)
+      vec3t<T> axis = mirror_dir(v.wi, v.normal), t1, t2;
+      orthonormal_basis(axis, t1, t2);
+      centre = v.pos + s.a * s.e * axis;
+      vec3t<T> r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
+      o.axis = glm::vec4(glm::vec3(axis), 1);
+      o.shape = glm::vec4(float(a), float(b), float(xi), 0);
+      o.m0 = glm::vec4(glm::vec3(r0), float(-glm::dot(r0, centre)));
+      o.m1 = glm::vec4(glm::vec3(r1), float(-glm::dot(r1, centre)));
+      o.m2 = glm::vec4(glm::vec3(r2), float(-glm::dot(r2, centre)));
+      o.sphere = glm::vec4(glm::vec3(centre), float(a));
+      return o;
+    }
+  }
+  T r = radius * m + T(kPosMargin) * (pos_mag + radius);
+  o.sphere = glm::vec4(glm::vec3(centre), float(r));
+  o.shape.x = o.shape.y = float(r);
+  return o;
+}
+
+// Spot light falloff: 1 inside the beam, linear in the angle down to 0 at the cutoff.
+template <class T> T spot_falloff(T cos_theta, T beam, T cutoff) {
+  T theta = std::acos(std::clamp(cos_theta, T(-1), T(1)));
+  return std::clamp((cutoff - theta) / std::max(cutoff - beam, T(1e-6)), T(0), T(1));
+}
+
+// Is P inside the culling volume (the exact point test the bounds must pass).
+inline bool inside_bounds(const gpu::VplBounds& b, glm::vec3 p) {
+  if (b.axis.w > 0) {
+    glm::vec3 q(glm::dot(glm::vec3(b.m0), p) + b.m0.w, glm::dot(glm::vec3(b.m1), p) + b.m1.w,
+                glm::dot(glm::vec3(b.m2), p) + b.m2.w);
+    return glm::dot(q, q) <= 1.0f;
+  }
+  glm::vec3 d = p - glm::vec3(b.sphere);
+  return glm::dot(d, d) <= b.sphere.w * b.sphere.w;
+}
+
+} // namespace slc

@@ -1,0 +1,140 @@
+// Thin helpers over raw Vulkan: one device, one queue, plain structs with create/destroy pairs.
+#pragma once
+#include <vulkan/vulkan.h>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#define VK_CHECK(call)                                                   \
+  do {                                                                   \
+    VkResult result_ = (call);                                           \
+    if (result_ != VK_SUCCESS) slc::vk_fail(#call, result_, __FILE__, __LINE__); \
+  } while (0)
+
+namespace slc {
+
+[[noreturn]] void vk_fail(const char* call, VkResult result, const char* file, int line);
+
+// The features of a physical device that matter to the backends.
+struct DeviceInfo {
+  uint32_t index = 0;
+  std::string name, type, driver;
+  uint32_t api_version = 0;
+  bool timestamps = false, geometry_shader = false, conservative_raster = false;
+  bool push_descriptor = false, fragment_atomics = false;
+  uint32_t shared_memory = 0, subgroup_size = 0, max_image_dimension = 0, max_viewports = 0;
+  uint64_t max_storage_buffer_range = 0, device_local_bytes = 0;
+  float timestamp_period = 1;  // ns per tick
+};
+
+struct Device {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  VkPhysicalDevice physical = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  VkQueue queue = VK_NULL_HANDLE;
+  uint32_t family = 0;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+  VkPhysicalDeviceMemoryProperties memory{};
+  DeviceInfo info;
+  bool conservative_raster = false;   // VK_EXT_conservative_rasterization enabled
+  uint32_t* validation_messages = nullptr;  // counted by the debug callback; tests require 0
+  PFN_vkCmdPushDescriptorSetKHR push_descriptor_set = nullptr;
+};
+
+std::vector<DeviceInfo> list_devices();
+// SELECTOR: "" (prefer a discrete GPU, else lavapipe), a device index, or a name substring.
+// VALIDATION: enable the Khronos validation layer (also on when SLC_VALIDATION=1).
+Device create_device(const std::string& selector, bool validation);
+void destroy_device(Device& device);
+
+struct Buffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  void* data = nullptr;  // mapped when host visible
+  VkDeviceSize size = 0;
+};
+// Storage buffer (plus transfer, indirect and vertex use); HOST makes it mapped and coherent.
+Buffer create_buffer(Device& device, VkDeviceSize size, bool host = false);
+void destroy_buffer(Device& device, Buffer& buffer);
+
+struct Image {
+  VkImage image = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  uint32_t width = 0, height = 0;
+};
+// Every image lives in VK_IMAGE_LAYOUT_GENERAL: attachments are also read as storage images.
+Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage);
+void destroy_image(Device& device, Image& image);
+
+struct Pipeline {
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  VkPipelineBindPoint bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
+  std::vector<VkDescriptorType> bindings;  // set 0, binding i
+  uint32_t push_size = 0;
+  VkShaderStageFlags stages = 0;  // of the layout's descriptors and push constants
+};
+
+// Specialization constants: constant_id i takes values[i].
+using SpecConstants = std::vector<uint32_t>;
+
+Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector<VkDescriptorType> bindings,
+                                 uint32_t push_size, const SpecConstants& spec = {});
+
+struct GraphicsState {
+  const char* vert = nullptr;
+  const char* geom = nullptr;  // optional
+  const char* frag = nullptr;
+  std::vector<VkFormat> color_formats;
+  VkFormat depth_format = VK_FORMAT_UNDEFINED;
+  bool depth_test = false, depth_write = false;
+  VkCullModeFlags cull = VK_CULL_MODE_NONE;
+  bool additive_blend = false;
+  bool conservative = false;       // VK_EXT_conservative_rasterization overestimate
+  uint32_t vertex_stride = 0;      // 0: no vertex input; else vec4 attributes at 0, 16, ...
+  uint32_t vertex_attributes = 0;
+};
+Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, std::vector<VkDescriptorType> bindings,
+                                  uint32_t push_size, const SpecConstants& spec = {});
+void destroy_pipeline(Device& device, Pipeline& pipeline);
+
+// A descriptor: a buffer or a storage image, in binding order.
+struct Resource {
+  const Buffer* buffer = nullptr;
+  const Image* image = nullptr;
+  Resource(const Buffer& b) : buffer(&b) {}
+  Resource(const Image& i) : image(&i) {}
+};
+void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::initializer_list<Resource> resources,
+          const void* push = nullptr);
+inline uint32_t groups(uint32_t n, uint32_t size) { return (n + size - 1) / size; }
+
+// Every pass reads what the previous ones wrote: one full memory barrier between passes.
+void pass_barrier(VkCommandBuffer cmd);
+void fill_buffer(VkCommandBuffer cmd, const Buffer& buffer, uint32_t value);
+void copy_buffer(VkCommandBuffer cmd, const Buffer& from, const Buffer& to, VkDeviceSize size);
+
+VkCommandBuffer begin_commands(Device& device);
+void submit_and_wait(Device& device);
+
+// GPU timestamps around named passes, read after the frame.
+struct GpuTimer {
+  VkQueryPool pool = VK_NULL_HANDLE;
+  std::vector<std::string> names;
+  uint32_t capacity = 0;
+};
+GpuTimer create_timer(Device& device, uint32_t max_passes);
+void destroy_timer(Device& device, GpuTimer& timer);
+void timer_reset(VkCommandBuffer cmd, GpuTimer& timer);
+void timer_begin(VkCommandBuffer cmd, GpuTimer& timer, const std::string& name);
+void timer_end(VkCommandBuffer cmd, GpuTimer& timer);
+// (name, milliseconds) for each pass of the last frame, in order.
+std::vector<std::pair<std::string, double>> timer_read(Device& device, GpuTimer& timer);
+
+} // namespace slc

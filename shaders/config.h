@@ -1,0 +1,70 @@
+// Shared by C++ and GLSL: workgroup sizes, limits and the std430 structs that cross the bus.
+// Every struct is made of 16-byte members only, so the C++ and GLSL layouts agree by construction.
+#ifndef SLC_CONFIG_H
+#define SLC_CONFIG_H
+
+#ifdef __cplusplus
+#include <glm/glm.hpp>
+namespace gpu {
+using glm::vec4; using glm::uvec4; using glm::mat4; using uint = unsigned int;
+#endif
+
+#define SLC_GROUP_1D 64            // threads per group of 1-D compute passes
+#define SLC_GROUP_2D 8             // 8x8 threads per group of per-pixel compute passes
+#define SLC_COMPACT_THREADS 256    // single-group VPL compaction
+#define SLC_KIND_DIFFUSE 0
+#define SLC_KIND_GLOSSY 1
+#define SLC_ALPHA_MIN 1e-4         // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
+
+// A virtual point light made from one RSM texel lobe.
+struct Vpl {
+  vec4 pos;     // xyz position, w kind (SLC_KIND_*)
+  vec4 normal;  // xyz unit normal, w GGX alpha (glossy)
+  vec4 wi;      // xyz unit direction towards the primary light, w cos_i
+  vec4 flux;    // rgb: Phi * kd (diffuse) or Phi (glossy), w unused
+  vec4 f0;      // rgb specular colour F0 (glossy), w unused
+};
+
+// Per-VPL culling volume, computed once per frame by vpl_bounds.comp.
+struct VplBounds {
+  vec4 sphere;  // bounding sphere: centre xyz, radius w (0: the VPL reaches nothing)
+  vec4 axis;    // spheroid major axis xyz (unit), w 1 if the volume is a spheroid, else 0
+  vec4 shape;   // x semi-major a, y semi-minor b, z xi, w unused
+  vec4 m0;      // rows of the stretch into unit-sphere space: p' = M (p - centre)
+  vec4 m1;
+  vec4 m2;
+};
+
+struct Material {
+  vec4 kd_alpha;  // rgb diffuse albedo, w GGX alpha
+  vec4 f0;        // rgb specular F0 (0: no glossy lobe), w unused
+};
+
+// One G-buffer sample in shading layout (plain screen, or interleaved sub-images).
+struct GSample {
+  vec4 pos_depth;   // xyz world position, w view depth (0: no geometry)
+  vec4 normal_mat;  // xyz unit normal, w material index
+};
+
+#define SLC_FLAG_FIXED_RANGE 1     // FrameData.vpl.z: conventional culling, xi = 1, no division
+#define SLC_FLAG_SPHERE_BOUNDS 2   // FrameData.vpl.z: glossy VPLs bounded by the sphere of max range
+
+// Everything a frame's passes share; one host-written storage buffer at binding 0 of every pass.
+struct FrameData {
+  mat4 view_proj;        // camera, world -> clip
+  mat4 light_view_proj;  // spot light, world -> clip (RSM and shadow lookups)
+  vec4 eye;              // xyz camera position
+  vec4 light_pos;        // xyz position, w tan of the cutoff angle (RSM frustum half-width)
+  vec4 light_dir;        // xyz unit axis
+  vec4 light_intensity;  // rgb W/sr on the axis
+  vec4 spot;             // x beam angle, y cutoff angle (radians)
+  vec4 culling;          // x delta (error bound), y dmin, z scene extent (bounding-box diagonal)
+  uvec4 screen;          // x width, y height, z interleave N, w RSM size
+  uvec4 shading;         // x width, y height of the shading layout, z sub-image width, w sub-image height
+  uvec4 vpl;             // x VPL slots, y seed, z SLC_FLAG_*
+};
+
+#ifdef __cplusplus
+} // namespace gpu
+#endif
+#endif

@@ -1,0 +1,226 @@
+// The stochastic light culling math of method.md, in GLSL. Mirrors harness/slc_math.h formula
+// for formula (same names, same guards); tests/test_glsl_mirror.cpp holds them equal.
+#ifndef SLC_MATH_GLSL
+#define SLC_MATH_GLSL
+#include "config.h"
+
+const float PI = 3.14159265358979323846;
+const float BOUND_MARGIN = 1e-4;  // relative inflation of every volume: float round-off
+// Float slack a relative margin cannot cover (see slc_math.h): angular error of the half vector
+// (relative range error DIR_MARGIN / alpha), absolute position error (POS_MARGIN (|q| + radius)).
+const float DIR_MARGIN = 1e-6;
+const float POS_MARGIN = 4e-6;
+
+struct VplData {
+  vec3 pos, normal, wi, flux, f0;
+  float alpha, cos_i;
+  int kind;
+};
+
+VplData unpack_vpl(Vpl v) {
+  VplData o;
+  o.pos = v.pos.xyz; o.normal = v.normal.xyz; o.wi = v.wi.xyz; o.flux = v.flux.xyz; o.f0 = v.f0.xyz;
+  o.alpha = v.normal.w; o.cos_i = v.wi.w; o.kind = int(v.pos.w);
+  return o;
+}
+
+// PCG hash (Jarzynski & Olano, JCGT 2020): a counter-based generator, so xi_j needs no state.
+uint pcg_hash(uint v) {
+  uint state = v * 747796405u + 2891336453u;
+  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+
+// xi_j in (0, 1]: 24 random bits, +1 so that xi is never 0 (range to infinity).
+float vpl_xi(uint seed, uint j) {
+  return float((pcg_hash(j ^ pcg_hash(seed)) >> 8u) + 1u) * (1.0 / 16777216.0);
+}
+
+float safe_sqrt(float x) { return sqrt(max(x, 0.0)); }
+float max3(vec3 v) { return max(v.x, max(v.y, v.z)); }
+
+// GGX normal distribution D(h) from cos(h, n) [Walter07]; the denominator floor guards alpha -> 0.
+// k = a^2 + (1 - a^2) sin^2 with sin^2 = (1 - cos)(1 + cos) >= 0: no cancellation, k >= a^2.
+// ggx_d_sin2 takes sin^2(h, n) = |n x h|^2 directly: precise near the peak, unlike a cosine.
+float ggx_d_sin2(float sin2_h, float alpha) {
+  float a2 = alpha * alpha;
+  float k = a2 + (1.0 - a2) * sin2_h;
+  return a2 / (PI * max(k * k, 1e-30));
+}
+float ggx_d(float cos_h, float alpha) {
+  return ggx_d_sin2(max((1.0 - cos_h) * (1.0 + cos_h), 0.0), alpha);
+}
+
+// G1(wi) / cos_i in the form that stays finite at grazing incidence.
+float ggx_g1_over_cos(float cos_i, float alpha) {
+  float a2 = alpha * alpha;
+  return 2.0 / (cos_i + safe_sqrt(a2 + (1.0 - a2) * cos_i * cos_i));
+}
+
+// f * cos_b without Fresnel = D * G2 / (4 cos_a), G2 the height-correlated Smith term.
+float ggx_f_cos_sin2(float cos_a, float cos_b, float sin2_h, float alpha) {
+  float a2 = alpha * alpha;
+  float la = cos_a * safe_sqrt(cos_b * cos_b * (1.0 - a2) + a2);
+  float lb = cos_b * safe_sqrt(cos_a * cos_a * (1.0 - a2) + a2);
+  return ggx_d_sin2(sin2_h, alpha) * cos_b / (2.0 * max(la + lb, 1e-30));
+}
+float ggx_f_cos(float cos_a, float cos_b, float cos_h, float alpha) {
+  return ggx_f_cos_sin2(cos_a, cos_b, max((1.0 - cos_h) * (1.0 + cos_h), 0.0), alpha);
+}
+
+vec3 fresnel_schlick(vec3 f0, float cos_d) {
+  float m = clamp(1.0 - cos_d, 0.0, 1.0);
+  return f0 + (vec3(1.0) - f0) * (m * m * m * m * m);
+}
+
+// Radiant intensity of the VPL towards unit w: I(w) = Phi f(wi, w) max(n.w, 0).
+vec3 vpl_intensity(VplData v, vec3 w) {
+  float cos_o = dot(v.normal, w);
+  if (!(cos_o > 0.0)) return vec3(0.0);
+  if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / PI);
+  // alpha floored as in vpl_bounds; D from sin^2(h, n) = |n x h|^2 (see ggx_d_sin2).
+  vec3 h = normalize(v.wi + w);
+  vec3 nxh = cross(v.normal, h);
+  vec3 f = fresnel_schlick(v.f0, dot(v.wi, h));
+  float alpha = max(v.alpha, SLC_ALPHA_MIN);
+  return v.flux * f * ggx_f_cos_sin2(v.cos_i, cos_o, dot(nxh, nxh), alpha);
+}
+
+// Receiver BRDF times cos towards the VPL: kd / pi cos_l + Schlick * GGX.
+vec3 surface_f_cos(vec3 n, vec3 l, vec3 v, vec3 kd, vec3 f0, float alpha) {
+  float cos_l = dot(n, l);
+  if (!(cos_l > 0.0)) return vec3(0.0);
+  vec3 result = kd * (cos_l / PI);
+  float cos_v = dot(n, v);
+  if (max3(f0) > 0.0 && cos_v > 0.0) {
+    vec3 h = normalize(l + v);
+    result += fresnel_schlick(f0, dot(v, h)) * ggx_f_cos(cos_v, cos_l, dot(n, h), alpha);
+  }
+  return result;
+}
+
+// Unculled contribution c(z), with d^2 clamped at dmin^2, and Ibar(w) for the RR test.
+struct Contribution {
+  vec3 c;
+  float d2, ibar;
+};
+
+Contribution vpl_contribution(VplData v, vec3 p, vec3 n, vec3 wv, vec3 kd, vec3 f0, float alpha,
+                              float dmin) {
+  vec3 dv = p - v.pos;
+  float len2 = dot(dv, dv);
+  vec3 w = len2 > 0.0 ? dv / sqrt(len2) : v.normal;
+  vec3 i = vpl_intensity(v, w);
+  float d2 = max(len2, dmin * dmin);
+  Contribution o;
+  o.c = surface_f_cos(n, -w, wv, kd, f0, alpha) * i / d2;
+  o.d2 = d2; o.ibar = max3(i);
+  return o;
+}
+
+// Russian roulette: survive iff xi delta d^2 < Ibar; the fixed-range mode passes xi = 1.
+bool rr_accept(float xi, float delta, float d2, float ibar) { return xi * delta * d2 < ibar; }
+
+float rr_weight(float delta, float d2, float ibar, bool fixed_range) {
+  return fixed_range ? 1.0 : max(1.0, delta * d2 / ibar);
+}
+
+// c~(z) = c(z) / P(z) when the RR test passes, else 0.
+vec3 rr_estimate(Contribution c, float xi, float delta, bool fixed_range, out bool accepted) {
+  accepted = rr_accept(xi, delta, c.d2, c.ibar);
+  return accepted ? c.c * rr_weight(delta, c.d2, c.ibar, fixed_range) : vec3(0.0);
+}
+
+float diffuse_range(float flux_bar, float delta, float xi) { return sqrt(flux_bar / (PI * delta * xi)); }
+float diffuse_sphere_offset(float range) { return 0.43869133765083085 * range; }
+float diffuse_sphere_radius(float range) { return 0.62040323940139973 * range; }
+
+float ggx_range(float flux_bar, float cos_i, float alpha, float delta, float xi) {
+  return sqrt(flux_bar * ggx_g1_over_cos(cos_i, alpha) / (4.0 * PI * alpha * alpha * delta * xi));
+}
+
+struct Spheroid {
+  float a, b, e;
+};
+Spheroid ggx_spheroid(float range, float alpha) {
+  float a2 = alpha * alpha;
+  Spheroid s;
+  s.a = range * (1.0 + a2) / 2.0;
+  s.b = range * alpha;
+  s.e = (1.0 - a2) / (1.0 + a2);
+  return s;
+}
+
+vec3 mirror_dir(vec3 wi, vec3 n) { return 2.0 * dot(n, wi) * n - wi; }
+
+void orthonormal_basis(vec3 z, out vec3 x, out vec3 y) {
+  float sign_z = z.z >= 0.0 ? 1.0 : -1.0;
+  float a = -1.0 / (sign_z + z.z);
+  float b = z.x * z.y * a;
+  x = vec3(1.0 + sign_z * z.x * z.x * a, sign_z * b, -sign_z * z.x);
+  y = vec3(b, sign_z + z.y * z.y * a, -z.y);
+}
+
+VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool sphere_bounds) {
+  VplBounds o;
+  o.sphere = vec4(0.0); o.axis = vec4(0.0); o.shape = vec4(0.0, 0.0, xi, 0.0);
+  o.m0 = vec4(0.0); o.m1 = vec4(0.0); o.m2 = vec4(0.0);
+  float flux_bar = max3(v.flux);
+  if (!(flux_bar > 0.0) || isinf(flux_bar) || isnan(flux_bar)) return o;
+  float m = 1.0 + BOUND_MARGIN;
+  vec3 apos = abs(v.pos);
+  float pos_mag = max3(apos);
+  vec3 centre = v.pos;
+  float radius = scene_extent;
+  if (v.kind == SLC_KIND_DIFFUSE) {
+    float range = diffuse_range(flux_bar, delta, xi);
+    if (diffuse_sphere_radius(range) < scene_extent) {
+      centre = v.pos + diffuse_sphere_offset(range) * v.normal;
+      radius = diffuse_sphere_radius(range);
+    }
+  } else {
+    float alpha = max(v.alpha, SLC_ALPHA_MIN);
+    float range = ggx_range(flux_bar, v.cos_i, alpha, delta, xi);
+    // Sphere of radius r around q; a NaN range (degenerate cos_i) gives the scene ball.
+    radius = range < scene_extent ? range : scene_extent;
+    // The spheroid absorbs the half vector's float error: DIR_MARGIN / (alpha (cos_i + alpha)).
+    Spheroid s = ggx_spheroid(range * (1.0 + DIR_MARGIN / (alpha * (v.cos_i + alpha))), alpha);
+    // Absolute slack: scaling by 1 + eps / b about the centre contains the eps-neighbourhood.
+    float f = m + POS_MARGIN * (pos_mag + s.a) / s.b;
+    float a = s.a * f, b = s.b * f;
+    if (!sphere_bounds && a * b * b < scene_extent * scene_extent * scene_extent && b > 1e-30) {
+      vec3 axis = mirror_dir(v.wi, v.normal), t1, t2;
+      orthonormal_basis(axis, t1, t2);
+      centre = v.pos + s.a * s.e * axis;
+      vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
+      o.axis = vec4(axis, 1.0);
+      o.shape = vec4(a, b, xi, 0.0);
+      o.m0 = vec4(r0, -dot(r0, centre));
+      o.m1 = vec4(r1, -dot(r1, centre));
+      o.m2 = vec4(r2, -dot(r2, centre));
+      o.sphere = vec4(centre, a);
+      return o;
+    }
+  }
+  float r = radius * m + POS_MARGIN * (pos_mag + radius);
+  o.sphere = vec4(centre, r);
+  o.shape.x = r; o.shape.y = r;
+  return o;
+}
+
+// Spot light falloff: 1 inside the beam, linear in the angle down to 0 at the cutoff.
+float spot_falloff(float cos_theta, float beam, float cutoff) {
+  float theta = acos(clamp(cos_theta, -1.0, 1.0));
+  return clamp((cutoff - theta) / max(cutoff - beam, 1e-6), 0.0, 1.0);
+}
+
+bool inside_bounds(VplBounds b, vec3 p) {
+  if (b.axis.w > 0.0) {
+    vec3 q = vec3(dot(b.m0.xyz, p) + b.m0.w, dot(b.m1.xyz, p) + b.m1.w, dot(b.m2.xyz, p) + b.m2.w);
+    return dot(q, q) <= 1.0;
+  }
+  vec3 d = p - b.sphere.xyz;
+  return dot(d, d) <= b.sphere.w * b.sphere.w;
+}
+
+#endif

@@ -1,0 +1,45 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// No culling: every VPL of the pixel's subset, scaled by N^2. EXACT sums c(z) (the reference);
+// otherwise the Russian-roulette estimate c~(z) that every culling backend must reproduce.
+#include "common.glsl"
+layout(local_size_x = SLC_GROUP_2D, local_size_y = SLC_GROUP_2D) in;
+layout(constant_id = 0) const uint EXACT = 1;
+layout(constant_id = 1) const uint STATS = 0;
+
+layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
+layout(binding = 1) readonly buffer Samples { GSample samples[]; };
+layout(binding = 2) readonly buffer Materials { Material materials[]; };
+layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
+layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
+layout(binding = 5) readonly buffer Counts { uint counts[]; };
+layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
+layout(binding = 7) writeonly buffer Stats { uvec2 stats[]; };  // (VPLs tested, VPLs accepted)
+
+void main() {
+  uvec2 sp = gl_GlobalInvocationID.xy;
+  if (sp.x >= frame.shading.x || sp.y >= frame.shading.y) return;
+  uint index = sp.y * frame.shading.x + sp.x;
+  GSample g = samples[index];
+  vec3 sum = vec3(0.0);
+  uint tested = 0, accepted = 0;
+  if (g.pos_depth.w > 0.0) {
+    Surface s = make_surface(g, materials[uint(g.normal_mat.w)], frame.eye.xyz);
+    uint n = frame.screen.z, count = counts[0];
+    bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
+    for (uint j = subset_of(sp, frame.shading, n); j < count; j += n * n) {
+      Contribution c = surface_contribution(s, vpls[j], frame.culling.y);
+      if (EXACT == 1) {
+        sum += c.c;
+      } else {
+        bool ok;
+        sum += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
+        accepted += uint(ok);
+      }
+      ++tested;
+    }
+    sum *= float(n * n);
+  }
+  shading[index] = vec4(sum, 1.0);
+  if (STATS == 1) stats[index] = uvec2(tested, EXACT == 1 ? tested : accepted);
+}

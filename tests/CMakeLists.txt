@@ -1,0 +1,10 @@
+include(GoogleTest)
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE slc GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "SLC_VALIDATION=1;SLC_BIN=$<TARGET_FILE:slcbench>" TIMEOUT 600)
+endforeach()
