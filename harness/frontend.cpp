@@ -125,7 +125,9 @@ void set_frame(Frontend& f, const Scene& scene, uint32_t seed) {
   float aspect = float(s.width) / float(s.height);
   float fov = glm::radians(c.fov_deg);  // along the smaller image axis
   float fovy = aspect >= 1 ? fov : 2 * std::atan(std::tan(fov / 2) / aspect);
-  d.view_proj = projection(fovy, aspect, c.near, c.far) * glm::lookAt(c.origin, c.target, c.up);
+  d.view = glm::lookAt(c.origin, c.target, c.up);
+  d.view_proj = projection(fovy, aspect, c.near, c.far) * d.view;
+  d.proj = glm::vec4(std::tan(fovy / 2) * aspect, std::tan(fovy / 2), c.near, c.far);
   d.eye = glm::vec4(c.origin, 0);
   f.camera_forward = glm::normalize(c.target - c.origin);
 

@@ -62,6 +62,8 @@ struct FrameData {
   uvec4 screen;          // x width, y height, z interleave N, w RSM size
   uvec4 shading;         // x width, y height of the shading layout, z sub-image width, w sub-image height
   uvec4 vpl;             // x VPL slots, y seed, z SLC_FLAG_*
+  mat4 view;             // camera, world -> view (looks down -z; view depth = -z)
+  vec4 proj;             // x tan(fov_x / 2), y tan(fov_y / 2), z near, w far
 };
 
 #ifdef __cplusplus
