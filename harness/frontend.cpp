@@ -246,6 +246,29 @@ VplCounts read_counts(const Frontend& f) {
   return {c[0], c[1], c[2], c[3]};
 }
 
+template <class T> static std::vector<T> read_back(const Frontend& f, const Buffer& b, size_t count) {
+  Device& d = *f.device;
+  Buffer staging = create_buffer(d, std::max<VkDeviceSize>(count * sizeof(T), 16), true);
+  VkCommandBuffer cmd = begin_commands(d);
+  if (count) copy_buffer(cmd, b, staging, count * sizeof(T));
+  submit_and_wait(d);
+  const T* p = static_cast<const T*>(staging.data);
+  std::vector<T> out(p, p + count);
+  destroy_buffer(d, staging);
+  return out;
+}
+
+std::vector<gpu::Vpl> read_vpls(const Frontend& f) { return read_back<gpu::Vpl>(f, f.vpls, read_counts(f).vpls); }
+std::vector<gpu::VplBounds> read_bounds(const Frontend& f) {
+  return read_back<gpu::VplBounds>(f, f.bounds, read_counts(f).vpls);
+}
+std::vector<gpu::GSample> read_samples(const Frontend& f) {
+  return read_back<gpu::GSample>(f, f.samples, size_t(f.layout.shading_width) * f.layout.shading_height);
+}
+std::vector<glm::vec4> read_shading(const Frontend& f) {
+  return read_back<glm::vec4>(f, f.shading, size_t(f.layout.shading_width) * f.layout.shading_height);
+}
+
 uint64_t frontend_memory_bytes(const Frontend& f) {
   uint64_t bytes = 0;
   for (const Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds,

@@ -48,6 +48,11 @@ struct VplCounts {
   uint32_t vpls = 0, diffuse = 0, glossy = 0, texels_dropped = 0;
 };
 VplCounts read_counts(const Frontend& frontend);
+// Copies of device-local buffers, for tests and oracles (waits for the device).
+std::vector<gpu::Vpl> read_vpls(const Frontend& frontend);
+std::vector<gpu::VplBounds> read_bounds(const Frontend& frontend);
+std::vector<gpu::GSample> read_samples(const Frontend& frontend);
+std::vector<glm::vec4> read_shading(const Frontend& frontend);
 uint64_t frontend_memory_bytes(const Frontend& frontend);
 
 } // namespace slc

@@ -71,6 +71,16 @@ static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
   return std::vector<float>(p, p + pixels * 4);
 }
 
+void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer, bool stats) {
+  VkCommandBuffer cmd = begin_commands(device);
+  timer_reset(cmd, timer);
+  record_front(cmd, f, timer);
+  if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
+  backend.record(cmd, frame_inputs(f), timer, stats);
+  record_resolve(cmd, f, timer);
+  submit_and_wait(device);
+}
+
 Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
                 const std::string& backend_name, const BackendOptions& options, int frames, int warmup) {
   if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
@@ -80,17 +90,8 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
   try {
     std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
     GpuTimer timer = create_timer(device, 64);
-    FrameInputs inputs = frame_inputs(f);
     size_t pixels = size_t(settings.width) * settings.height;
-    auto frame = [&](bool stats) {
-      VkCommandBuffer cmd = begin_commands(device);
-      timer_reset(cmd, timer);
-      record_front(cmd, f, timer);
-      if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
-      backend->record(cmd, inputs, timer, stats);
-      record_resolve(cmd, f, timer);
-      submit_and_wait(device);
-    };
+    auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
     for (int i = 0; i < warmup + frames; ++i) {
       frame(false);
       if (i < warmup) continue;

@@ -44,6 +44,9 @@ Scene prepare_scene(const RunOptions& options);
 FrameSettings frame_settings(const Scene& scene, const RunOptions& options);
 Effects effects_for(const Scene& scene, const RunOptions& options);
 
+// Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.
+void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer& timer, bool stats);
+
 // Renders WARMUP + FRAMES timed frames and, when the backend can count, one stats frame.
 Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
                 const std::string& backend, const BackendOptions& options, int frames, int warmup);
