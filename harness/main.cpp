@@ -15,7 +15,8 @@ static void parse_resolution(const std::string& text, RunOptions& o) {
   char x = 0, rest = 0;
   if (sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
     throw Error(fmt::format("--resolution: {}: expected WxH with positive integers, e.g. 640x360", text));
-  o.width = w, o.height = h;
+  o.width = w;
+  o.height = h;
 }
 
 static void print_devices() {
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   app.add_subcommand("devices", "list Vulkan devices and the features that matter here");
 
   RunOptions o;
+  struct { int rsm = 0, interleave = 0; float error_bound = 0, dmin = 0, alpha = 0; } given;
   std::string device, out, resolution;
   bool validation = false;
   auto* run = app.add_subcommand("run", "render one configuration with one or more backends");
@@ -54,16 +56,16 @@ int main(int argc, char** argv) {
   std::string backend = "reference";
   run->add_option("--backend", backend, "reference | unculled | tiled | splatting | clustered | all")->capture_default_str();
   run->add_option("--resolution", resolution, "WxH (default: the scene's)");
-  run->add_option("--rsm", o.rsm, "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)");
+  run->add_option("--rsm", given.rsm, "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)");
   run->add_option("--frames", o.frames, "timed frames")->capture_default_str();
   run->add_option("--warmup", o.warmup, "untimed frames first")->capture_default_str();
   run->add_option("--seed", o.seed, "seed of xi")->capture_default_str();
-  run->add_option("--error-bound", o.error_bound, "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's");
-  run->add_option("--dmin", o.dmin, "distance clamp in scene units (default: the scene's)");
+  run->add_option("--error-bound", given.error_bound, "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's");
+  run->add_option("--dmin", given.dmin, "distance clamp in scene units (default: the scene's)");
   run->add_option("--range", o.range, "stochastic | fixed")->capture_default_str();
   run->add_option("--bounds", o.bounds, "ellipsoid | sphere (glossy VPL volumes)")->capture_default_str();
-  run->add_option("--interleave", o.interleave, "N: N x N interleaved sampling, 1 turns it off (default: the scene's)");
-  run->add_option("--alpha", o.alpha, "override the GGX alpha of every glossy material, in (0, 1]");
+  run->add_option("--interleave", given.interleave, "N: N x N interleaved sampling, 1 turns it off (default: the scene's)");
+  run->add_option("--alpha", given.alpha, "override the GGX alpha of every glossy material, in (0, 1]");
   run->add_option("--effects", o.effects, "comma list of direct, diffuse, glossy (default: what the scene's materials call for)");
   run->add_option("--tile", o.backend.tile, "tiled: tile side in pixels")->capture_default_str();
   run->add_option("--cluster-tile", o.backend.cluster_tile, "clustered: froxel tile side in pixels")->capture_default_str();
@@ -90,6 +92,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (!resolution.empty()) parse_resolution(resolution, o);
+    if (run->count("--rsm")) o.rsm = given.rsm;
+    if (run->count("--interleave")) o.interleave = given.interleave;
+    if (run->count("--error-bound")) o.error_bound = given.error_bound;
+    if (run->count("--dmin")) o.dmin = given.dmin;
+    if (run->count("--alpha")) o.alpha = given.alpha;
     o.backends = {backend};
     o.errors = !no_errors;
     Device d = create_device(device, validation);

@@ -16,11 +16,11 @@ using nlohmann::json;
 
 Scene prepare_scene(const RunOptions& o) {
   Scene scene = load_scene(o.scene, o.assets);
-  if (o.alpha >= 0) {
-    if (!(o.alpha > 0 && o.alpha <= 1))
-      throw Error(fmt::format("--alpha: {}: must be in (0, 1] (the GGX bound needs D to decrease with angle)", o.alpha));
+  if (o.alpha) {
+    if (!(*o.alpha > 0 && *o.alpha <= 1))
+      throw Error(fmt::format("--alpha: {}: must be in (0, 1] (the GGX bound needs D to decrease with angle)", *o.alpha));
     for (auto& m : scene.materials)
-      if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = o.alpha;
+      if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = *o.alpha;
   }
   return scene;
 }
@@ -28,12 +28,12 @@ Scene prepare_scene(const RunOptions& o) {
 FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
   const RenderSettings& d = scene.defaults;
   FrameSettings s;
-  s.width = o.width ? o.width : d.width;
-  s.height = o.height ? o.height : d.height;
-  s.rsm = o.rsm ? o.rsm : d.rsm;
-  s.interleave = o.interleave ? o.interleave : d.interleave;
-  s.delta = o.error_bound ? o.error_bound : d.error_bound;
-  s.dmin = o.dmin ? o.dmin : d.dmin;
+  s.width = o.width.value_or(d.width);
+  s.height = o.height.value_or(d.height);
+  s.rsm = o.rsm.value_or(d.rsm);
+  s.interleave = o.interleave.value_or(d.interleave);
+  s.delta = o.error_bound.value_or(d.error_bound);
+  s.dmin = o.dmin.value_or(d.dmin);
   s.seed = o.seed;
   if (o.range != "stochastic" && o.range != "fixed")
     throw Error(fmt::format("--range: {}: must be stochastic or fixed", o.range));
@@ -237,7 +237,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
                          {"interleave", settings.interleave}, {"error_bound", settings.delta},
                          {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
                          {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup},
-                         {"alpha", o.alpha >= 0 ? json(o.alpha) : json(nullptr)}, {"effects", effect_names},
+                         {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
                          {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
                          {"cluster_slices", o.backend.cluster_slices}};
     run["passes"] = r.passes;

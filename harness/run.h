@@ -7,6 +7,7 @@
 #include "vk.h"
 
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,9 +17,9 @@ namespace slc {
 struct RunOptions {
   std::string scene = "cornell-box", assets;
   std::vector<std::string> backends{"reference"};
-  // Overrides of the scene's render defaults; 0 (or a negative alpha) keeps the default.
-  int width = 0, height = 0, rsm = 0, interleave = 0;
-  float error_bound = 0, dmin = 0, alpha = -1;
+  // Overrides of the scene's render defaults.
+  std::optional<int> width, height, rsm, interleave;
+  std::optional<float> error_bound, dmin, alpha;
   uint32_t seed = 1;
   std::string range = "stochastic", bounds = "ellipsoid", effects;
   int frames = 5, warmup = 1;

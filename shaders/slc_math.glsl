@@ -7,7 +7,8 @@
 const float PI = 3.14159265358979323846;
 const float BOUND_MARGIN = 1e-4;  // relative inflation of every volume: float round-off
 // Float slack a relative margin cannot cover (see slc_math.h): angular error of the half vector
-// (relative range error DIR_MARGIN / alpha), absolute position error (POS_MARGIN (|q| + radius)).
+// (relative range error DIR_MARGIN / (alpha (cos_i + alpha))), absolute position error
+// (POS_MARGIN (max |q| + radius)).
 const float DIR_MARGIN = 1e-6;
 const float POS_MARGIN = 4e-6;
 

@@ -1,0 +1,633 @@
+// Culling-volume tests of harness/slc_math.h (method.md, "Bounding volumes" and "Hard cases"):
+// conservativeness of vpl_bounds in float against the exact float acceptance test, tightness
+// of the diffuse sphere and of the GGX spheroid, the stable G1/cos, finiteness on the hard
+// cases, the xi hash, Russian-roulette unbiasedness and scale invariance.
+#include "slc_math.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using dvec3 = glm::dvec3;
+using fvec3 = glm::vec3;
+using VplF = slc::VplT<float>;
+using VplD = slc::VplT<double>;
+
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(uint64_t seed) : g(seed) {}
+  double u() { return double(g() >> 11) * 0x1.0p-53; }              // [0, 1)
+  double u01() { return double((g() >> 11) + 1) * 0x1.0p-53; }      // (0, 1]
+  double range(double lo, double hi) { return lo + (hi - lo) * u(); }
+  double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
+  dvec3 unit() {
+    double z = 2 * u() - 1, phi = 2 * slc::kPi * u(), s = std::sqrt(std::max(0.0, 1 - z * z));
+    return {s * std::cos(phi), s * std::sin(phi), z};
+  }
+};
+
+// Unit vector at angle acos(c) from axis z, azimuth phi.
+dvec3 around(dvec3 z, double c, double phi) {
+  dvec3 x, y;
+  slc::orthonormal_basis(z, x, y);
+  double s = std::sqrt(std::max(0.0, 1 - c * c));
+  return glm::normalize(s * std::cos(phi) * x + s * std::sin(phi) * y + c * z);
+}
+
+VplD to_double(const VplF& v) {
+  VplD o;
+  o.pos = dvec3(v.pos), o.normal = dvec3(v.normal), o.wi = dvec3(v.wi);
+  o.flux = dvec3(v.flux), o.f0 = dvec3(v.f0);
+  o.alpha = v.alpha, o.cos_i = v.cos_i, o.kind = v.kind;
+  return o;
+}
+
+// A VPL with unit normal, wi at cos_i from it (the VPL's cos_i field is dot(n, wi) in float).
+VplF make_vpl(Rng& r, int kind, dvec3 pos, double alpha, double cos_i, double flux_mag) {
+  VplF v;
+  dvec3 n = r.unit();
+  dvec3 wi = around(n, cos_i, 2 * slc::kPi * r.u());
+  v.pos = fvec3(pos), v.normal = fvec3(n), v.wi = fvec3(wi);
+  v.cos_i = float(cos_i);
+  v.flux = fvec3(flux_mag * dvec3(r.range(0.2, 1), r.range(0.2, 1), r.range(0.2, 1)));
+  v.f0 = fvec3(r.u(), r.u(), r.u());
+  v.alpha = float(alpha);
+  v.kind = kind;
+  return v;
+}
+
+template <class T> slc::Contribution<T> contrib_at(const slc::VplT<T>& v, glm::vec<3, T> p, T dmin) {
+  // Receiver facing the VPL; only d2 and ibar matter for the acceptance test.
+  glm::vec<3, T> w = p - v.pos;
+  T l = glm::length(w);
+  glm::vec<3, T> nz = l > T(0) ? -w / l : -v.normal;
+  return slc::vpl_contribution(v, p, nz, nz, glm::vec<3, T>(0.5), glm::vec<3, T>(0.04), T(0.5), dmin);
+}
+
+bool finite_bounds(const gpu::VplBounds& b) {
+  for (const glm::vec4* f : {&b.sphere, &b.axis, &b.shape, &b.m0, &b.m1, &b.m2})
+    for (int k = 0; k < 4; ++k)
+      if (!std::isfinite((*f)[k])) return false;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Conservativeness in float.
+
+struct BoundsCase {
+  const char* name;
+  int kind;                  // SLC_KIND_DIFFUSE, SLC_KIND_GLOSSY, or 2: alternate
+  double alpha_lo, alpha_hi; // log-uniform
+  double cos_i;              // < 0: uniform in (0, 1]
+  double xi;                 // < 0: slc::vpl_xi
+  double flux_lo, flux_hi;   // log-uniform flux magnitude (times alpha^2 for glossy VPLs)
+  double scale;              // scene scale s: positions, extent, dmin times s, delta over s^2
+};
+
+const BoundsCase kCases[] = {
+    {"RandomDiffuse", SLC_KIND_DIFFUSE, 1, 1, -1, -1, 1e-2, 1e1, 1},
+    {"RandomGgx", SLC_KIND_GLOSSY, 1e-2, 1, -1, -1, 1e-2, 1e1, 1},
+    {"Alpha1em4", SLC_KIND_GLOSSY, 1e-4, 1e-4, -1, -1, 1e-2, 1e1, 1},
+    {"Alpha1em3", SLC_KIND_GLOSSY, 1e-3, 1e-3, -1, -1, 1e-2, 1e1, 1},
+    {"AlphaBelowMin", SLC_KIND_GLOSSY, 1e-5, 1e-5, -1, -1, 1e-2, 1e1, 1},  // floored to 1e-4
+    {"Alpha1", SLC_KIND_GLOSSY, 1, 1, -1, -1, 1e-2, 1e1, 1},
+    {"CosI1em6", SLC_KIND_GLOSSY, 1e-3, 1, 1e-6, -1, 1e-3, 1e0, 1},
+    {"XiMin", 2, 1e-2, 1, -1, 0x1.0p-24, 1e-8, 1e-5, 1},
+    {"HugeFlux", 2, 1e-4, 1, -1, -1, 1e2, 1e8, 1},
+    {"TinyFlux", 2, 1e-2, 1, -1, -1, 1e-10, 1e-7, 1},
+    {"Scale1em3", 2, 1e-2, 1, -1, -1, 1e-2, 1e1, 1e-3},
+    {"Scale1e3", 2, 1e-2, 1, -1, -1, 1e-2, 1e1, 1e3},
+};
+
+constexpr double kExtent = 10, kDelta = 0.1, kDmin = 1e-3;
+
+struct Tally {
+  long samples = 0, accepted = 0, violations = 0;
+  int spheroids = 0, clamped = 0;  // VPLs whose volume is a spheroid / the scene ball
+  double worst = 0;  // largest normalized distance (1 = on the volume) of a violating point
+};
+
+double bounds_excess(const gpu::VplBounds& b, fvec3 p) {
+  dvec3 pd(p);
+  if (b.axis.w > 0) {
+    dvec3 q(glm::dot(dvec3(glm::vec3(b.m0)), pd) + b.m0.w, glm::dot(dvec3(glm::vec3(b.m1)), pd) + b.m1.w,
+            glm::dot(dvec3(glm::vec3(b.m2)), pd) + b.m2.w);
+    return glm::length(q);
+  }
+  return glm::length(pd - dvec3(glm::vec3(b.sphere))) / b.sphere.w;
+}
+
+Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, uint64_t seed) {
+  Rng r(seed);
+  const double s = c.scale, extent = kExtent * s;
+  const float delta = float(kDelta / (s * s)), dmin = float(kDmin * s), ext_f = float(extent);
+  Tally t;
+  for (int j = 0; j < n_vpl; ++j) {
+    int kind = c.kind == 2 ? (j & 1) : c.kind;
+    double alpha = kind == SLC_KIND_GLOSSY ? r.log_range(c.alpha_lo, c.alpha_hi) : 1;
+    double cos_i = c.cos_i < 0 ? r.u01() : c.cos_i;
+    double a_eff = std::max(alpha, SLC_ALPHA_MIN);
+    double flux = r.log_range(c.flux_lo, c.flux_hi) * (kind == SLC_KIND_GLOSSY ? a_eff * a_eff : 1);
+    // q away from the origin, as in a real scene: float spacing there is ~1e-7 of the extent.
+    dvec3 pos = s * (dvec3(3, -2, 1.5) + dvec3(r.range(-3, 3), r.range(-3, 3), r.range(-3, 3)));
+    VplF v = make_vpl(r, kind, pos, alpha, cos_i, flux);
+    VplD vd = to_double(v);
+    float xi = c.xi < 0 ? slc::vpl_xi(uint32_t(seed), uint32_t(j)) : float(c.xi);
+    gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, ext_f, sphere_mode);
+    t.spheroids += b.axis.w > 0;
+    t.clamped += b.axis.w == 0 && b.sphere.w >= ext_f;
+    dvec3 q(v.pos), n(v.normal);
+    dvec3 wr = glm::normalize(slc::mirror_dir(vd.wi, vd.normal));
+    auto test_point = [&](dvec3 pd) {
+      fvec3 p(pd);
+      ++t.samples;
+      dvec3 dv = dvec3(p) - q;
+      if (glm::dot(dv, dv) > extent * extent) return;
+      slc::Contribution<float> k = contrib_at(v, p, dmin);
+      if (!slc::rr_accept(xi, delta, k.d2, k.ibar)) return;
+      ++t.accepted;
+      if (!slc::inside_bounds(b, p)) {
+        double e = bounds_excess(b, p);
+        if (t.violations < 5)
+          std::printf("  violation %s kind %d alpha %.3g cos_i %.3g xi %.3g: |p-q| %.9g, excess %.9g\n",
+                      c.name, kind, alpha, cos_i, double(xi), glm::length(dv), e);
+        ++t.violations;
+        t.worst = std::max(t.worst, e);
+      }
+    };
+    for (int i = 0; i < n_per_vpl;) {
+      double mode = r.u();
+      if (mode < 0.15) {  // uniform in the scene ball
+        test_point(q + extent * std::cbrt(r.u()) * r.unit());
+        ++i;
+        continue;
+      }
+      // A direction: around the lobe (glossy: near wr, often in the plane of incidence), or any.
+      dvec3 w;
+      if (kind == SLC_KIND_GLOSSY && mode < 0.75) {
+        double spread = std::min(8 * a_eff, slc::kPi);
+        double ang = spread * r.u() * r.u();
+        dvec3 x = glm::normalize(vd.wi - glm::dot(vd.wi, wr) * wr);  // in the plane of incidence
+        if (!(glm::length(vd.wi - glm::dot(vd.wi, wr) * wr) > 1e-12)) x = around(wr, 0, 0);
+        dvec3 y = glm::cross(wr, x);
+        double phi = mode < 0.45 ? (r.u() < 0.5 ? 0 : slc::kPi) : 2 * slc::kPi * r.u();
+        w = glm::normalize(std::cos(ang) * wr + std::sin(ang) * (std::cos(phi) * x + std::sin(phi) * y));
+      } else {
+        w = around(n, r.u01(), 2 * slc::kPi * r.u());
+      }
+      double ibar = slc::max3(slc::vpl_intensity(vd, w));
+      double l = std::min(std::sqrt(ibar / (double(delta) * double(xi))), extent);
+      if (!(l > 0)) l = extent * r.u();
+      // Four distances along w: anywhere up to 1.05 l, and three straddling the boundary.
+      test_point(q + l * 1.05 * r.u() * w);
+      test_point(q + l * (1 + 2e-3 * (r.u() - 0.5)) * w);
+      test_point(q + l * (1 + 2e-5 * (r.u() - 0.5)) * w);
+      test_point(q + l * r.log_range(1e-5, 1.05) * w);
+      i += 4;
+    }
+  }
+  return t;
+}
+
+class Conservative : public ::testing::TestWithParam<std::tuple<int, bool>> {};
+
+TEST_P(Conservative, AcceptedPointsInsideBounds) {
+  const BoundsCase& c = kCases[std::get<0>(GetParam())];
+  bool sphere_mode = std::get<1>(GetParam());
+  const int n_vpl = 100, n_per_vpl = 10000;  // 10^6 points per case
+  Tally t = run_case(c, sphere_mode, n_vpl, n_per_vpl, 1234 + 17 * std::get<0>(GetParam()));
+  std::printf("  %-14s %-9s samples %ld accepted %ld violations %ld worst %.6g (VPLs: %d spheroids, %d scene balls)\n",
+              c.name, sphere_mode ? "sphere" : "ellipsoid", t.samples, t.accepted, t.violations, t.worst,
+              t.spheroids, t.clamped);
+  EXPECT_GE(t.samples, long(n_vpl) * n_per_vpl);
+  EXPECT_GT(t.accepted, 1000) << "too few accepted samples: the test has no teeth";
+  // Most volumes must be real (not the scene ball), and ellipsoid mode must make spheroids.
+  // HugeFlux exists to reach the clamp to the scene ball.
+  if (std::string(c.name) == "HugeFlux") EXPECT_GT(t.clamped, n_vpl / 2);
+  else EXPECT_LT(t.clamped, n_vpl / 2);
+  if (!sphere_mode && c.kind != SLC_KIND_DIFFUSE) { EXPECT_GT(t.spheroids, n_vpl / 10); }
+  EXPECT_EQ(t.violations, 0) << "accepted points outside the culling volume, worst " << t.worst;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Conservative,
+                         ::testing::Combine(::testing::Range(0, int(std::size(kCases))), ::testing::Bool()),
+                         [](const auto& info) {
+                           return std::string(kCases[std::get<0>(info.param)].name) +
+                                  (std::get<1>(info.param) ? "_Sphere" : "_Ellipsoid");
+                         });
+
+// ---------------------------------------------------------------------------------------------
+// 2. Tightness.
+
+TEST(Tightness, DiffuseSphereTouchesAtMagicAngle) {
+  const double theta_star = std::acos(1 / std::sqrt(3.0));
+  EXPECT_NEAR(theta_star * 180 / slc::kPi, 54.7356, 1e-4);
+  for (double R : {1e-3, 1.0, 7.5, 1e3}) {
+    double off = slc::diffuse_sphere_offset(R), rad = slc::diffuse_sphere_radius(R);
+    // Iso-surface point at angle theta from n (n = z), in the xz plane.
+    auto excess = [&](double th) {
+      double d = R * std::sqrt(std::cos(th));
+      return std::hypot(d * std::sin(th), d * std::cos(th) - off) - rad;
+    };
+    EXPECT_NEAR(excess(theta_star), 0, 1e-9 * R);
+    double worst = -1e300, worst_th = 0;
+    const int N = 200000;
+    for (int i = 0; i <= N; ++i) {
+      double th = 0.5 * slc::kPi * i / N;
+      double e = excess(th);
+      EXPECT_LE(e, 1e-9 * R) << "theta " << th;
+      if (e > worst) worst = e, worst_th = th;
+      // Strictly inside away from the touching angle.
+      if (std::abs(th - theta_star) > 1e-2) { EXPECT_LT(e, -1e-6 * R) << "theta " << th; }
+    }
+    EXPECT_NEAR(worst_th, theta_star, 1e-4);
+  }
+}
+
+// Spheroid equation value sqrt(((x - a e)/a)^2 + (y/b)^2) of a point at distance d, angle th
+// from the axis, computed in double from the given (float or double) a, b, e.
+double spheroid_scale(double d, double th, double a, double b, double e) {
+  double x = d * std::cos(th), y = d * std::sin(th);
+  return std::sqrt(std::pow((x - a * e) / a, 2) + std::pow(y / b, 2));
+}
+
+template <class T> double worst_spheroid_error(double alpha_d, Rng& r, int n) {
+  const T alpha = T(alpha_d), cos_i = T(r.u01()), flux = T(r.log_range(1e-2, 1e2));
+  const T delta = T(0.3), xi = T(r.u01());
+  T range = slc::ggx_range(flux, cos_i, alpha, delta, xi);
+  slc::Spheroid<T> s = slc::ggx_spheroid(range, alpha);
+  double worst = 0;
+  for (int i = 0; i <= n; ++i) {
+    // theta/2 in [0, pi/2]: dense near 0 where the lobe is (every 7th uniform, and the end
+    // points). c = cos(theta/2) is rounded to T first and theta taken from it, so that the test
+    // measures ggx_d and the spheroid, not the rounding of the input angle.
+    double t = double(i) / n;
+    double half = i % 7 == 3 ? 0.5 * slc::kPi * r.u() : std::min(0.5 * slc::kPi, 40 * alpha_d * t * t * t);
+    if (i == n) half = 0.5 * slc::kPi;
+    T c = T(std::cos(half));
+    double th = 2 * std::acos(double(c));
+    T ibar = flux * slc::ggx_g1_over_cos(cos_i, alpha) / T(4) * slc::ggx_d(c, alpha);
+    T d = std::sqrt(ibar / (delta * xi));
+    double sc = spheroid_scale(double(d), th, double(s.a), double(s.b), double(s.e));
+    worst = std::max(worst, std::abs(sc - 1));
+  }
+  return worst;
+}
+
+TEST(Tightness, GgxIsoSurfaceIsSpheroidFloat) {
+  Rng r(7);
+  double worst = 0;
+  for (int k = 0; k <= 60; ++k) {
+    double alpha = std::pow(10.0, -3.0 * k / 60);  // 1 ... 1e-3
+    worst = std::max(worst, worst_spheroid_error<float>(alpha, r, 4000));
+  }
+  std::printf("  float worst relative spheroid error %.3g\n", worst);
+  EXPECT_LE(worst, 1e-6);
+}
+
+TEST(Tightness, GgxIsoSurfaceIsSpheroidDouble) {
+  Rng r(8);
+  double worst = 0;
+  for (int k = 0; k <= 60; ++k) {
+    double alpha = std::pow(10.0, -2.0 * k / 60);  // 1 ... 1e-2
+    worst = std::max(worst, worst_spheroid_error<double>(alpha, r, 4000));
+  }
+  std::printf("  double worst relative spheroid error %.3g\n", worst);
+  EXPECT_LE(worst, 1e-11);
+}
+
+// Ibar(w) of the glossy VPL <= Phibar G1/(4 cos_i) D(cos(theta/2)), theta = angle(w, wr):
+// arccos(wh.n) >= theta/2 and G2 <= G1 and F <= 1.
+TEST(Tightness, GgxBoundHolds) {
+  Rng r(9);
+  long checked = 0, violations = 0;
+  double worst = 0, tightest = 0;
+  for (int i = 0; i < 1000000; ++i) {
+    double alpha = r.log_range(1e-3, 1);
+    VplD v;
+    v.kind = SLC_KIND_GLOSSY;
+    v.normal = r.unit();
+    v.cos_i = r.u01();
+    v.wi = around(v.normal, v.cos_i, 2 * slc::kPi * r.u());
+    v.alpha = alpha;
+    v.flux = dvec3(r.range(0.1, 1), r.range(0.1, 1), r.range(0.1, 1));
+    v.f0 = dvec3(r.u(), r.u(), r.u());
+    dvec3 wr = slc::mirror_dir(v.wi, v.normal);
+    dvec3 w;
+    if (i % 3 == 0) {
+      w = around(v.normal, r.u01(), 2 * slc::kPi * r.u());
+    } else {  // near wr (in the plane of incidence every other time: equality there)
+      dvec3 x = v.wi - glm::dot(v.wi, wr) * wr;
+      x = glm::length(x) > 1e-9 ? glm::normalize(x) : around(wr, 0, 0);
+      double ang = std::min(slc::kPi, 6 * alpha * r.u());
+      dvec3 y = i % 3 == 1 ? dvec3(0) : glm::cross(wr, x) * (r.u() - 0.5);
+      w = glm::normalize(std::cos(ang) * wr + std::sin(ang) * glm::normalize(x * (r.u() < 0.5 ? 1.0 : -1.0) + y));
+    }
+    if (!(glm::dot(w, v.normal) > 0)) continue;
+    double ibar = slc::max3(slc::vpl_intensity(v, w));
+    double theta = std::atan2(glm::length(glm::cross(w, wr)), glm::dot(w, wr));
+    double bound = slc::max3(v.flux) * slc::ggx_g1_over_cos(v.cos_i, alpha) / 4 * slc::ggx_d(std::cos(theta / 2), alpha);
+    ++checked;
+    if (!(ibar <= bound * (1 + 1e-9))) ++violations, worst = std::max(worst, ibar / bound);
+    tightest = std::max(tightest, ibar / bound);
+  }
+  std::printf("  GGX bound: %ld pairs, max Ibar/bound %.12g\n", checked, tightest);
+  EXPECT_GE(checked, 600000);
+  EXPECT_EQ(violations, 0) << "worst ratio " << worst;
+  EXPECT_GT(tightest, 0.5);  // the bound is not vacuous
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. G1 / cos in the stable form.
+
+double naive_g1_over_cos(double c, double alpha) {
+  double tan2 = (1 - c * c) / (c * c);
+  double lambda = (-1 + std::sqrt(1 + alpha * alpha * tan2)) / 2;
+  return 1 / (1 + lambda) / c;
+}
+
+TEST(G1OverCos, MatchesNaiveLambdaForm) {
+  Rng r(11);
+  long compared = 0;
+  for (int i = 0; i < 200000; ++i) {
+    double alpha = i % 5 == 0 ? 1.0 : r.log_range(1e-4, 1);
+    double c = i % 3 == 0 ? r.log_range(1e-6, 1) : r.u01();
+    double naive = naive_g1_over_cos(c, alpha);
+    if (!std::isfinite(naive)) continue;
+    ++compared;
+    EXPECT_NEAR(slc::ggx_g1_over_cos(c, alpha) / naive, 1, 1e-6) << c << " " << alpha;
+    // Float, against the naive form on the float-rounded inputs.
+    float cf = float(c), af = float(alpha);
+    double naive_f = naive_g1_over_cos(double(cf), double(af));
+    EXPECT_NEAR(double(slc::ggx_g1_over_cos(cf, af)) / naive_f, 1, 1e-6) << c << " " << alpha;
+  }
+  EXPECT_GT(compared, 190000);
+}
+
+TEST(G1OverCos, FiniteAtGrazing) {
+  for (double alpha : {1e-4, 1e-3, 0.1, 1.0}) {
+    for (double c : {1e-6, 0.0}) {
+      double g = slc::ggx_g1_over_cos(c, alpha);
+      float gf = slc::ggx_g1_over_cos(float(c), float(alpha));
+      EXPECT_TRUE(std::isfinite(g) && g > 0) << c << " " << alpha;
+      EXPECT_TRUE(std::isfinite(gf) && gf > 0) << c << " " << alpha;
+      EXPECT_LE(g, 2 / alpha * (1 + 1e-12));  // the limit 2 / alpha at cos_i = 0
+      if (c == 0) { EXPECT_NEAR(g, 2 / alpha, 1e-12 * 2 / alpha); }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Hard cases stay finite.
+
+TEST(HardCases, BoundsFinite) {
+  Rng r(21);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const float fluxes[] = {0.f, 1e-45f, 1e-30f, 1e-6f, 1.f, 1e20f, 1e30f, 3e38f, inf, nan};
+  const float alphas[] = {0.f, 1e-4f, 1e-3f, 0.5f, 1.f};
+  const float cosis[] = {-0.5f, 0.f, 1e-6f, 0.5f, 1.f};  // (-0.5: degenerate input, must stay finite)
+  const float xis[] = {0x1.0p-24f, 0.5f, 1.f};
+  const float deltas[] = {1e-30f, 1e-3f, 1.f, 1e10f};
+  long n = 0;
+  for (int kind : {SLC_KIND_DIFFUSE, SLC_KIND_GLOSSY})
+    for (float flux : fluxes)
+      for (float alpha : alphas)
+        for (float cos_i : cosis)
+          for (float xi : xis)
+            for (float delta : deltas)
+              for (float extent : {1e-3f, 10.f, 1e4f})
+                for (bool sphere : {false, true}) {
+                  VplF v = make_vpl(r, kind, dvec3(r.range(-1, 1), 2, 3) * double(extent), 0.5, std::max(double(cos_i), 1e-7), 1);
+                  v.alpha = alpha, v.cos_i = cos_i;
+                  v.flux = fvec3(flux, flux * 0.5f, flux * 0.25f);
+                  gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, sphere);
+                  ++n;
+                  ASSERT_TRUE(finite_bounds(b)) << "kind " << kind << " flux " << flux << " alpha " << alpha << " cos_i "
+                                                << cos_i << " xi " << xi << " delta " << delta << " extent " << extent;
+                  EXPECT_GE(b.sphere.w, 0.f);
+                  // A sphere is clamped to the scene ball (a spheroid needle may be longer).
+                  const float ball = extent * (1 + slc::kBoundMargin) + slc::kPosMargin * (slc::max3(glm::abs(v.pos)) + extent);
+                  if (b.axis.w == 0.f) { EXPECT_LE(b.sphere.w, ball * (1 + 1e-6f)); }
+                  if (!(flux > 0) || !std::isfinite(flux)) {
+                    EXPECT_EQ(b.sphere.w, 0.f) << "flux " << flux;
+                    EXPECT_EQ(b.axis.w, 0.f);
+                  } else if (flux >= 1e20f && delta <= 1.f) {
+                    EXPECT_NEAR(b.sphere.w, ball, 1e-5 * extent);
+                  }
+                  // A zero-radius volume contains no point but (at most) its centre.
+                  if (b.sphere.w == 0.f) { EXPECT_FALSE(slc::inside_bounds(b, glm::vec3(v.pos) + glm::vec3(extent))); }
+                }
+  EXPECT_GT(n, 10000);
+}
+
+TEST(HardCases, ContributionFinite) {
+  Rng r(22);
+  for (int kind : {SLC_KIND_DIFFUSE, SLC_KIND_GLOSSY})
+    for (float alpha : {1e-4f, 1e-3f, 1.f})
+      for (float cos_i : {1e-6f, 0.5f, 1.f})
+        for (int i = 0; i < 200; ++i) {
+          VplF v = make_vpl(r, kind, dvec3(1, 2, 3), alpha, cos_i, 1);
+          fvec3 wr = slc::mirror_dir(v.wi, v.normal);
+          fvec3 t1, t2;
+          slc::orthonormal_basis(v.normal, t1, t2);
+          const float dmin = 1e-3f;
+          std::vector<fvec3> pts = {
+              v.pos,                                   // d = 0
+              v.pos + 1e-30f * v.normal,               // d -> 0
+              v.pos + 0.5f * wr,                       // mirror direction (alpha 1e-4: the peak)
+              v.pos + 1e-4f * wr,                      // inside dmin along the peak
+              v.pos + 0.5f * glm::normalize(t1 + 1e-6f * v.normal),  // grazing
+              v.pos + 0.5f * t1,                       // tangent
+              v.pos - 0.5f * v.wi,                     // opposite wi (h = 0 if it got through)
+              v.pos + glm::vec3(float(r.u()), float(r.u()), float(r.u())),
+          };
+          for (fvec3 p : pts) {
+            fvec3 nz = r.u() < 0.5 ? -v.normal : fvec3(r.unit());
+            fvec3 wv = fvec3(r.unit());
+            slc::Contribution<float> c = slc::vpl_contribution(v, p, nz, wv, fvec3(0.8f), fvec3(0.5f), alpha, dmin);
+            for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.c[k]) && c.c[k] >= 0) << kind << " " << alpha << " " << cos_i;
+            EXPECT_TRUE(std::isfinite(c.ibar) && c.ibar >= 0);
+            EXPECT_GE(c.d2, dmin * dmin);
+            float wgt = slc::rr_weight(0.1f, c.d2, c.ibar, false);
+            if (slc::rr_accept(0.5f, 0.1f, c.d2, c.ibar)) { EXPECT_TRUE(std::isfinite(wgt)) << wgt; }
+          }
+        }
+}
+
+TEST(Xi, InUnitIntervalAndUniform) {
+  double sum = 0;
+  std::array<long, 16> bins{};
+  const int N = 100000;
+  float lo = 2, hi = -1;
+  for (uint32_t seed : {0u, 1u, 12345u, 0xffffffffu}) {
+    for (uint32_t j = 0; j < uint32_t(N); ++j) {
+      float xi = slc::vpl_xi(seed, j);
+      ASSERT_GT(xi, 0.f);
+      ASSERT_LE(xi, 1.f);
+      lo = std::min(lo, xi), hi = std::max(hi, xi);
+      if (seed == 12345u) {
+        sum += xi;
+        bins[std::min(15, int(xi * 16))]++;
+      }
+    }
+  }
+  EXPECT_GE(lo, 0x1.0p-24f);
+  EXPECT_NEAR(sum / N, 0.5, 1e-2);
+  double chi2 = 0, expect = N / 16.0;
+  for (long b : bins) chi2 += (b - expect) * (b - expect) / expect;
+  std::printf("  xi: mean %.5f chi2(15 dof) %.4f min %.3g max %.7f\n", sum / N, chi2, double(lo), double(hi));
+  EXPECT_LT(chi2, 60);  // p ~ 1e-7 for 15 degrees of freedom
+  EXPECT_GT(hi, 0.9999f);  // the whole of (0, 1] is reached
+  EXPECT_LT(lo, 1e-4f);
+}
+
+TEST(Xi, SeedsGiveDifferentSequences) {
+  const int N = 1000;
+  for (uint32_t s0 = 0; s0 < 20; ++s0) {
+    uint32_t s1 = s0 + 1 + s0 * 7919u;
+    int same = 0;
+    double corr = 0;
+    for (uint32_t j = 0; j < uint32_t(N); ++j) {
+      float a = slc::vpl_xi(s0, j), b = slc::vpl_xi(s1, j);
+      same += a == b;
+      corr += (a - 0.5) * (b - 0.5);
+    }
+    EXPECT_LT(same, 5) << s0 << " " << s1;
+    EXPECT_LT(std::abs(corr / N * 12), 0.15) << "correlated seeds " << s0 << " " << s1;
+  }
+  // Within one seed, different j differ.
+  int repeats = 0;
+  for (uint32_t j = 1; j < 10000; ++j) repeats += slc::vpl_xi(3, j) == slc::vpl_xi(3, j - 1);
+  EXPECT_LT(repeats, 5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Russian roulette unbiasedness.
+
+TEST(RussianRoulette, UnbiasedOverXi) {
+  Rng r(31);
+  int tested = 0;
+  for (int kind : {SLC_KIND_DIFFUSE, SLC_KIND_GLOSSY}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      VplF v = make_vpl(r, kind, dvec3(1, 2, 3), 0.3, 0.7, 1);
+      dvec3 w = kind == SLC_KIND_GLOSSY ? dvec3(slc::mirror_dir(v.wi, v.normal)) : around(dvec3(v.normal), 0.6, 1.0);
+      fvec3 nz = fvec3(-w);
+      const float dmin = 1e-3f;
+      slc::Contribution<float> c0 = contrib_at(v, fvec3(dvec3(v.pos) + w), dmin);
+      // delta such that P(z) = 0.05 .. 0.5 at the point (beyond the deterministic range).
+      double P = 0.05 + 0.45 * trial / 3;
+      float delta = float(c0.ibar / (P * c0.d2));
+      slc::Contribution<float> c = slc::vpl_contribution(v, fvec3(dvec3(v.pos) + w), nz, nz, fvec3(0.7f), fvec3(0.04f), 0.5f, dmin);
+      ASSERT_GT(slc::max3(c.c), 0.f);
+      ASSERT_LT(c.ibar / (delta * c.d2), 1.f);  // not always accepted: the roulette matters
+      dvec3 sum(0);
+      long acc = 0;
+      const int N = 1000000;
+      for (int k = 0; k < N; ++k) {
+        float xi = slc::vpl_xi(777u + trial + 10 * kind, uint32_t(k));
+        if (slc::rr_accept(xi, delta, c.d2, c.ibar)) {
+          sum += dvec3(c.c) * double(slc::rr_weight(delta, c.d2, c.ibar, false));
+          ++acc;
+        }
+      }
+      dvec3 mean = sum / double(N);
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(mean[k] / c.c[k], 1, 1e-2) << "kind " << kind << " P " << P;
+      EXPECT_NEAR(double(acc) / N, P, 0.01);
+      // Fixed range (xi = 1, weight 1): the point lies beyond the range, so it gets nothing.
+      bool fixed = slc::rr_accept(1.0f, delta, c.d2, c.ibar);
+      EXPECT_FALSE(fixed);
+      double fixed_est = fixed ? double(c.c.x) * slc::rr_weight(delta, c.d2, c.ibar, true) : 0;
+      EXPECT_LT(fixed_est, 0.9 * c.c.x) << "fixed-range culling should be biased low here";
+      // Within the fixed range it is exact (always accepted, weight 1), and so is the roulette.
+      float delta_in = float(c.ibar / (2 * c.d2));
+      EXPECT_TRUE(slc::rr_accept(1.0f, delta_in, c.d2, c.ibar));
+      EXPECT_EQ(slc::rr_weight(delta_in, c.d2, c.ibar, true), 1.f);
+      EXPECT_EQ(slc::rr_weight(delta_in, c.d2, c.ibar, false), 1.f);
+      ++tested;
+    }
+  }
+  EXPECT_EQ(tested, 8);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Scale invariance.
+
+TEST(ScaleInvariance, BoundsAndContributionScale) {
+  Rng r(41);
+  long compared = 0, compared_c = 0;
+  for (double s : {1e-3, 1e3}) {
+    for (int i = 0; i < 2000; ++i) {
+      int kind = i & 1;
+      double alpha = r.log_range(1e-3, 1);
+      VplF v = make_vpl(r, kind, dvec3(r.range(-5, 5), r.range(-5, 5), r.range(-5, 5)), alpha, r.u01(),
+                        r.log_range(1e-2, 1e1) * (kind ? alpha * alpha : 1));
+      VplF vs = v;
+      vs.pos = fvec3(dvec3(v.pos) * s);
+      const float xi = slc::vpl_xi(5, uint32_t(i)), delta = 0.1f, extent = 10, dmin = 1e-2f;
+      const float delta_s = float(delta / (s * s)), extent_s = float(extent * s), dmin_s = float(dmin * s);
+      for (bool sphere : {false, true}) {
+        gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, sphere);
+        gpu::VplBounds bs = slc::vpl_bounds<float>(vs, xi, delta_s, extent_s, sphere);
+        ASSERT_EQ(b.axis.w, bs.axis.w);
+        double R = b.sphere.w, L = R + glm::length(dvec3(glm::vec3(b.sphere)));
+        EXPECT_NEAR(bs.sphere.w / s / R, 1, 1e-5);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(bs.sphere[k] / s, b.sphere[k], 1e-5 * L);
+        if (b.axis.w > 0) {
+          EXPECT_NEAR(bs.shape.x / s / b.shape.x, 1, 1e-5);
+          EXPECT_NEAR(bs.shape.y / s / b.shape.y, 1, 1e-5);
+          for (int k = 0; k < 3; ++k) EXPECT_NEAR(bs.axis[k], b.axis[k], 1e-5);
+          for (auto [m, ms] : {std::pair{b.m0, bs.m0}, std::pair{b.m1, bs.m1}, std::pair{b.m2, bs.m2}}) {
+            double scale = glm::length(dvec3(glm::vec3(m)));
+            for (int k = 0; k < 3; ++k) EXPECT_NEAR(ms[k] * s, m[k], 1e-5 * scale);
+            EXPECT_NEAR(ms.w, m.w, 1e-5 * scale * L);
+          }
+        }
+        ++compared;
+      }
+      // Contributions scale by 1 / s^2, Ibar is unchanged, d2 scales by s^2, acceptance agrees.
+      // Double: any alpha. Float: the direction's rounding (~1e-7 rad) moves Ibar by ~1e-7 /
+      // alpha (and |p| 6e-8 of rounding when scaled by s), so float is held to 1e-4 where
+      // alpha >= 0.1 (diffuse: always); the volumes themselves hold 1e-5 in float above.
+      VplD vd = to_double(v), vds = vd;
+      vds.pos = vd.pos * s;
+      bool float_ok = kind == SLC_KIND_DIFFUSE || alpha >= 0.1;
+      for (int k = 0; k < 20; ++k) {
+        // (Points at >= 1 from q: float positions near 5 carry ~3e-7 of absolute rounding.)
+        dvec3 p = dvec3(v.pos) + r.log_range(1, 10) * r.unit();
+        dvec3 nz = r.unit(), wv = r.unit();
+        if (glm::dot(nz, dvec3(v.pos) - p) < 0) nz = -nz;
+        if (glm::dot(wv, nz) < 0) wv = -wv;
+        auto c = slc::vpl_contribution(vd, p, nz, wv, dvec3(0.6), dvec3(0.3), 0.4, double(dmin));
+        auto cs = slc::vpl_contribution(vds, p * s, nz, wv, dvec3(0.6), dvec3(0.3), 0.4, double(dmin) * s);
+        EXPECT_NEAR(cs.d2 / (s * s) / c.d2, 1, 1e-12);
+        EXPECT_NEAR(cs.ibar, c.ibar, 1e-9 * c.ibar);
+        EXPECT_EQ(slc::rr_accept(double(xi), double(delta), c.d2, c.ibar),
+                  slc::rr_accept(double(xi), double(delta) / (s * s), cs.d2, cs.ibar) ) << "borderline?";
+        for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(cs.c[ch] * s * s, c.c[ch], 1e-9 * c.c[ch]);
+        // Float: away from the horizons, where I ~ cos_o turns 1e-7 of rounding into any ratio.
+        dvec3 wdir = glm::normalize(p - dvec3(v.pos));
+        if (!float_ok || glm::dot(wdir, dvec3(v.normal)) < 0.05 || glm::dot(-wdir, nz) < 0.05) continue;
+        fvec3 pf(p), pfs(dvec3(pf) * s);
+        auto cf = slc::vpl_contribution(v, pf, fvec3(nz), fvec3(wv), fvec3(0.6f), fvec3(0.3f), 0.4f, dmin);
+        auto cfs = slc::vpl_contribution(vs, pfs, fvec3(nz), fvec3(wv), fvec3(0.6f), fvec3(0.3f), 0.4f, dmin_s);
+        EXPECT_NEAR(cfs.d2 / (s * s), cf.d2, 1e-5 * cf.d2);
+        EXPECT_NEAR(cfs.ibar, cf.ibar, 1e-4 * cf.ibar);
+        for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(double(cfs.c[ch]) * s * s, cf.c[ch], 1e-4 * cf.c[ch]);
+        ++compared_c;
+      }
+    }
+  }
+  EXPECT_GT(compared_c, 5000);
+  EXPECT_EQ(compared, 8000);
+}
+
+}  // namespace

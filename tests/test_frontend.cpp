@@ -1,0 +1,134 @@
+// The front end: radiometry of the RSM, the GPU reference against a double-precision CPU
+// oracle, the CLI's handling of bad input.
+#include "gpu.h"
+#include "images.h"
+#include "slc_math.h"
+
+#include <cstdlib>
+#include <fmt/core.h>
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+
+using namespace slc;
+using namespace slc::test;
+
+static std::string fixture(const char* name) { return std::string(SLC_SOURCE_DIR) + "/tests/data/scenes/" + name; }
+
+// Renders one frame with BACKEND and returns the frontend for read-backs (caller destroys).
+static Frontend frame_with(const Scene& scene, const FrameSettings& s, const char* backend) {
+  Device& d = device();
+  Frontend f = create_frontend(d, scene, s, scene_effects(scene));
+  auto b = create_backend(d, backend, f.layout, {});
+  GpuTimer timer = create_timer(d, 64);
+  render_frame(d, f, *b, timer, false);
+  destroy_timer(d, timer);
+  return f;
+}
+
+// Flux through the spot's cone: 2 pi int_0^cutoff I(theta) sin(theta) dtheta.
+static double analytic_flux(double intensity, double beam, double cutoff) {
+  const int n = 200000;
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    double t = (i + 0.5) * cutoff / n;
+    sum += spot_falloff(std::cos(t), beam, cutoff) * std::sin(t);
+  }
+  return 2 * kPi * intensity * sum * cutoff / n;
+}
+
+TEST(Frontend, VplFluxSumsToTheSpotFlux) {
+  Scene scene = load_scene(fixture("flux-plane.json"));
+  Frontend f = frame_with(scene, small_frame(scene, 64, 36, 256, 1), "reference");
+  std::vector<gpu::Vpl> vpls = read_vpls(f);
+  VplCounts counts = read_counts(f);
+  destroy_frontend(f);
+  ASSERT_GT(vpls.size(), 40000u);
+  EXPECT_EQ(counts.vpls + counts.texels_dropped, 256u * 256u) << "every texel is a VPL or counted as dropped";
+  glm::dvec3 sum(0);
+  for (auto& v : vpls) sum += glm::dvec3(glm::vec3(v.flux));
+  const SpotLight& l = scene.light;
+  double beam = glm::radians(double(l.beam_deg)), cutoff = glm::radians(double(l.cutoff_deg));
+  for (int c = 0; c < 3; ++c) {
+    double expected = analytic_flux(l.intensity[c], beam, cutoff);
+    EXPECT_NEAR(sum[c] / expected, 1.0, 0.005) << "channel " << c << ": VPLs " << sum[c] << " W, analytic " << expected << " W";
+  }
+}
+
+// The exact VPL sum in double precision over the G-buffer and VPLs the GPU used.
+TEST(Frontend, ReferenceMatchesCpuOracle) {
+  Scene scene = load_scene("cornell-box");
+  FrameSettings s = small_frame(scene, 64, 36, 40, 1);  // 40^2 texels: ~1000 VPLs
+  Frontend f = frame_with(scene, s, "reference");
+  std::vector<gpu::Vpl> vpls = read_vpls(f);
+  std::vector<gpu::GSample> samples = read_samples(f);
+  std::vector<glm::vec4> shading = read_shading(f);
+  glm::dvec3 eye(glm::vec3(f.data.eye));
+  destroy_frontend(f);
+  ASSERT_GT(vpls.size(), 800u);
+  double num = 0, den = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const gpu::GSample& g = samples[i];
+    if (!(g.pos_depth.w > 0)) continue;
+    const Material& m = scene.materials[size_t(g.normal_mat.w)];
+    glm::dvec3 p(glm::vec3(g.pos_depth)), n(glm::vec3(g.normal_mat));
+    glm::dvec3 sum(0);
+    for (auto& v : vpls)
+      sum += vpl_contribution(unpack_vpl<double>(v), p, n, glm::normalize(eye - p), glm::dvec3(m.diffuse),
+                              glm::dvec3(m.f0), std::max(double(m.alpha), SLC_ALPHA_MIN), double(s.dmin)).c;
+    glm::dvec3 gpu(glm::vec3(shading[i]));
+    num += glm::dot(gpu - sum, gpu - sum), den += glm::dot(sum, sum);
+  }
+  ASSERT_GT(den, 0);
+  EXPECT_LT(std::sqrt(num / den), 1e-4);
+}
+
+// The CLI: one clear message naming the field and value, a non-zero exit, no output left.
+struct CliCase {
+  const char* args;
+  const char* message;
+};
+
+class BadInput : public ::testing::TestWithParam<CliCase> {};
+
+TEST_P(BadInput, FailsCleanly) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / ("slc_bad_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                                              "_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string out = (dir / "r.json").string(), images = (dir / "img").string(), log = (dir / "log.txt").string();
+  std::string args = GetParam().args;
+  if (args.find("--frames") == std::string::npos) args += " --frames 1 --warmup 0";
+  std::string cmd = fmt::format("\"{}\" run {} --out {} --images {} > {} 2>&1", getenv("SLC_BIN"), args, out, images, log);
+  int status = std::system(cmd.c_str());
+  std::ifstream file(log);
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(status, 0) << cmd;
+  EXPECT_NE(text.find(GetParam().message), std::string::npos) << "output: " << text;
+  EXPECT_FALSE(fs::exists(out)) << "a results file was left behind";
+  EXPECT_FALSE(fs::exists(images)) << "images were left behind";
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cli, BadInput,
+    ::testing::Values(CliCase{"--resolution 0x36", "--resolution: 0x36"}, CliCase{"--resolution 64", "--resolution: 64"},
+                      CliCase{"--backend nope --resolution 16x16 --rsm 4", "--backend: nope"},
+                      CliCase{"--device 99 --resolution 16x16 --rsm 4", "--device: 99"},
+                      CliCase{"--device nosuchgpu --resolution 16x16 --rsm 4", "--device: nosuchgpu"},
+                      CliCase{"--scene /nonexistent/scene.json", "/nonexistent/scene.json"},
+                      CliCase{"--scene " SLC_SOURCE_DIR "/tests/data/scenes/malformed.json", "malformed.json"},
+                      CliCase{"--scene " SLC_SOURCE_DIR "/tests/data/scenes/missing-mesh.json", "missing-mesh.json"},
+                      CliCase{"--scene " SLC_SOURCE_DIR "/tests/data/scenes/unknown-field.json", "unknown-field.json"},
+                      CliCase{"--rsm 0 --resolution 16x16", "--rsm: 0"},
+                      CliCase{"--rsm -3 --resolution 16x16", "--rsm: -3"},
+                      CliCase{"--error-bound -1 --resolution 16x16 --rsm 4", "--error-bound: -1"},
+                      CliCase{"--error-bound nan --resolution 16x16 --rsm 4", "--error-bound"},
+                      CliCase{"--range sometimes --resolution 16x16 --rsm 4", "--range: sometimes"},
+                      CliCase{"--bounds cube --resolution 16x16 --rsm 4", "--bounds: cube"},
+                      CliCase{"--alpha 1.5 --scene glossy-ring --resolution 16x16 --rsm 4", "--alpha: 1.5"},
+                      CliCase{"--interleave 0 --resolution 16x16 --rsm 4", "--interleave: 0"},
+                      CliCase{"--frames 0 --resolution 16x16 --rsm 4", "--frames: 0"},
+                      CliCase{"--frames 1 --warmup -1 --resolution 16x16 --rsm 4", "--warmup: -1"},
+                      CliCase{"--effects sparkle --resolution 16x16 --rsm 4", "--effects: sparkle"}));
