@@ -24,8 +24,8 @@ void write_exr(const std::string& path, int width, int height, const std::vector
   try {
     Imf::Header header(width, height);
     Imf::FrameBuffer frame;
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c) {
+    const char* names[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c) {
       header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
       frame.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(rgba.data() + c), 16, size_t(16) * width));
     }
@@ -47,10 +47,10 @@ std::vector<float> read_exr(const std::string& path, int& width, int& height) {
     height = window.max.y - window.min.y + 1;
     std::vector<float> rgba(size_t(width) * height * 4, 1.0f);
     Imf::FrameBuffer frame;
-    const char* names[3] = {"R", "G", "B"};
+    const char* names[4] = {"R", "G", "B", "A"};
     char* base = (char*)(rgba.data()) - (size_t(window.min.x) + size_t(window.min.y) * width) * 16;
-    for (int c = 0; c < 3; ++c)
-      frame.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * 4, 16, size_t(16) * width));
+    for (int c = 0; c < 4; ++c)
+      frame.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * 4, 16, size_t(16) * width, 1, 1, c == 3 ? 1.0 : 0.0));
     file.setFrameBuffer(frame);
     file.readPixels(window.min.y, window.max.y);
     return rgba;

@@ -5,7 +5,8 @@
 
 namespace slc {
 
-// RGBA: 4 floats per pixel, rows from the top; the EXR holds R, G, B as 32-bit float.
+// RGBA: 4 floats per pixel, rows from the top; the EXR holds R, G, B, A as 32-bit float
+// (A: 1 where the pixel has geometry).
 void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba);
 std::vector<float> read_exr(const std::string& path, int& width, int& height);
 // Writes to PATH.tmp, then renames over PATH.

@@ -3,6 +3,7 @@
 #include "error.h"
 #include "images.h"
 #include "run.h"
+#include "sweep.h"
 #include "vk.h"
 
 #include <CLI/CLI.hpp>
@@ -80,6 +81,18 @@ int main(int argc, char** argv) {
   bool no_errors = false;
   run->add_flag("--no-errors", no_errors, "skip the reference and the error metrics");
 
+  run->add_option("--seeds", o.seeds, "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ...")->capture_default_str();
+
+  SweepOptions sw;
+  auto* sweep_cmd = app.add_subcommand("sweep", "run every configuration of a plan (scripts/plans/)");
+  sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required();
+  sweep_cmd->add_option("--out", sw.out, "results JSON, rewritten after every run")->required();
+  sweep_cmd->add_option("--images", sw.images, "folder for the EXR images of every run");
+  sweep_cmd->add_option("--assets", sw.assets, "folder with the scene assets (else SLC_ASSETS)");
+  sweep_cmd->add_option("--device", device, "device index or name substring");
+  sweep_cmd->add_flag("--resume", sw.resume, "keep the runs already in --out and do the rest");
+  sweep_cmd->add_flag("--validation", validation, "enable the Khronos validation layer");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -90,6 +103,20 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("devices")) {
       print_devices();
       return 0;
+    }
+    if (app.got_subcommand("sweep")) {
+      expand_plan(sw.plan);  // a bad plan fails before any device work
+      Device d = create_device(device, validation);
+      int failed = 0;
+      try {
+        failed = sweep(d, sw);
+      } catch (...) {
+        destroy_device(d);
+        throw;
+      }
+      destroy_device(d);
+      if (failed) fmt::print(stderr, "slcbench: {} runs failed (recorded in {})\n", failed, sw.out);
+      return failed ? 2 : 0;
     }
     if (!resolution.empty()) parse_resolution(resolution, o);
     if (run->count("--rsm")) o.rsm = given.rsm;

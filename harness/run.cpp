@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <ctime>
 #include <fmt/core.h>
 
@@ -143,6 +144,16 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
   return r;
 }
 
+static std::string reference_cache_folder;
+void set_reference_cache(const std::string& folder) { reference_cache_folder = folder; }
+
+// FNV-1a: a stable file name for a cache key.
+static uint64_t fnv1a(const std::string& text) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
   static std::map<std::string, Rendered> cache;
   // The exact sum does not depend on xi, delta or the bound type.
@@ -150,9 +161,25 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
   std::string key = fmt::format("{}|{}|{}x{}|{}|{}|{}|{}{}{}", scene.path, scene.name, s.width, s.height, s.rsm,
                                 s.interleave, s.dmin, effects.direct, effects.diffuse, effects.glossy);
   for (auto& m : scene.materials) key += fmt::format("|{}", m.alpha);
+  key += "|" + device.info.name + "|" + device.info.driver + "|" + std::to_string(fnv1a(std::string(
+             reinterpret_cast<const char*>(scene.vertices.data()), scene.vertices.size() * sizeof(Vertex))));
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, render(device, scene, s, effects, "reference", {}, 1, 0)).first;
-  return it->second;
+  if (it != cache.end()) return it->second;
+  std::string stem = reference_cache_folder.empty() ? ""
+                     : fmt::format("{}/{}_{:016x}", reference_cache_folder, scene.name, fnv1a(key));
+  Rendered r;
+  if (!stem.empty() && std::filesystem::exists(stem + "_final.exr")) {
+    int w = 0, h = 0;
+    r.indirect = read_exr(stem + "_indirect.exr", w, h);
+    r.final_image = read_exr(stem + "_final.exr", w, h);
+  } else {
+    r = render(device, scene, s, effects, "reference", {}, 1, 0);
+    if (!stem.empty()) {
+      write_exr(stem + "_indirect.exr", s.width, s.height, r.indirect);
+      write_exr(stem + "_final.exr", s.width, s.height, r.final_image);
+    }
+  }
+  return cache.emplace(key, std::move(r)).first->second;
 }
 
 json device_json(const Device& d) {
@@ -210,6 +237,25 @@ static json time_stats(std::vector<double> v) {
   return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
 }
 
+// Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...
+static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects, const std::string& backend,
+                      const RunOptions& o, const Rendered& ref) {
+  json out = json::array();
+  std::vector<double> sum(ref.indirect.size(), 0.0);
+  std::vector<float> mean(ref.indirect.size());
+  for (int k = 1; k <= o.seeds; ++k) {
+    s.seed = o.seed + uint32_t(k - 1);
+    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0);
+    for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
+    if ((k & (k - 1)) != 0) continue;
+    for (size_t i = 0; i < sum.size(); ++i) mean[i] = float(sum[i] / k);
+    json e = error_json(image_error(mean, ref.indirect));
+    e["k"] = k;
+    out.push_back(e);
+  }
+  return out;
+}
+
 static const std::vector<std::string> kFrontPasses{"gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
 
 std::vector<json> run_all(Device& device, const RunOptions& o) {
@@ -236,7 +282,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
     run["parameters"] = {{"width", settings.width}, {"height", settings.height}, {"rsm", settings.rsm},
                          {"interleave", settings.interleave}, {"error_bound", settings.delta},
                          {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
-                         {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup},
+                         {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
                          {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
                          {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
                          {"cluster_slices", o.backend.cluster_slices}};
@@ -290,6 +336,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
         const Rendered& iref = reference_for(device, scene, settings, effects);
         err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, iref.indirect));
       }
+      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, ref);
       run["error"] = err;
       add("error", error_image(r.indirect, ref.indirect));
       if (!stem.empty()) {

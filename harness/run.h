@@ -23,6 +23,7 @@ struct RunOptions {
   uint32_t seed = 1;
   std::string range = "stochastic", bounds = "ellipsoid", effects;
   int frames = 5, warmup = 1;
+  int seeds = 1;  // > 1: also the error of the K-seed mean image, K = 1, 2, 4, ... <= seeds
   BackendOptions backend;
   std::string images;  // folder for EXR images; empty: none
   bool errors = true;  // compare against the exact (and the interleaved) reference
@@ -52,7 +53,9 @@ void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer
 Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
                 const std::string& backend, const BackendOptions& options, int frames, int warmup);
 
-// Exact reference (no culling) of a configuration, cached in memory by everything it depends on.
+// Exact reference (no culling) of a configuration, cached by everything it depends on: in
+// memory, and on disk under the folder set here (empty: memory only).
+void set_reference_cache(const std::string& folder);
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings settings, const Effects& effects);
 
 nlohmann::json device_json(const Device& device);
