@@ -60,3 +60,19 @@ target_link_libraries(slcbench PRIVATE slc CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)
+
+# The scene loader under libFuzzer (clang only): a bounded run is a test.
+option(SLC_FUZZ "Build the libFuzzer target for the scene loader (needs clang)" OFF)
+if(SLC_FUZZ)
+  add_executable(fuzz_scene tests/fuzz/fuzz_scene.cpp harness/scene.cpp)
+  target_include_directories(fuzz_scene PRIVATE harness shaders)
+  target_compile_definitions(fuzz_scene PRIVATE SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_scene PRIVATE glm::glm nlohmann_json::nlohmann_json assimp::assimp)
+  set(SLC_FUZZ_SECONDS 60 CACHE STRING "Length of the fuzz test")
+  add_test(NAME fuzz_scene COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
+    sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && \"$0\" -max_total_time=${SLC_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \"$1\" \"$2\""
+    $<TARGET_FILE:fuzz_scene> ${CMAKE_BINARY_DIR}/fuzz_corpus ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus)
+  set_tests_properties(fuzz_scene PROPERTIES LABELS unit TIMEOUT 600)
+endif()

@@ -68,7 +68,7 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
 
   VkDeviceSize slots = f.layout.vpl_slots, shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
   f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
-  f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
+  if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
   f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
   f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
   f.counts = create_buffer(device, 16 * sizeof(uint32_t), true);
@@ -88,13 +88,26 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   raster.vertex_stride = sizeof(Vertex);
   raster.vertex_attributes = 2;
   f.raster = create_graphics_pipeline(device, raster, {}, sizeof(RasterPush));
-  f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
-                                       {effects.diffuse, effects.glossy});
-  f.compact = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
-  f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
+  f.pipelines.push_back("raster");
+  // Only the passes of the run's effects get pipelines: no VPL passes without a VPL lobe, no
+  // spheroid setup without the glossy lobe (GLOSSY_ON = 0 compiles it out), no direct light.
+  if (lobes > 0) {
+    std::string kinds = std::string(effects.diffuse ? "diffuse" : "") + (effects.diffuse && effects.glossy ? "+" : "") +
+                        (effects.glossy ? "glossy" : "");
+    f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
+                                         {effects.diffuse, effects.glossy});
+    f.compact = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
+    f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
+    f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
+                                           effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
+  }
   f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", {kBuf, kImg, kImg, kBuf}, 0);
   f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0);
-  f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
+  f.pipelines.insert(f.pipelines.end(), {"interleave", "resolve"});
+  if (effects.direct) {
+    f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
+    f.pipelines.push_back("direct_light");
+  }
 
   set_frame(f, scene, s.seed);
   return f;
@@ -194,25 +207,30 @@ void record_front(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
   rasterize(cmd, f, f.gbuf_pos, f.gbuf_normal, f.gbuf_depth,
             {f.data.view_proj, glm::vec4(glm::vec3(f.data.eye), 0), glm::vec4(f.camera_forward, 0)});
   timer_end(cmd, timer);
-  timer_begin(cmd, timer, "rsm");
-  rasterize(cmd, f, f.rsm_pos, f.rsm_normal, f.rsm_depth,
-            {f.data.light_view_proj, glm::vec4(glm::vec3(f.data.light_pos), 1), f.data.light_dir});
-  timer_end(cmd, timer);
+  bool vpls = f.generate.pipeline != VK_NULL_HANDLE;
+  if (vpls || f.effects.direct) {  // the RSM makes the VPLs and is the spot's shadow map
+    timer_begin(cmd, timer, "rsm");
+    rasterize(cmd, f, f.rsm_pos, f.rsm_normal, f.rsm_depth,
+              {f.data.light_view_proj, glm::vec4(glm::vec3(f.data.light_pos), 1), f.data.light_dir});
+    timer_end(cmd, timer);
+  }
   pass_barrier(cmd);
 
-  timer_begin(cmd, timer, "vpl_generate");
-  bind(d, cmd, f.generate, {f.frame, f.rsm_pos, f.rsm_normal, f.materials, f.candidates, f.counts});
-  vkCmdDispatch(cmd, groups(rsm, SLC_GROUP_2D), groups(rsm, SLC_GROUP_2D), 1);
-  pass_barrier(cmd);
-  bind(d, cmd, f.compact, {f.frame, f.candidates, f.vpls, f.counts});
-  vkCmdDispatch(cmd, 1, 1, 1);
-  timer_end(cmd, timer);
-  pass_barrier(cmd);
+  if (vpls) {
+    timer_begin(cmd, timer, "vpl_generate");
+    bind(d, cmd, f.generate, {f.frame, f.rsm_pos, f.rsm_normal, f.materials, f.candidates, f.counts});
+    vkCmdDispatch(cmd, groups(rsm, SLC_GROUP_2D), groups(rsm, SLC_GROUP_2D), 1);
+    pass_barrier(cmd);
+    bind(d, cmd, f.compact, {f.frame, f.candidates, f.vpls, f.counts});
+    vkCmdDispatch(cmd, 1, 1, 1);
+    timer_end(cmd, timer);
+    pass_barrier(cmd);
 
-  timer_begin(cmd, timer, "vpl_bounds");
-  bind(d, cmd, f.vpl_bounds, {f.frame, f.vpls, f.counts, f.bounds});
-  vkCmdDispatch(cmd, groups(l.vpl_slots, SLC_GROUP_1D), 1, 1);
-  timer_end(cmd, timer);
+    timer_begin(cmd, timer, "vpl_bounds");
+    bind(d, cmd, f.vpl_bounds, {f.frame, f.vpls, f.counts, f.bounds});
+    vkCmdDispatch(cmd, groups(l.vpl_slots, SLC_GROUP_1D), 1, 1);
+    timer_end(cmd, timer);
+  }
   timer_begin(cmd, timer, "interleave");
   bind(d, cmd, f.interleave, {f.frame, f.gbuf_pos, f.gbuf_normal, f.samples});
   vkCmdDispatch(cmd, groups(l.shading_width, SLC_GROUP_2D), groups(l.shading_height, SLC_GROUP_2D), 1);

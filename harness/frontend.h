@@ -31,6 +31,8 @@ struct Frontend {
   Buffer frame, vertices, materials, candidates, vpls, counts, bounds, samples, shading, stats;
   Buffer direct, indirect, final_image;  // screen layout, host visible
   Pipeline raster, generate, compact, vpl_bounds, interleave, resolve, direct_light;
+  // Names of the pipelines created, with their variant: passes of a disabled effect get none.
+  std::vector<std::string> pipelines;
 };
 
 Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects);

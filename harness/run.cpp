@@ -45,25 +45,33 @@ FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
   return s;
 }
 
+static Effects parse_effects(const std::vector<std::string>& names, const std::string& field) {
+  Effects e{false, false, false};
+  for (const std::string& item : names) {
+    if (item == "direct") e.direct = true;
+    else if (item == "diffuse") e.diffuse = true;
+    else if (item == "glossy") e.glossy = true;
+    else throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", field, item));
+  }
+  return e;
+}
+
 Effects effects_for(const Scene& scene, const RunOptions& o) {
-  Effects e;
-  e.glossy = has_glossy(scene);
-  e.diffuse = false;
-  for (auto& m : scene.materials) e.diffuse |= std::max({m.diffuse.x, m.diffuse.y, m.diffuse.z}) > 0;
   if (!o.effects.empty()) {
-    e = Effects{false, false, false};
+    std::vector<std::string> items;
     size_t start = 0;
-    while (start <= o.effects.size()) {
+    while (true) {
       size_t end = o.effects.find(',', start);
-      std::string item = o.effects.substr(start, end == std::string::npos ? std::string::npos : end - start);
-      if (item == "direct") e.direct = true;
-      else if (item == "diffuse") e.diffuse = true;
-      else if (item == "glossy") e.glossy = true;
-      else throw Error(fmt::format("--effects: {}: unknown effect (direct, diffuse, glossy)", item));
+      items.push_back(o.effects.substr(start, end == std::string::npos ? std::string::npos : end - start));
       if (end == std::string::npos) break;
       start = end + 1;
     }
+    return parse_effects(items, "--effects");
   }
+  if (!scene.effects.empty()) return parse_effects(scene.effects, scene.path + ": effects");
+  Effects e;
+  e.diffuse = has_diffuse(scene);
+  e.glossy = has_glossy(scene);
   return e;
 }
 
@@ -108,6 +116,7 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
     r.indirect = read_rgba(f.indirect, pixels);
     r.final_image = read_rgba(f.final_image, pixels);
     r.vpls = read_counts(f);
+    r.pipelines = f.pipelines;
     r.report = backend->report();
     r.has_stats = backend->has_stats();
     if (r.has_stats) {
@@ -287,6 +296,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
                          {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
                          {"cluster_slices", o.backend.cluster_slices}};
     run["passes"] = r.passes;
+    run["pipelines"] = r.pipelines;
     json times = json::object();
     std::vector<double> frame_total, backend_total;
     for (auto& pass : r.passes) {

@@ -33,7 +33,8 @@ struct RunOptions {
 struct Rendered {
   std::vector<float> direct, indirect, final_image, counts;  // counts: R tested, G false positives, B accepted
   std::vector<std::map<std::string, double>> frame_times;  // per timed frame: pass -> ms
-  std::vector<std::string> passes;
+  std::vector<std::string> passes;     // timed passes, in order
+  std::vector<std::string> pipelines;  // created by the front end (Frontend::pipelines)
   VplCounts vpls;
   double vpls_per_pixel = 0, fp_vpls_per_pixel = 0;
   size_t covered_pixels = 0;
@@ -44,6 +45,8 @@ struct Rendered {
 
 Scene prepare_scene(const RunOptions& options);
 FrameSettings frame_settings(const Scene& scene, const RunOptions& options);
+// --effects if given, else the scene's "effects", else what its materials call for: diffuse
+// and glossy VPLs where a triangle's material has that lobe, direct light always.
 Effects effects_for(const Scene& scene, const RunOptions& options);
 
 // Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.

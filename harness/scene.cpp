@@ -149,8 +149,16 @@ struct PathTracker : json::json_sax_t {
 
   std::string path() const {
     std::string p;
-    for (const Level& l : levels)
-      p += l.array ? "[" + std::to_string(l.index) + "]" : (p.empty() ? "" : ".") + l.key;
+    for (const Level& l : levels) {  // appends only: GCC 12 warns falsely (-Wrestrict) on "[" + s
+      if (l.array) {
+        p += '[';
+        p += std::to_string(l.index);
+        p += ']';
+      } else {
+        if (!p.empty()) p += '.';
+        p += l.key;
+      }
+    }
     return p;
   }
   bool value() {
@@ -321,31 +329,76 @@ std::vector<Vertex> torus(const Node& m, float material) {
   return out;
 }
 
-// Next to the scene file first, then in the asset folder (ASSETS, or $SLC_ASSETS if empty).
-fs::path find_mesh_file(const Node& f, const fs::path& scene_dir, std::string assets) {
+// Next to the scene file first, then in the asset folder (ASSETS, or $SLC_ASSETS if empty):
+// DIR/name, or DIR/<file name> when DIR is the asset's own folder (--assets .../sponza).
+// SOURCE (the mesh's "source" text) says where to get a missing file.
+fs::path find_mesh_file(const Node& f, const fs::path& scene_dir, std::string assets,
+                        const std::string& source) {
   fs::path name = f.string();
+  std::string hint = source.empty() ? "" : " It is " + source + ".";
   if (name.is_absolute()) {
-    f.require(fs::is_regular_file(name), "not found");
+    if (!fs::is_regular_file(name)) f.fail(f.v.dump() + " not found." + hint);
     return name;
   }
   if (assets.empty() && std::getenv("SLC_ASSETS")) assets = std::getenv("SLC_ASSETS");
   std::string looked = (scene_dir / name).string();
   if (fs::is_regular_file(scene_dir / name)) return scene_dir / name;
   if (!assets.empty()) {
-    if (fs::is_regular_file(fs::path(assets) / name)) return fs::path(assets) / name;
+    for (const fs::path& p : {fs::path(assets) / name, fs::path(assets) / name.filename()})
+      if (fs::is_regular_file(p)) return p;
     looked += " and " + (fs::path(assets) / name).string();
   } else {
     looked += " (no asset folder is set)";
   }
   f.fail(f.v.dump() + " not found; looked for " + looked +
          ". Assets such as sponza and bunny come from the asset folder given by --assets DIR "
-         "or the SLC_ASSETS environment variable");
+         "or the SLC_ASSETS environment variable (DIR holds " + name.string() +
+         "; assets are never part of the project)." + hint);
 }
 
-std::vector<Vertex> mesh_file(const Node& m, float material, const fs::path& scene_dir,
-                              const std::string& assets) {
+std::string names_of(const std::vector<Material>& materials) {
+  std::string names;
+  for (const Material& x : materials) names += (names.empty() ? "" : ", ") + x.name;
+  return names;
+}
+
+// The scene material named by N (a string), as the float index a vertex carries.
+float material_index(const Node& n, const std::vector<Material>& materials) {
+  std::string name = n.string();
+  auto it = std::find_if(materials.begin(), materials.end(),
+                         [&](const Material& x) { return x.name == name; });
+  if (it == materials.end())
+    n.fail(n.v.dump() + " is not in materials (" + names_of(materials) + ")");
+  return float(it - materials.begin());
+}
+
+// A mesh file's triangles. The scene material of each: the mesh's "material", or, with
+// "materials", the entry for the file's own material name, else the "*" entry.
+std::vector<Vertex> mesh_file(const Node& m, const std::vector<Material>& materials,
+                              const fs::path& scene_dir, const std::string& assets) {
   Node f = m.at("file");
-  fs::path path = find_mesh_file(f, scene_dir, assets);
+  auto given_map = m.get("materials");
+  auto given_one = m.get("material");
+  if (given_map && given_one)
+    given_one->fail("give either material (one for the whole file) or materials (a map from "
+                    "the file's material names), not both");
+  std::map<std::string, float> map;
+  std::optional<float> single, rest;
+  if (given_map) {
+    Node mm = *given_map;
+    if (!mm.v.is_object() || mm.v.empty())
+      mm.fail(mm.v.dump() + " must be an object from the file's material names (or \"*\" for "
+              "the rest) to scene materials");
+    for (auto& [key, value] : mm.v.items()) {
+      float index = material_index(mm.child(value, key), materials);
+      if (key == "*") rest = index;
+      else map[key] = index;
+    }
+  } else {
+    single = material_index(m.at("material"), materials);
+  }
+  std::string source = m.get("source") ? m.at("source").string() : "";
+  fs::path path = find_mesh_file(f, scene_dir, assets, source);
   Assimp::Importer importer;
   const aiScene* ai = importer.ReadFile(
       path.string(), aiProcess_Triangulate | aiProcess_GenSmoothNormals |
@@ -354,9 +407,34 @@ std::vector<Vertex> mesh_file(const Node& m, float material, const fs::path& sce
   if (!ai || (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
     f.fail(f.v.dump() + ": assimp cannot read " + path.string() + ": " +
            importer.GetErrorString());
+
+  // The file's material names; a map entry for a name the file lacks is a typo.
+  std::vector<std::string> file_names(ai->mNumMaterials);
+  std::string listed;
+  for (unsigned i = 0; i < ai->mNumMaterials; ++i) {
+    file_names[i] = ai->mMaterials[i]->GetName().C_Str();
+    listed += (listed.empty() ? "" : ", ") + file_names[i];
+  }
+  for (auto& [key, index] : map)
+    if (std::find(file_names.begin(), file_names.end(), key) == file_names.end())
+      given_map->child(given_map->v[key], key)
+          .fail("\"" + key + "\" is not a material of " + path.filename().string() + " (it has: " +
+                listed + ")");
+  auto scene_material = [&](const aiMesh* mesh) {
+    if (single) return *single;
+    const std::string& name = mesh->mMaterialIndex < file_names.size()
+                                  ? file_names[mesh->mMaterialIndex] : std::string();
+    if (auto it = map.find(name); it != map.end()) return it->second;
+    if (!rest)
+      given_map->fail("has no entry for \"" + name + "\", a material of " +
+                      path.filename().string() + ", and no \"*\" entry for the rest");
+    return *rest;
+  };
+
   std::vector<Vertex> out;
   for (unsigned i = 0; i < ai->mNumMeshes; ++i) {
     const aiMesh* mesh = ai->mMeshes[i];
+    float material = scene_material(mesh);
     for (unsigned k = 0; k < mesh->mNumFaces; ++k) {
       const aiFace& face = mesh->mFaces[k];
       if (face.mNumIndices != 3) continue;  // points and lines left over from triangulation
@@ -468,6 +546,20 @@ RenderSettings render(const Node& n) {
   return r;
 }
 
+// "effects": a non-empty list of distinct names from direct, diffuse, glossy.
+std::vector<std::string> effects(const Node& n) {
+  size_t count = n.array(0);
+  std::vector<std::string> out;
+  for (size_t i = 0; i < count; ++i) {
+    std::string e = n[i].string();
+    n[i].require(e == "direct" || e == "diffuse" || e == "glossy",
+                 "is not an effect (direct, diffuse, glossy)");
+    n[i].require(std::find(out.begin(), out.end(), e) == out.end(), "is listed twice");
+    out.push_back(e);
+  }
+  return out;
+}
+
 std::vector<Vertex> mesh(const Node& m, const Scene& scene, const std::string& assets) {
   if (!m.v.is_object()) m.fail(m.v.dump() + " must be an object");
   std::string type = m.at("type").string();
@@ -476,7 +568,7 @@ std::vector<Vertex> mesh(const Node& m, const Scene& scene, const std::string& a
       {"box", {}},
       {"sphere", {"center", "radius", "segments"}},
       {"torus", {"center", "axis", "major_radius", "minor_radius", "segments", "tube_segments"}},
-      {"mesh", {"file"}}};
+      {"mesh", {"file", "materials", "source"}}};
   auto type_keys = kTypeKeys.find(type);
   if (type_keys == kTypeKeys.end())
     m.at("type").fail(m.at("type").v.dump() + " is not a type (box, mesh, quad, sphere, torus)");
@@ -485,23 +577,17 @@ std::vector<Vertex> mesh(const Node& m, const Scene& scene, const std::string& a
   m.object(keys);
   if (auto name = m.get("name")) name->string();
 
-  Node mat = m.at("material");
-  std::string mat_name = mat.string();
-  auto it = std::find_if(scene.materials.begin(), scene.materials.end(),
-                         [&](const Material& x) { return x.name == mat_name; });
-  if (it == scene.materials.end()) {
-    std::string names;
-    for (const Material& x : scene.materials) names += (names.empty() ? "" : ", ") + x.name;
-    mat.fail(mat.v.dump() + " is not in materials (" + names + ")");
-  }
-  float index = float(it - scene.materials.begin());
-
   fs::path scene_dir = fs::absolute(scene.path).parent_path();
+  if (type == "mesh") {  // one material, or a map from the file's own materials
+    std::vector<Vertex> tris = mesh_file(m, scene.materials, scene_dir, assets);
+    if (auto t = m.get("transform")) transform(tris, t->affine());
+    return tris;
+  }
+  float index = material_index(m.at("material"), scene.materials);
   std::vector<Vertex> tris = type == "quad"     ? quad(m, index)
                              : type == "box"    ? box(index)
                              : type == "sphere" ? sphere(m, index)
-                             : type == "torus"  ? torus(m, index)
-                                                : mesh_file(m, index, scene_dir, assets);
+                                                : torus(m, index);
   if (auto t = m.get("transform")) transform(tris, t->affine());
   return tris;
 }
@@ -538,8 +624,9 @@ Scene load_scene(const std::string& name_or_path, const std::string& assets_dir)
   if (j.is_discarded()) fail_parse(scene.path, text);
 
   Node root{j, "", scene.path};
-  root.object({"description", "camera", "light", "materials", "meshes", "render"});
+  root.object({"description", "camera", "light", "materials", "meshes", "render", "effects"});
   if (auto d = root.get("description")) scene.description = d->string();
+  if (auto e = root.get("effects")) scene.effects = effects(*e);
   scene.camera = camera(root.at("camera"));
   scene.light = light(root.at("light"));
   Node materials = root.at("materials");
@@ -574,6 +661,14 @@ void scale_scene(Scene& scene, float s) {
   scene.bounds_min *= s;
   scene.bounds_max *= s;
   scene.defaults.dmin *= s;
+}
+
+bool has_diffuse(const Scene& scene) {
+  for (size_t i = 0; i < scene.vertices.size(); i += 3) {
+    glm::vec3 kd = scene.materials[size_t(scene.vertices[i].material)].diffuse;
+    if (std::max({kd.x, kd.y, kd.z}) > 0) return true;
+  }
+  return false;
 }
 
 bool has_glossy(const Scene& scene) {

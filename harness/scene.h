@@ -49,6 +49,7 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Vertex> vertices;  // triangle list, 3 per triangle
   RenderSettings defaults;
+  std::vector<std::string> effects;  // as the file declares them (direct, diffuse, glossy); empty: derived
   glm::vec3 bounds_min{0}, bounds_max{0};  // of every vertex
 };
 
@@ -61,7 +62,8 @@ Scene load_scene(const std::string& name_or_path, const std::string& assets_dir 
 // method.md: a scene scaled by 1e-3 or 1e3 must give the same image scaled by 1/S^2).
 void scale_scene(Scene& scene, float s);
 
-// Does the scene have a material with a glossy (GGX) lobe.
+// Does a triangle of the scene use a material with a glossy (GGX) lobe, or a diffuse one.
 bool has_glossy(const Scene& scene);
+bool has_diffuse(const Scene& scene);
 
 } // namespace slc

@@ -53,6 +53,9 @@ inline float vpl_xi(uint32_t seed, uint32_t j) {
 
 template <class T> T safe_sqrt(T x) { return std::sqrt(std::max(x, T(0))); }
 template <class T> T max3(vec3t<T> v) { return std::max(v.x, std::max(v.y, v.z)); }
+// A VPL whose flux has a NaN or infinite channel (degenerate geometry) carries no light: it
+// contributes 0 and reaches nothing. Tested per channel, since max3 may drop a NaN (GLSL's does).
+template <class T> bool finite_flux(vec3t<T> f) { return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z); }
 
 // GGX normal distribution D(h) from cos(h, n) [Walter07]; the denominator floor guards alpha -> 0.
 // k = cos^2 (a^2 - 1) + 1 = a^2 + (1 - a^2) sin^2, with sin^2 = (1 - cos)(1 + cos) >= 0: the
@@ -99,7 +102,7 @@ template <class T> vec3t<T> fresnel_schlick(vec3t<T> f0, T cos_d) {
 // sin^2(h, n) = |n x h|^2, precise near the peak (see ggx_d_sin2).
 template <class T> vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
   T cos_o = glm::dot(v.normal, w);
-  if (!(cos_o > T(0))) return vec3t<T>(0);
+  if (!(cos_o > T(0)) || !finite_flux(v.flux)) return vec3t<T>(0);
   if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / T(kPi));
   vec3t<T> h = glm::normalize(v.wi + w);
   vec3t<T> nxh = glm::cross(v.normal, h);
@@ -204,7 +207,7 @@ gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool 
   gpu::VplBounds o{};
   o.shape.z = float(xi);
   T flux_bar = max3(v.flux);
-  if (!(flux_bar > T(0)) || !std::isfinite(flux_bar)) return o;  // reaches nothing
+  if (!(flux_bar > T(0)) || !finite_flux(v.flux)) return o;  // reaches nothing
   T m = T(1) + T(kBoundMargin);
   T pos_mag = max3(glm::abs(v.pos));
   vec3t<T> centre = v.pos;

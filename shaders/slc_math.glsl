@@ -39,6 +39,9 @@ float vpl_xi(uint seed, uint j) {
 
 float safe_sqrt(float x) { return sqrt(max(x, 0.0)); }
 float max3(vec3 v) { return max(v.x, max(v.y, v.z)); }
+// A VPL whose flux has a NaN or infinite channel carries no light: it contributes 0 and reaches
+// nothing. Tested per channel, since max() may drop a NaN.
+bool finite_flux(vec3 f) { return !any(isnan(f)) && !any(isinf(f)); }
 
 // GGX normal distribution D(h) from cos(h, n) [Walter07]; the denominator floor guards alpha -> 0.
 // k = a^2 + (1 - a^2) sin^2 with sin^2 = (1 - cos)(1 + cos) >= 0: no cancellation, k >= a^2.
@@ -77,7 +80,7 @@ vec3 fresnel_schlick(vec3 f0, float cos_d) {
 // Radiant intensity of the VPL towards unit w: I(w) = Phi f(wi, w) max(n.w, 0).
 vec3 vpl_intensity(VplData v, vec3 w) {
   float cos_o = dot(v.normal, w);
-  if (!(cos_o > 0.0)) return vec3(0.0);
+  if (!(cos_o > 0.0) || !finite_flux(v.flux)) return vec3(0.0);
   if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / PI);
   // alpha floored as in vpl_bounds; D from sin^2(h, n) = |n x h|^2 (see ggx_d_sin2).
   vec3 h = normalize(v.wi + w);
@@ -167,7 +170,7 @@ VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool 
   o.sphere = vec4(0.0); o.axis = vec4(0.0); o.shape = vec4(0.0, 0.0, xi, 0.0);
   o.m0 = vec4(0.0); o.m1 = vec4(0.0); o.m2 = vec4(0.0);
   float flux_bar = max3(v.flux);
-  if (!(flux_bar > 0.0) || isinf(flux_bar) || isnan(flux_bar)) return o;
+  if (!(flux_bar > 0.0) || !finite_flux(v.flux)) return o;
   float m = 1.0 + BOUND_MARGIN;
   vec3 apos = abs(v.pos);
   float pos_mag = max3(apos);

@@ -3,6 +3,8 @@
 // Per-VPL culling volume and xi, once per frame, before any backend culls.
 #include "common.glsl"
 layout(local_size_x = SLC_GROUP_1D) in;
+// 0: the run has no glossy VPLs; every VPL takes the diffuse path and the spheroid code folds away.
+layout(constant_id = 0) const uint GLOSSY_ON = 1;
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Vpls { Vpl vpls[]; };
@@ -14,6 +16,8 @@ void main() {
   if (j >= counts[0]) return;
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
   float xi = fixed_range ? 1.0 : vpl_xi(frame.vpl.y, j);
-  bounds[j] = vpl_bounds(unpack_vpl(vpls[j]), xi, frame.culling.x, frame.culling.z,
+  VplData v = unpack_vpl(vpls[j]);
+  if (GLOSSY_ON == 0) v.kind = SLC_KIND_DIFFUSE;
+  bounds[j] = vpl_bounds(v, xi, frame.culling.x, frame.culling.z,
                          (frame.vpl.z & SLC_FLAG_SPHERE_BOUNDS) != 0);
 }

@@ -1,10 +1,37 @@
 include(GoogleTest)
+# CPU-only tests (label unit: the sanitizer build runs these); every other test_*.cpp needs a
+# Vulkan device (label gpu) and runs under the validation layer.
+set(SLC_UNIT_TESTS test_bounds test_scene)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE slc GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE SLC_BIN="$<TARGET_FILE:slcbench>")
+  set(label gpu)
+  if(name IN_LIST SLC_UNIT_TESTS)
+    set(label unit)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "SLC_VALIDATION=1;SLC_BIN=$<TARGET_FILE:slcbench>" TIMEOUT 600)
+    PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
 endforeach()
+
+# Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
+set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+foreach(part schema report browser perfcheck)
+  add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
+  set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
+# The tool's real output validates against the schema, and the report reads it.
+set(SLC_RESULTS_DIR ${CMAKE_CURRENT_BINARY_DIR}/results-check)
+add_test(NAME results_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SLC_RESULTS_DIR})
+add_test(NAME results_slcbench COMMAND $<TARGET_FILE:slcbench> run --scene cornell-box --backend all
+  --resolution 48x32 --rsm 16 --frames 1 --out ${SLC_RESULTS_DIR}/r.json --images ${SLC_RESULTS_DIR}/img)
+add_test(NAME results_schema COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validate_results.py
+  ${SLC_RESULTS_DIR}/r.json ${CMAKE_SOURCE_DIR}/results/schema.json)
+add_test(NAME results_report COMMAND ${SLC_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/report
+  ${SLC_RESULTS_DIR}/r.json --out ${SLC_RESULTS_DIR}/report)
+set_tests_properties(results_clean PROPERTIES FIXTURES_SETUP slc_results_clean)
+set_tests_properties(results_slcbench PROPERTIES FIXTURES_SETUP slc_results FIXTURES_REQUIRED slc_results_clean TIMEOUT 600)
+set_tests_properties(results_schema results_report PROPERTIES FIXTURES_REQUIRED slc_results TIMEOUT 300)

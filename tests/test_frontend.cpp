@@ -100,7 +100,7 @@ TEST_P(BadInput, FailsCleanly) {
   std::string out = (dir / "r.json").string(), images = (dir / "img").string(), log = (dir / "log.txt").string();
   std::string args = GetParam().args;
   if (args.find("--frames") == std::string::npos) args += " --frames 1 --warmup 0";
-  std::string cmd = fmt::format("\"{}\" run {} --out {} --images {} > {} 2>&1", getenv("SLC_BIN"), args, out, images, log);
+  std::string cmd = fmt::format("\"{}\" run {} --out {} --images {} > {} 2>&1", SLC_BIN, args, out, images, log);
   int status = std::system(cmd.c_str());
   std::ifstream file(log);
   std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

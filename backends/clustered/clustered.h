@@ -1,0 +1,27 @@
+#pragma once
+#include "backend.h"
+
+namespace slc {
+
+// Clustered shading with conservative rasterization [Ortegren16]: VPL proxies rasterized at tile
+// resolution give each tile its nearest and farthest slice; per-cluster linked lists, sorted by
+// VPL index; each pixel walks its cluster's list. Throws slc::Error on bad options or a device
+// that cannot run it (conservative = ext without VK_EXT_conservative_rasterization, ...).
+std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options);
+
+// Froxel grid: per sub-image of the interleave pattern, tiles_x x tiles_y tiles x slices.
+struct ClusterGrid {
+  uint32_t tiles_x = 0, tiles_y = 0, slices = 0, subsets = 0;
+  uint64_t clusters() const { return uint64_t(tiles_x) * tiles_y * slices * subsets; }
+  // Index of cluster (subset, tile, slice k), as in shaders/cluster_common.glsl.
+  uint64_t index(uint32_t subset, uint32_t tx, uint32_t ty, uint32_t k) const {
+    return ((uint64_t(subset) * tiles_y + ty) * tiles_x + tx) * slices + k;
+  }
+};
+ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& options);
+
+// Test hook: the VPL indices of every cluster's list (in list order) after the last frame of
+// BACKEND, which must come from create_clustered. Waits for the device.
+std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend);
+
+} // namespace slc

@@ -1,0 +1,71 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// One instance per VPL of the draw's subset: the proxy polytope (it circumscribes the unit sphere)
+// mapped onto the VPL's sphere or spheroid. Every vertex computes its whole triangle, so the
+// triangle's view-space plane, depth range and facing reach the fragment shader as flat values
+// with or without a geometry shader.
+#include "cluster_common.glsl"
+
+layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
+layout(binding = 1) readonly buffer Bounds { VplBounds bounds[]; };
+layout(binding = 2) readonly buffer Counts { uint counts[]; };
+// pc.lists.w triangles: 3 vertices each, then one unit-space plane (n, d) per triangle, d >= 1.
+layout(binding = 3) readonly buffer Mesh { vec4 mesh[]; };
+layout(push_constant) uniform Push { ClusterPush pc; };
+
+layout(location = 0) flat out vec4 v_plane;  // view space: n.p = d on the triangle (|n| ~ 1), outside n.p > d
+layout(location = 1) flat out vec4 v_info;   // x, y min and max view depth of the triangle, z 1 front-facing, w 1 valid
+layout(location = 2) flat out uint v_vpl;
+layout(location = 3) flat out vec4 v_box;    // written by the geometry shader of the emulation; unused here
+
+// Clip space with the far plane at infinity: clip z >= 0 iff view depth >= near, never z > w.
+// x and y are rescaled from the screen to the subset's viewport, its whole block of tiles: tile
+// pixel t covers screen pixels [t N T, (t + 1) N T), and the last tile may reach past the screen.
+vec4 to_clip(vec3 p) {
+  float depth = -p.z;
+  vec2 screen = vec2(p.x / frame.proj.x, -p.y / frame.proj.y);
+  vec2 scale = vec2(frame.screen.xy) / (vec2(pc.grid.xy) * float(pc.grid.w * frame.screen.z));
+  return vec4((screen + depth) * scale - depth, depth - frame.proj.z, depth);
+}
+
+void main() {
+  uint n = frame.screen.z;
+  uint j = pc.lists.y + n * n * uint(gl_InstanceIndex);
+  uint tri = uint(gl_VertexIndex) / 3u, corner = uint(gl_VertexIndex) % 3u;
+  v_vpl = j;
+  v_box = vec4(0.0);
+  v_plane = vec4(0.0);
+  v_info = vec4(0.0);
+  gl_Position = vec4(0.0, 0.0, 2.0, 1.0);  // beyond the far side of the clip volume: culled
+  if (j >= counts[0]) return;
+  VplBounds b = bounds[j];
+  if (!(b.sphere.w > 0.0)) return;  // reaches nothing
+
+  // Unit space -> view space: p = c + E u with E = V R diag(a, b, b) (R = I, a = b = r for a sphere).
+  // Planes: n = E^-T n_u = V R diag(1/a, 1/b, 1/b) n_u, scaled by b (the smaller semi-axis).
+  mat3 v3 = mat3(frame.view);
+  vec3 c = (frame.view * vec4(b.sphere.xyz, 1.0)).xyz;
+  vec3 e0, e1, e2;
+  float sa, sb;
+  if (b.axis.w > 0.0) {
+    vec3 t1, t2;
+    orthonormal_basis(b.axis.xyz, t1, t2);
+    e0 = v3 * b.axis.xyz; e1 = v3 * t1; e2 = v3 * t2;
+    sa = b.shape.x; sb = b.shape.y;
+  } else {
+    e0 = v3[0]; e1 = v3[1]; e2 = v3[2];
+    sa = b.sphere.w; sb = b.sphere.w;
+  }
+  vec3 p[3];
+  for (uint i = 0u; i < 3u; ++i) {
+    vec3 u = mesh[3u * tri + i].xyz;
+    p[i] = c + (e0 * (sa * u.x) + e1 * (sb * u.y) + e2 * (sb * u.z));
+  }
+  vec4 pu = mesh[3u * pc.lists.w + tri];
+  vec3 np = e0 * (pu.x * sb / sa) + e1 * pu.y + e2 * pu.z;
+  float d = pu.w * sb + dot(np, c);
+  // The eye (the origin) sees the outer side iff 0 > d.
+  v_plane = vec4(np, d);
+  v_info = vec4(min(-p[0].z, min(-p[1].z, -p[2].z)), max(-p[0].z, max(-p[1].z, -p[2].z)), d < 0.0 ? 1.0 : 0.0, 1.0);
+  gl_Position = to_clip(p[corner]);
+}

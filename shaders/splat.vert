@@ -1,0 +1,51 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Splatting [Dachsbacher06]: the proxy mesh (circumscribing the unit sphere) becomes VPL j's
+// bounding sphere or spheroid, projected into the sub-image of j's interleave subset.
+#include "common.glsl"
+layout(push_constant) uniform Push { uint subset; } pc;
+
+layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
+layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
+
+layout(location = 0) in vec4 in_pos;  // proxy vertex, w 1
+layout(location = 0) flat out uint vpl;
+
+// The viewport is sub-image (bx, by) of sub_w x sub_h pixels. Screen pixel X = u N + bx has its
+// centre at x_ndc = 2 (X + 1/2) / W - 1 and must land on the centre u + 1/2 of sub-image pixel u:
+// x_sub = (X - bx - 1/2) / N + 1/2 = (x_ndc' + 1) sub_w / 2 gives x_ndc' = s x_ndc + t with
+// s = W / (N sub_w), t = s - 1 + (N - 2 bx - 1) / (N sub_w); the same in y. Returns (s, t) per axis.
+vec4 subset_clip_map(uvec2 b, uvec4 screen, uvec4 shading) {
+  float n = float(screen.z);
+  vec2 sub = vec2(shading.zw);
+  vec2 s = vec2(screen.xy) / (n * sub);
+  vec2 t = s - 1.0 + (n - 2.0 * vec2(b) - 1.0) / (n * sub);
+  return vec4(s.x, t.x, s.y, t.y);
+}
+
+void main() {
+  uint n = frame.screen.z;
+  vpl = pc.subset + uint(gl_InstanceIndex) * n * n;
+  VplBounds b = bounds[vpl];
+  if (!(b.sphere.w > 0.0)) {  // the VPL reaches nothing: outside the clip volume, no fragments
+    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+    return;
+  }
+  vec3 world;
+  if (b.axis.w > 0.0) {
+    vec3 t1, t2;  // any frame around the axis: the spheroid is symmetric about it
+    orthonormal_basis(b.axis.xyz, t1, t2);
+    world = b.sphere.xyz + b.axis.xyz * (b.shape.x * in_pos.x) + t1 * (b.shape.y * in_pos.y) +
+            t2 * (b.shape.y * in_pos.z);
+  } else {
+    world = b.sphere.xyz + b.sphere.w * in_pos.xyz;
+  }
+  vec4 clip = frame.view_proj * vec4(world, 1.0);
+  // w is the view depth. The back face that covers a pixel lies beyond its G-buffer point, so
+  // beyond the near plane (kept: it bounds 1/w) and possibly beyond the far plane (moved to infinity).
+  clip.z = clip.w - frame.proj.z;
+  vec4 map = subset_clip_map(uvec2(pc.subset % n, pc.subset / n), frame.screen, frame.shading);
+  clip.x = map.x * clip.x + map.y * clip.w;
+  clip.y = map.z * clip.y + map.w * clip.w;
+  gl_Position = clip;
+}

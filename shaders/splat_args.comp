@@ -1,0 +1,19 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Indirect draw arguments of the splatting pass: subset k draws one proxy instance per VPL
+// j = k + i N^2 < counts[0], so no instance is spent on an empty slot.
+#include "config.h"
+layout(local_size_x = SLC_GROUP_1D) in;
+layout(constant_id = 0) const uint SUBSETS = 1;        // N^2
+layout(constant_id = 1) const uint PROXY_VERTICES = 3;  // of the proxy mesh's triangle list
+
+layout(binding = 0) readonly buffer Counts { uint counts[]; };
+layout(binding = 1) writeonly buffer Args { uvec4 args[]; };  // VkDrawIndirectCommand per subset
+
+void main() {
+  uint k = gl_GlobalInvocationID.x;
+  if (k >= SUBSETS) return;
+  uint count = counts[0];
+  uint instances = count > k ? (count - k + SUBSETS - 1) / SUBSETS : 0;
+  args[k] = uvec4(PROXY_VERTICES, instances, 0, 0);
+}

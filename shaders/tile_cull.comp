@@ -1,0 +1,137 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Compute tiled culling with bounding ellipsoids [Tokuyoshi17] on Modified Half-Z [Stewart15]:
+// one group per TILE x TILE tile of a sub-image, which sees one VPL subset. The group finds the
+// tile's depth bounds, splits them at halfZ into two sub-frustums, culls the subset's volumes
+// into one shared-memory light list per sub-frustum, and every pixel shades its list with the
+// exact Russian-roulette test of vpl_sum.comp. A list is a bit mask over a batch of BATCH
+// candidates: it cannot overflow, so the subset is culled and shaded batch after batch and no
+// VPL is ever dropped; atomicOr commutes and pixels walk the bits in ascending order, so the
+// sum runs in vpl_sum.comp's order on every device, run after run.
+#include "tile_cull.glsl"
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const uint TILE = 16;
+layout(constant_id = 2) const uint BATCH = 2048;  // a multiple of 32
+layout(constant_id = 3) const uint STATS = 0;
+// A group has fewer threads than pixels when TILE^2 exceeds the device's limit.
+const uint THREADS = gl_WorkGroupSize.x;
+const uint PIXELS = (TILE * TILE + THREADS - 1) / THREADS;  // per thread
+
+layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
+layout(binding = 1) readonly buffer Samples { GSample samples[]; };
+layout(binding = 2) readonly buffer Materials { Material materials[]; };
+layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
+layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
+layout(binding = 5) readonly buffer Counts { uint counts[]; };
+layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
+layout(binding = 7) writeonly buffer Stats { uvec2 stats[]; };  // (list entries tested, VPLs accepted)
+
+// Depths are positive, so their float bits order like the floats: uint atomics suffice.
+shared uint depth_min, depth_max, depth_max2, depth_min2;
+const uint WORDS = BATCH / 32;
+shared uint list_a[WORDS];  // sub-frustum A: depths [min, max2], pixels at or before halfZ
+shared uint list_b[WORDS];  // sub-frustum B: depths [min2, max], pixels beyond halfZ
+
+const uint FLOAT_INF_BITS = 0x7f800000u;
+const uint NO_PIXEL = 0xffffffffu;  // a thread's pixel slot beyond the tile or the sub-image
+
+void main() {
+  uint n = frame.screen.z, tid = gl_LocalInvocationIndex;
+  uvec2 sub_size = frame.shading.zw;
+  uvec2 tiles = (sub_size + TILE - 1) / TILE;  // per sub-image: tiles never straddle two
+  uvec2 sub = gl_WorkGroupID.xy / tiles, origin = (gl_WorkGroupID.xy % tiles) * TILE;
+  if (tid == 0) {
+    depth_min = FLOAT_INF_BITS, depth_max = 0u, depth_max2 = 0u, depth_min2 = FLOAT_INF_BITS;
+  }
+  barrier();
+
+  uint index[PIXELS];   // shading-layout index, or NO_PIXEL
+  float depth[PIXELS];  // 0: no geometry or no pixel
+  for (uint i = 0; i < PIXELS; ++i) {
+    uint k = tid + i * THREADS;
+    uvec2 p = origin + uvec2(k % TILE, k / TILE), sp = sub * sub_size + p;
+    bool inside = k < TILE * TILE && p.x < sub_size.x && p.y < sub_size.y;
+    index[i] = inside ? sp.y * frame.shading.x + sp.x : NO_PIXEL;
+    depth[i] = inside ? samples[index[i]].pos_depth.w : 0.0;
+    if (depth[i] > 0.0) {
+      atomicMin(depth_min, floatBitsToUint(depth[i]));
+      atomicMax(depth_max, floatBitsToUint(depth[i]));
+    }
+  }
+  barrier();
+  float z_min = uintBitsToFloat(depth_min), z_max = uintBitsToFloat(depth_max);
+  if (!(z_max > 0.0)) {  // no geometry in the tile: nothing to cull or shade
+    for (uint i = 0; i < PIXELS; ++i) {
+      if (index[i] == NO_PIXEL) continue;
+      shading[index[i]] = vec4(0.0, 0.0, 0.0, 1.0);
+      if (STATS == 1) stats[index[i]] = uvec2(0);
+    }
+    return;
+  }
+  // Modified Half-Z: the farthest depth at or before halfZ and the nearest beyond it.
+  float half_z = 0.5 * (z_min + z_max);
+  for (uint i = 0; i < PIXELS; ++i) {
+    if (!(depth[i] > 0.0)) continue;
+    if (depth[i] <= half_z) atomicMax(depth_max2, floatBitsToUint(depth[i]));
+    else atomicMin(depth_min2, floatBitsToUint(depth[i]));
+  }
+  barrier();
+  vec2 depth_a = tile_depth_range(z_min, uintBitsToFloat(depth_max2));
+  bool has_b = depth_min2 != FLOAT_INF_BITS;
+  vec2 depth_b = tile_depth_range(uintBitsToFloat(depth_min2), z_max);
+
+  // The tile's screen rectangle: sub-image pixel u is screen pixel u N + sub.x.
+  uvec2 last = min(origin + TILE, sub_size) - 1;
+  vec4 slopes = tile_slopes(origin * n + sub, last * n + sub + 1, frame.screen.xy, frame.proj.xy);
+  TileRays rays = tile_rays(frame.view, frame.eye.xyz, slopes);
+
+  Surface surface[PIXELS];
+  vec3 sum[PIXELS];
+  uint tested[PIXELS], accepted[PIXELS];
+  for (uint i = 0; i < PIXELS; ++i) {
+    if (depth[i] > 0.0) {
+      GSample g = samples[index[i]];
+      surface[i] = make_surface(g, materials[uint(g.normal_mat.w)], frame.eye.xyz);
+    }
+    sum[i] = vec3(0.0), tested[i] = 0u, accepted[i] = 0u;
+  }
+
+  uint subset = sub.x + n * sub.y, stride = n * n, count = counts[0];
+  uint subset_count = subset < count ? (count - subset + stride - 1) / stride : 0u;
+  bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
+  for (uint batch = 0; batch < subset_count; batch += BATCH) {
+    uint size = min(BATCH, subset_count - batch), words = (size + 31) / 32;
+    for (uint w = tid; w < words; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
+    barrier();
+    for (uint c = tid; c < size; c += THREADS) {
+      VplBounds b = bounds[subset + (batch + c) * stride];
+      if (!(b.sphere.w > 0.0)) continue;  // radius 0: the VPL reaches nothing
+      bvec2 hit = tile_test(b, frame.view, rays, depth_a, depth_b, has_b);
+      if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
+      if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
+    }
+    barrier();
+    for (uint i = 0; i < PIXELS; ++i) {
+      if (!(depth[i] > 0.0)) continue;
+      bool in_b = depth[i] > half_z;
+      for (uint w = 0; w < words; ++w) {
+        uint bits = in_b ? list_b[w] : list_a[w];
+        tested[i] += uint(bitCount(bits));
+        for (; bits != 0u; bits &= bits - 1u) {
+          uint j = subset + (batch + w * 32 + findLSB(bits)) * stride;
+          Contribution c = surface_contribution(surface[i], vpls[j], frame.culling.y);
+          bool ok;
+          sum[i] += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
+          accepted[i] += uint(ok);
+        }
+      }
+    }
+    barrier();  // the lists are read before the next batch clears them
+  }
+
+  for (uint i = 0; i < PIXELS; ++i) {
+    if (index[i] == NO_PIXEL) continue;
+    shading[index[i]] = vec4(sum[i] * float(stride), 1.0);
+    if (STATS == 1) stats[index[i]] = uvec2(tested[i], accepted[i]);
+  }
+}

@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""Writes fixture.json and images/*.exr beside this file: a small, realistic slcbench results file
+(the shape harness/run.cpp writes) for tests/test_report.py. Deterministic; rerun after a schema
+change:  .venv/bin/python tests/data/results/make_fixture.py"""
+import json
+from pathlib import Path
+
+import numpy as np
+import OpenEXR
+
+HERE = Path(__file__).resolve().parent
+W, H = 16, 12
+rng = np.random.default_rng(8)
+
+FRONT = ["gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct"]
+OWN = {"reference": ["reference"], "unculled": ["unculled"], "tiled": ["tiled_depth", "tiled_cull", "tiled_shade"],
+       "splatting": ["splat"], "clustered": ["cluster_raster", "cluster_lists", "cluster_shade"]}
+SPEED = {"reference": 1.0, "unculled": 0.7, "tiled": 0.25, "splatting": 0.6, "clustered": 0.35}
+
+
+def stats3(v):
+    return {"median": round(v, 6), "min": round(v * 0.95, 6), "max": round(v * 1.1, 6)}
+
+
+def write_exr(name, rgb):
+    (HERE / "images").mkdir(exist_ok=True)
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with OpenEXR.File(header, {"RGB": np.ascontiguousarray(rgb, dtype=np.float32)}) as f:
+        f.write(str(HERE / "images" / name))
+    return f"images/{name}"
+
+
+def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipsoid", rng_kind="stochastic",
+        images=None, status="ok", report=None, plan=None, temporal=None, stats=True):
+    glossy = scene == "glossy-ring"
+    vpls = int(rsm * rsm * (1.2 if glossy else 0.61))
+    base = SPEED[backend] * vpls / 600 * (0.5 / error_bound) ** (0.3 if backend != "reference" else 0)
+    if rng_kind == "fixed" and backend not in ("reference", "unculled"):
+        base *= 0.8
+    frames = [round(base * (1 + 0.05 * x) + 1.3, 6) for x in rng.standard_normal(3)]
+    passes = FRONT + OWN[backend] + ["resolve"]
+    times = {p: stats3(0.1) for p in FRONT + ["resolve"]}
+    for p in OWN[backend]:
+        times[p] = stats3(base / len(OWN[backend]))
+    times["frame"] = {"median": sorted(frames)[1], "min": min(frames), "max": max(frames)}
+    times["backend"] = stats3(base)
+    culled = backend not in ("reference", "unculled")
+    rmse = 0.03 if not culled else 0.03 + 40 * error_bound * (2 if rng_kind == "fixed" else 1)
+    err = lambda k: {"rmse": rmse * k, "rel_mse": rmse * 1.5 * k, "mean_rel_bias": (-0.2 if rng_kind == "fixed" else 0.004) * k,
+                     "max_abs": rmse * 30 * k}
+    r = {
+        "scene": scene, "scene_path": f"/work/main/scenes/{scene}.json", "backend": backend, "status": status,
+        "parameters": {"width": W, "height": H, "rsm": rsm, "interleave": 8, "error_bound": error_bound,
+                       "dmin": 0.01, "seed": 1, "range": rng_kind, "bounds": bounds, "frames": 3, "warmup": 1,
+                       "alpha": alpha, "effects": ["direct", "diffuse", "glossy"] if glossy else ["direct", "diffuse"],
+                       "tile": 16, "cluster_tile": 32, "cluster_slices": 16},
+        "passes": passes, "times_ms": times, "frame_times_ms": frames,
+        "vpls": {"generated": vpls, "diffuse": vpls // 2 if glossy else vpls, "glossy": vpls - vpls // 2 if glossy else 0,
+                 "texels_dropped": rsm * rsm - vpls // (2 if glossy else 1), "slots": rsm * rsm * (2 if glossy else 1)},
+        "memory_bytes": {"frontend": 1162944, "backend": {"reference": 0, "unculled": 0}.get(backend, 65536 * rsm)},
+        "backend_report": report or {},
+        "error": {"indirect": err(1.0), "final": err(0.6), "indirect_vs_interleaved_reference": err(0.3 if culled else 0.0)},
+        "images": images or {},
+    }
+    if stats:
+        a = 0.4 if alpha is None else alpha
+        vpp = (40.0 * (0.4 / a) ** 0.5 if bounds == "sphere" else 14.0) * rsm / 32 if culled else float(vpls) * 0.016
+        r["stats"] = {"vpls_per_pixel": vpp, "fp_vpls_per_pixel": vpp * (0.0 if backend == "reference" else 0.6),
+                      "covered_pixels": 180}
+    if plan:
+        r["plan"] = plan
+        r["config_id"] = plan["config_id"]
+    if temporal:
+        r["temporal"] = temporal
+    return r
+
+
+def main():
+    runs = []
+    # cornell-box, default configuration: every backend, with images.
+    y, x = np.mgrid[0:H, 0:W]
+    ref = np.stack([0.5 + 0.4 * (x < 4), 0.5 + 0.0 * x, 0.5 + 0.4 * (x >= 12)], -1) * (0.3 + y[..., None] / H)
+    ref[0, :] = 0  # a row without light
+    ref_path = write_exr("cornell-box_reference_exact_indirect.exr", ref)
+    for b in ["reference", "unculled", "tiled", "splatting", "clustered"]:
+        noise = 0.02 if b in ("reference", "unculled") else 0.1
+        img = ref * (1 + noise * rng.standard_normal(ref.shape))
+        tested = rng.integers(5, 40, (H, W)).astype(np.float32)
+        fp = np.zeros_like(tested) if b == "reference" else np.floor(tested * rng.uniform(0, 0.7, (H, W)))
+        counts = np.stack([tested, fp, tested - fp], -1)
+        counts[0, :] = 0
+        images = {"indirect": write_exr(f"cornell-box_{b}_indirect.exr", img),
+                  "error": write_exr(f"cornell-box_{b}_error.exr", np.abs(img - ref)),
+                  "counts": write_exr(f"cornell-box_{b}_counts.exr", counts),
+                  "reference_indirect": ref_path}
+        temporal = None
+        if b == "tiled":
+            temporal = {"flicker": [None, 0.12, 0.11, 0.13, 0.12],
+                        "running_mean_rmse": [0.05, 0.036, 0.03, 0.026, 0.023]}
+        runs.append(run("cornell-box", b, images=images, temporal=temporal))
+    # glossy-ring: VPLs/pixel, sphere against ellipsoid bounds per roughness (tiled).
+    for alpha in [0.4, 0.2, 0.1, 0.05]:
+        for bounds in ["sphere", "ellipsoid"]:
+            runs.append(run("glossy-ring", "tiled", alpha=alpha, bounds=bounds,
+                            plan={"config_id": f"alpha-{alpha}-{bounds}", "repeat": 0}))
+    # glossy-ring: time against error across error bounds; one clustered run overflows.
+    for b in ["tiled", "splatting", "clustered"]:
+        for delta in [1e-4, 5e-4, 2e-3]:
+            overflow = b == "clustered" and delta == 1e-4
+            runs.append(run("glossy-ring", b, error_bound=delta, status="overflow" if overflow else "ok",
+                            report={"overflow_nodes": 1234, "node_buffer": 65536} if overflow else {"node_buffer": 65536},
+                            plan={"config_id": f"delta-{delta}", "repeat": 0}))
+    # A sweep record of a configuration that could not be rendered.
+    runs.append({"scene": "glossy-ring", "backend": "clustered", "status": "failed", "config_id": "delta-1e-05",
+                 "error_message": "clustered: node buffer of 2147483648 bytes exceeds maxStorageBufferRange"})
+    # cornell-box: time against VPL count, stochastic and fixed ranges (no counts from splatting here).
+    for b in ["tiled", "splatting"]:
+        for kind in ["stochastic", "fixed"]:
+            for rsm in [16, 64]:
+                runs.append(run("cornell-box", b, rsm=rsm, rng_kind=kind, stats=b != "splatting"))
+    doc = {"schema_version": 1,
+           "tool": {"name": "slcbench", "git_commit": "4b7aec661ecb27e3d01d90528f99dcb8d9224956", "build_type": "Release"},
+           "created": "2026-12-14T06:51:34Z",
+           "device": {"name": "llvmpipe (LLVM 15.0.6, 256 bits)", "type": "cpu",
+                      "driver": "llvmpipe Mesa 22.3.6 (LLVM 15.0.6)", "api_version": "1.3.230", "index": 0,
+                      "timestamps": True, "geometry_shader": True, "conservative_rasterization": False,
+                      "shared_memory_bytes": 32768, "subgroup_size": 8, "max_storage_buffer_range": 134217728,
+                      "device_local_bytes": 2147483648},
+           "runs": runs}
+    (HERE / "fixture.json").write_text(json.dumps(doc, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()

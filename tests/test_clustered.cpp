@@ -1,0 +1,301 @@
+// Clustered backend (issue #6): the cluster lists are conservative against the exact volume test
+// (spheres, spheroids down to needles, volumes around and behind the camera), the image and the
+// accepted counts equal the unculled estimate's, the result is deterministic, and an undersized
+// node buffer is reported (and still shades every light).
+#include "clustered/clustered.h"
+#include "error.h"
+#include "frontend.h"
+#include "gpu.h"
+#include "slc_math.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <cstring>
+#include <random>
+
+namespace {
+
+using namespace slc;
+
+struct Rng {
+  std::mt19937 g;
+  explicit Rng(uint32_t seed) : g(seed) {}
+  float u() { return std::uniform_real_distribution<float>(0, 1)(g); }
+  float range(float lo, float hi) { return lo + (hi - lo) * u(); }
+  float log_range(float lo, float hi) { return lo * std::pow(hi / lo, u()); }
+  glm::vec3 unit() {
+    float z = 2 * u() - 1, phi = 6.2831853f * u(), s = std::sqrt(std::max(0.0f, 1 - z * z));
+    return {s * std::cos(phi), s * std::sin(phi), z};
+  }
+  glm::vec3 ball() {  // strictly inside the unit ball
+    for (;;) {
+      glm::vec3 p(range(-1, 1), range(-1, 1), range(-1, 1));
+      if (glm::dot(p, p) < 0.998f) return p;
+    }
+  }
+};
+
+gpu::VplBounds sphere_bounds(glm::vec3 c, float r) {
+  gpu::VplBounds b{};
+  b.sphere = glm::vec4(c, r);
+  b.shape = glm::vec4(r, r, 0.5f, 0);
+  return b;
+}
+
+// A prolate spheroid as vpl_bounds makes it: major axis AXIS, semi-axes a >= b.
+gpu::VplBounds spheroid_bounds(glm::vec3 c, glm::vec3 axis, float a, float b) {
+  glm::vec3 t1, t2;
+  orthonormal_basis(axis, t1, t2);
+  glm::vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
+  gpu::VplBounds o{};
+  o.sphere = glm::vec4(c, a);
+  o.axis = glm::vec4(axis, 1);
+  o.shape = glm::vec4(a, b, 0.5f, 0);
+  o.m0 = glm::vec4(r0, -glm::dot(r0, c));
+  o.m1 = glm::vec4(r1, -glm::dot(r1, c));
+  o.m2 = glm::vec4(r2, -glm::dot(r2, c));
+  return o;
+}
+
+glm::vec3 volume_point(const gpu::VplBounds& b, glm::vec3 u) {
+  if (b.axis.w == 0) return glm::vec3(b.sphere) + b.sphere.w * u;
+  glm::vec3 axis(b.axis), t1, t2;
+  orthonormal_basis(axis, t1, t2);
+  return glm::vec3(b.sphere) + axis * (b.shape.x * u.x) + t1 * (b.shape.y * u.y) + t2 * (b.shape.y * u.z);
+}
+
+Buffer host_buffer(Device& d, const void* data, size_t size) {
+  Buffer b = create_buffer(d, std::max<size_t>(size, 16), true);
+  memset(b.data, 0, b.size);
+  if (data) memcpy(b.data, data, size);
+  return b;
+}
+
+// Runs the clustered backend alone on hand-made volumes, then checks its lists against an exact
+// CPU oracle: every cluster that holds a point of a volume (sampled in the froxel, or sampled in
+// the volume and located by its projection) must list the VPL.
+void check_assignment(const std::string& conservative) {
+  Device& d = test::device();
+  const uint32_t width = 90, height = 60, n = 4;
+  BackendOptions options;
+  options.cluster_tile = 4;
+  options.cluster_slices = 16;
+  options.conservative = conservative;
+  FrameLayout layout;
+  layout.interleave = n;
+  layout.sub_width = (width + n - 1) / n, layout.sub_height = (height + n - 1) / n;
+  layout.shading_width = layout.sub_width * n, layout.shading_height = layout.sub_height * n;
+
+  glm::vec3 eye(0.3f, 0.2f, 4), target(0, 0, 0);
+  float near = 0.1f, far = 30, fovy = glm::radians(50.0f), aspect = float(width) / height;
+  gpu::FrameData f{};
+  f.view = glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+  f.proj = glm::vec4(std::tan(fovy / 2) * aspect, std::tan(fovy / 2), near, far);
+  f.eye = glm::vec4(eye, 0);
+  f.screen = glm::uvec4(width, height, n, 0);
+  f.shading = glm::uvec4(layout.shading_width, layout.shading_height, layout.sub_width, layout.sub_height);
+  glm::mat4 to_world = glm::inverse(f.view);
+  glm::vec3 forward = glm::normalize(target - eye);
+
+  Rng rng(7);
+  std::vector<gpu::VplBounds> bounds;
+  for (int i = 0; i < 96; ++i) {
+    int kind = i % 6;
+    glm::vec3 c = target + glm::vec3(rng.range(-2.5f, 2.5f), rng.range(-2, 2), rng.range(-3, 3));
+    float r = rng.log_range(0.03f, 2.5f);
+    if (kind == 4) c = eye + rng.range(-0.5f, 0.5f) * rng.unit(), r = rng.range(0.6f, 3);          // around the camera
+    if (kind == 5) c = eye - forward * rng.range(0.5f, 4) + 0.5f * rng.unit(), r = rng.range(0.1f, 2);  // behind it
+    if (i == 11) c = eye + forward * 0.12f, r = 0.05f;  // cut by the near plane
+    if (kind == 1 || kind == 2 || kind == 3) {
+      float alpha = kind == 1 ? 1e-3f : kind == 2 ? rng.log_range(0.01f, 0.3f) : rng.range(0.3f, 1);
+      float a = rng.log_range(0.2f, 6), b = a * 2 * alpha / (1 + alpha * alpha);
+      bounds.push_back(spheroid_bounds(c, rng.unit(), a, b));
+    } else {
+      bounds.push_back(sphere_bounds(c, r));
+    }
+  }
+  bounds.push_back(gpu::VplBounds{});  // reaches nothing
+  layout.vpl_slots = uint32_t(bounds.size());
+  f.vpl = glm::uvec4(layout.vpl_slots, 1, 0, 0);
+
+  size_t pixels = size_t(layout.shading_width) * layout.shading_height;
+  uint32_t counts[16] = {layout.vpl_slots};
+  gpu::Material material{};
+  Buffer frame = host_buffer(d, &f, sizeof f), samples = host_buffer(d, nullptr, pixels * sizeof(gpu::GSample));
+  Buffer materials = host_buffer(d, &material, sizeof material);
+  Buffer vpls = host_buffer(d, nullptr, bounds.size() * sizeof(gpu::Vpl));
+  Buffer bounds_buf = host_buffer(d, bounds.data(), bounds.size() * sizeof(gpu::VplBounds));
+  Buffer count_buf = host_buffer(d, counts, sizeof counts);
+  Buffer shading = host_buffer(d, nullptr, pixels * 16), stats = host_buffer(d, nullptr, pixels * 8);
+
+  uint32_t before = *d.validation_messages;
+  std::unique_ptr<Backend> backend = create_clustered(d, layout, options);
+  GpuTimer timer = create_timer(d, 8);
+  VkCommandBuffer cmd = begin_commands(d);
+  timer_reset(cmd, timer);
+  backend->record(cmd, {frame, samples, materials, vpls, bounds_buf, count_buf, shading, stats}, timer, false);
+  submit_and_wait(d);
+  std::vector<std::vector<uint32_t>> lists = read_cluster_lists(d, *backend);
+  nlohmann::json report = backend->report();
+  EXPECT_EQ(*d.validation_messages, before);
+  EXPECT_EQ(report["status"], "ok");
+  EXPECT_EQ(report["conservative"], conservative);
+
+  ClusterGrid grid = cluster_grid(layout, options);
+  ASSERT_EQ(lists.size(), grid.clusters());
+  std::vector<std::vector<bool>> has(bounds.size(), std::vector<bool>(grid.clusters(), false));
+  for (size_t c = 0; c < lists.size(); ++c) {
+    for (size_t i = 0; i < lists[c].size(); ++i) {
+      ASSERT_LT(lists[c][i], bounds.size());
+      has[lists[c][i]][c] = true;
+      if (i) {
+        EXPECT_LT(lists[c][i - 1], lists[c][i]) << "list of cluster " << c << " is not sorted";
+      }
+      EXPECT_EQ(lists[c][i] % (n * n), c / (grid.tiles_x * grid.tiles_y * grid.slices)) << "VPL in another subset";
+    }
+  }
+  EXPECT_TRUE(std::none_of(has.back().begin(), has.back().end(), [](bool b) { return b; }));
+
+  float side = float(options.cluster_tile * n);
+  auto slice_depth = [&](float k) { return near * std::pow(far / near, k / grid.slices); };
+  size_t required = 0, missing = 0;
+  auto require = [&](size_t j, size_t c, glm::vec3 p) {
+    ++required;
+    if (!has[j][c] && ++missing <= 10)
+      ADD_FAILURE() << "VPL " << j << " (kind " << j % 6 << ") missing from cluster " << c << " at point ("
+                    << p.x << ", " << p.y << ", " << p.z << ")";
+  };
+  const int s = 5;
+  for (size_t j = 0; j + 1 < bounds.size(); ++j) {
+    uint32_t subset = uint32_t(j) % (n * n);
+    // Froxel samples: cell centres of an s^3 grid over the tile's screen footprint and the slice.
+    for (uint32_t ty = 0; ty < grid.tiles_y; ++ty)
+      for (uint32_t tx = 0; tx < grid.tiles_x; ++tx)
+        for (uint32_t k = 0; k < grid.slices; ++k) {
+          size_t c = grid.index(subset, tx, ty, k);
+          if (has[j][c]) continue;
+          for (int a = 0; a < s * s * s; ++a) {
+            float x = (tx + (a % s + 0.5f) / s) * side, y = (ty + (a / s % s + 0.5f) / s) * side;
+            if (x >= width || y >= height) continue;
+            float z = slice_depth(k + (a / (s * s) + 0.5f) / s);
+            glm::vec3 view((2 * x / width - 1) * f.proj.x * z, -(2 * y / height - 1) * f.proj.y * z, -z);
+            glm::vec3 p(to_world * glm::vec4(view, 1));
+            if (inside_bounds(bounds[j], p)) { require(j, c, p); break; }
+          }
+        }
+    // Volume samples, located by their projection.
+    for (int a = 0; a < 4000; ++a) {
+      glm::vec3 u = a < 64 ? glm::vec3(rng.range(-0.998f, 0.998f), 0, 0) : rng.ball();
+      glm::vec3 p = volume_point(bounds[j], u);
+      if (!inside_bounds(bounds[j], p)) continue;
+      glm::vec3 view(f.view * glm::vec4(p, 1));
+      float z = -view.z;
+      if (!(z > near * 1.001f) || z > far) continue;
+      float x = (view.x / (z * f.proj.x) + 1) * 0.5f * width, y = (-view.y / (z * f.proj.y) + 1) * 0.5f * height;
+      if (!(x >= 0 && x < width && y >= 0 && y < height)) continue;
+      uint32_t k = std::min(uint32_t(std::floor(std::log(z / near) / std::log(far / near) * grid.slices)), grid.slices - 1);
+      require(j, grid.index(subset, uint32_t(x / side), uint32_t(y / side), k), p);
+    }
+  }
+  EXPECT_EQ(missing, 0u) << "of " << required << " required (VPL, cluster) pairs";
+  EXPECT_GT(required, 1000u);
+  std::printf("[ %s ] %zu required (VPL, cluster) pairs, %llu nodes in %llu touched clusters\n", conservative.c_str(),
+              required, (unsigned long long)report["nodes_used"], (unsigned long long)report["clusters_touched"]);
+
+  destroy_timer(d, timer);
+  for (Buffer* b : {&frame, &samples, &materials, &vpls, &bounds_buf, &count_buf, &shading, &stats}) destroy_buffer(d, *b);
+}
+
+TEST(Clustered, AssignmentIsConservativeEmulated) { check_assignment("emulated"); }
+
+TEST(Clustered, AssignmentIsConservativeExtension) {
+  if (!test::device().conservative_raster) GTEST_SKIP() << "no VK_EXT_conservative_rasterization";
+  check_assignment("ext");
+}
+
+TEST(Clustered, ExtensionWithoutDeviceSupportIsAnError) {
+  if (test::device().conservative_raster) GTEST_SKIP() << "the device has the extension";
+  FrameLayout layout{96, 64, 96, 64, 1, 64};
+  BackendOptions options;
+  options.conservative = "ext";
+  EXPECT_THROW(create_clustered(test::device(), layout, options), Error);
+}
+
+struct Case {
+  std::string scene;
+  int interleave;
+  bool sphere_bounds;
+};
+
+class ClusteredImage : public testing::TestWithParam<Case> {};
+
+TEST_P(ClusteredImage, EqualsUnculled) {
+  const Case& c = GetParam();
+  Scene scene = load_scene(c.scene, "");
+  FrameSettings s = test::small_frame(scene, 96, 64, 32, c.interleave);
+  s.sphere_bounds = c.sphere_bounds;
+  BackendOptions options;
+  options.cluster_tile = c.interleave == 1 ? 16 : 4;
+  Rendered unculled = test::render_checked(scene, s, "unculled");
+  Rendered clustered = test::render_checked(scene, s, "clustered", options);
+  EXPECT_EQ(clustered.report["status"], "ok");
+  EXPECT_TRUE(test::all_finite(clustered.indirect));
+  double err = test::relative_rmse(clustered.indirect, unculled.indirect);
+  EXPECT_LT(err, 1e-5);
+  ASSERT_EQ(clustered.counts.size(), unculled.counts.size());
+  size_t differ = 0;
+  for (size_t i = 2; i < clustered.counts.size(); i += 4) differ += clustered.counts[i] != unculled.counts[i];
+  EXPECT_EQ(differ, 0u) << "pixels whose accepted count differs from unculled";
+  EXPECT_LT(clustered.vpls_per_pixel, unculled.vpls_per_pixel);
+  std::printf("[ %s N=%d %s ] rel rmse %.3g, VPLs/pixel %.1f (unculled %.1f), %s\n", c.scene.c_str(), c.interleave,
+              c.sphere_bounds ? "sphere" : "ellipsoid", err, clustered.vpls_per_pixel, unculled.vpls_per_pixel,
+              clustered.report.dump().c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, ClusteredImage,
+                         testing::Values(Case{"cornell-box", 1, false}, Case{"cornell-box", 8, false},
+                                         Case{"glossy-ring", 1, false}, Case{"glossy-ring", 8, false},
+                                         Case{"glossy-ring", 1, true}, Case{"glossy-ring", 8, true}),
+                         [](const testing::TestParamInfo<Case>& i) {
+                           std::string name = i.param.scene + "_n" + std::to_string(i.param.interleave) +
+                                              (i.param.sphere_bounds ? "_sphere" : "_ellipsoid");
+                           for (char& ch : name) if (ch == '-') ch = '_';
+                           return name;
+                         });
+
+TEST(Clustered, SameSeedSameImage) {
+  Scene scene = load_scene("glossy-ring", "");
+  FrameSettings s = test::small_frame(scene, 96, 64, 32, 8);
+  BackendOptions options;
+  options.cluster_tile = 4;
+  Rendered a = test::render_checked(scene, s, "clustered", options);
+  Rendered b = test::render_checked(scene, s, "clustered", options);
+  ASSERT_EQ(a.indirect.size(), b.indirect.size());
+  EXPECT_EQ(memcmp(a.indirect.data(), b.indirect.data(), a.indirect.size() * sizeof(float)), 0);
+}
+
+TEST(Clustered, UndersizedNodeBufferIsReported) {
+  Scene scene = load_scene("glossy-ring", "");
+  FrameSettings s = test::small_frame(scene, 96, 64, 32, 8);
+  BackendOptions options;
+  options.cluster_tile = 4;
+  options.node_buffer = 16;
+  testing::internal::CaptureStderr();
+  Rendered r = test::render_checked(scene, s, "clustered", options);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.report["status"], "overflow");
+  EXPECT_GT(r.report["overflow_nodes"].get<uint64_t>(), 0u);
+  EXPECT_EQ(r.report["node_buffer_nodes"], 16);
+  EXPECT_NE(err.find("overflow"), std::string::npos);
+  // The overflowing clusters fall back to their whole subset: no light is lost.
+  Rendered unculled = test::render_checked(scene, s, "unculled");
+  EXPECT_LT(test::relative_rmse(r.indirect, unculled.indirect), 1e-5);
+}
+
+TEST(Clustered, NodeBufferBeyondTheDeviceLimitIsAnError) {
+  FrameLayout layout{96, 64, 96, 64, 1, 64};
+  BackendOptions options;
+  options.node_buffer = test::device().info.max_storage_buffer_range;  // 8 bytes a node
+  EXPECT_THROW(create_clustered(test::device(), layout, options), Error);
+}
+
+} // namespace

@@ -1,0 +1,411 @@
+// The tiled backend (issue #4): its image and accepted counts equal the unculled estimate's,
+// its tile test is conservative (also for needles and volumes around or behind the eye), the
+// far-plane rotation tightens the spheroid test, the GLSL agrees with tile_cull.h, and empty
+// tiles cost nothing and produce zero.
+#include "gpu.h"
+#include "tiled/tile_cull.h"
+#include "tiled/tiled.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fmt/core.h>
+#include <glm/gtc/matrix_transform.hpp>
+#include <random>
+
+using namespace slc;
+using namespace slc::test;
+
+namespace {
+
+// One stats frame of a backend, in shading layout, with what a CPU recount needs.
+struct Frame {
+  FrameLayout layout;
+  gpu::FrameData data;
+  std::vector<glm::vec4> shading;
+  std::vector<glm::uvec2> stats;  // (tested, accepted)
+  std::vector<float> indirect;
+  std::vector<gpu::GSample> samples;
+  std::vector<gpu::VplBounds> bounds;
+  nlohmann::json report;
+};
+
+// BATCH > 0: the tiled backend with that batch size, whatever BACKEND says.
+Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string& backend,
+                   const BackendOptions& options = {}, uint32_t batch = 0) {
+  Device& d = device();
+  uint32_t before = *d.validation_messages;
+  Frontend f = create_frontend(d, scene, s, scene_effects(scene));
+  Frame out;
+  {
+    auto b = batch ? create_tiled(d, f.layout, options, batch) : create_backend(d, backend, f.layout, options);
+    GpuTimer timer = create_timer(d, 64);
+    render_frame(d, f, *b, timer, true);
+    destroy_timer(d, timer);
+    out.report = b->report();
+  }
+  out.layout = f.layout;
+  out.data = f.data;
+  out.shading = read_shading(f);
+  const glm::uvec2* stats = static_cast<const glm::uvec2*>(f.stats.data);
+  out.stats.assign(stats, stats + out.shading.size());
+  const float* indirect = static_cast<const float*>(f.indirect.data);
+  out.indirect.assign(indirect, indirect + size_t(s.width) * s.height * 4);
+  out.samples = read_samples(f);
+  out.bounds = read_bounds(f);
+  destroy_frontend(f);
+  EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
+  return out;
+}
+
+std::vector<float> rgba(const std::vector<glm::vec4>& v) {
+  std::vector<float> o;
+  for (auto& x : v) o.insert(o.end(), {x.r, x.g, x.b, x.a});
+  return o;
+}
+
+struct Comparison {
+  double rmse = 0;
+  uint64_t tested_tiled = 0, tested_unculled = 0, accepted = 0;
+};
+
+// The tiled frame reproduces the unculled one: image, and no VPL lost or gained per pixel.
+Comparison expect_same(const Frame& tiled, const Frame& unculled, const std::string& what) {
+  Comparison c;
+  c.rmse = relative_rmse(rgba(tiled.shading), rgba(unculled.shading));
+  EXPECT_LT(c.rmse, 1e-5) << what << ": shading";
+  EXPECT_LT(relative_rmse(tiled.indirect, unculled.indirect), 1e-5) << what << ": indirect";
+  size_t lost = 0, more_tested = 0;
+  for (size_t i = 0; i < tiled.stats.size(); ++i) {
+    lost += tiled.stats[i].y != unculled.stats[i].y;
+    more_tested += tiled.stats[i].x > unculled.stats[i].x;
+    c.tested_tiled += tiled.stats[i].x, c.tested_unculled += unculled.stats[i].x, c.accepted += tiled.stats[i].y;
+  }
+  EXPECT_EQ(lost, 0u) << what << ": pixels whose accepted count differs from the unculled one";
+  EXPECT_EQ(more_tested, 0u) << what << ": pixels testing more VPLs than the unculled loop";
+  return c;
+}
+
+} // namespace
+
+// Test 1 and 3: equal images and accepted counts, both scenes, both bounds, N = 1 and 8, both ranges.
+TEST(TiledGpu, MatchesUnculled) {
+  for (std::string name : {"cornell-box", "glossy-ring"}) {
+    Scene scene = load_scene(name);
+    for (bool sphere : {false, true})
+      for (int n : {1, 8})
+        for (bool fixed : {false, true}) {
+          FrameSettings s = small_frame(scene, 96, 64, 32, n);
+          s.sphere_bounds = sphere, s.fixed_range = fixed;
+          std::string what = fmt::format("{} bounds {} N {} range {}", name, sphere ? "sphere" : "ellipsoid", n,
+                                         fixed ? "fixed" : "stochastic");
+          Frame t = render_stats(scene, s, "tiled"), u = render_stats(scene, s, "unculled");
+          Comparison c = expect_same(t, u, what);
+          // The delta culls: lists are shorter than the subset, yet VPLs are accepted.
+          EXPECT_LT(c.tested_tiled, c.tested_unculled) << what;
+          EXPECT_GT(c.accepted, 0u) << what;
+          printf("  %-45s tested/pixel tiled %7.2f unculled %7.2f, accepted %6.2f, rel. RMSE %.1e\n", what.c_str(),
+                 double(c.tested_tiled) / t.stats.size(), double(c.tested_unculled) / t.stats.size(),
+                 double(c.accepted) / t.stats.size(), c.rmse);
+        }
+  }
+}
+
+// Batches (32 VPLs at a time against ~1000), several pixels per thread (64^2 > the group
+// limit), tiles cut by the sub-image edge (100 x 70 with tiles of 24 and N = 3).
+TEST(TiledGpu, BatchesAndTileShapes) {
+  Scene scene = load_scene("glossy-ring");
+  struct Case {
+    int w, h, n;
+    uint32_t tile, batch;
+  };
+  for (Case k : {Case{96, 64, 1, 16, 32}, Case{96, 64, 1, 64, 0}, Case{100, 70, 3, 24, 64}, Case{100, 70, 1, 7, 0}}) {
+    FrameSettings s = small_frame(scene, k.w, k.h, 32, k.n);
+    BackendOptions o;
+    o.tile = k.tile;
+    Frame t = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");
+    expect_same(t, u, fmt::format("{}x{} N {} tile {} batch {} ({})", k.w, k.h, k.n, k.tile, k.batch, t.report.dump()));
+  }
+}
+
+// Test 4: pixels without geometry shade 0 and test nothing; whole empty tiles exist here.
+TEST(TiledGpu, EmptyTilesAreZero) {
+  Scene scene = load_scene("cornell-box");
+  FrameSettings s = small_frame(scene, 128, 48, 32, 1);
+  BackendOptions o;
+  o.tile = 8;
+  Frame t = render_stats(scene, s, "tiled", o);
+  const FrameLayout& l = t.layout;
+  size_t empty_pixels = 0, empty_tiles = 0;
+  for (uint32_t ty = 0; ty < groups(l.shading_height, o.tile); ++ty)
+    for (uint32_t tx = 0; tx < groups(l.shading_width, o.tile); ++tx) {
+      bool empty = true;
+      for (uint32_t y = ty * o.tile; y < std::min((ty + 1) * o.tile, l.shading_height); ++y)
+        for (uint32_t x = tx * o.tile; x < std::min((tx + 1) * o.tile, l.shading_width); ++x) {
+          size_t i = size_t(y) * l.shading_width + x;
+          if (t.samples[i].pos_depth.w > 0) {
+            empty = false;
+            continue;
+          }
+          ++empty_pixels;
+          EXPECT_EQ(t.shading[i], glm::vec4(0, 0, 0, 1)) << "pixel " << x << "," << y;
+          EXPECT_EQ(t.stats[i], glm::uvec2(0)) << "pixel " << x << "," << y;
+        }
+      empty_tiles += empty;
+    }
+  EXPECT_GT(empty_tiles, 0u) << "the frame must have tiles without geometry";
+  EXPECT_GT(empty_pixels, 0u);
+}
+
+// The GLSL test agrees with tile_cull.h: a CPU recount of every pixel's list length, from the
+// same G-buffer and volumes, through the C++ mirror.
+TEST(TiledGpu, GlslMatchesCpuRecount) {
+  for (std::string name : {"cornell-box", "glossy-ring"})
+    for (int n : {1, 4}) {
+      Scene scene = load_scene(name);
+      FrameSettings s = small_frame(scene, 96, 64, 32, n);
+      BackendOptions o;
+      o.tile = 16;
+      Frame t = render_stats(scene, s, "tiled", o);
+      const FrameLayout& l = t.layout;
+      const gpu::FrameData& f = t.data;
+      uint32_t tiles_x = groups(l.sub_width, o.tile), tiles_y = groups(l.sub_height, o.tile);
+      size_t pixels = 0, mismatched = 0;
+      for (uint32_t gy = 0; gy < tiles_y * n; ++gy)
+        for (uint32_t gx = 0; gx < tiles_x * n; ++gx) {
+          glm::uvec2 sub(gx / tiles_x, gy / tiles_y), origin = glm::uvec2(gx % tiles_x, gy % tiles_y) * o.tile;
+          glm::uvec2 last = glm::min(origin + o.tile, glm::uvec2(l.sub_width, l.sub_height)) - 1u;
+          std::vector<size_t> index;
+          float z_min = INFINITY, z_max = 0;
+          for (uint32_t y = origin.y; y <= last.y; ++y)
+            for (uint32_t x = origin.x; x <= last.x; ++x) {
+              size_t i = size_t(sub.y * l.sub_height + y) * l.shading_width + sub.x * l.sub_width + x;
+              index.push_back(i);
+              float d = t.samples[i].pos_depth.w;
+              if (d > 0) z_min = std::min(z_min, d), z_max = std::max(z_max, d);
+            }
+          if (!(z_max > 0)) continue;
+          float half_z = 0.5f * (z_min + z_max), max2 = 0, min2 = INFINITY;
+          for (size_t i : index) {
+            float d = t.samples[i].pos_depth.w;
+            if (d > 0 && d <= half_z) max2 = std::max(max2, d);
+            if (d > half_z) min2 = std::min(min2, d);
+          }
+          glm::vec2 depth_a = tile_depth_range(z_min, max2), depth_b = tile_depth_range(min2, z_max);
+          bool has_b = std::isfinite(min2);
+          glm::vec4 slopes = tile_slopes(origin * uint32_t(n) + sub, last * uint32_t(n) + sub + 1u,
+                                         glm::uvec2(f.screen), glm::vec2(f.proj));
+          TileRays rays = tile_rays(f.view, glm::vec3(f.eye), slopes);
+          uint32_t in_a = 0, in_b = 0;
+          for (size_t j = sub.x + n * sub.y; j < t.bounds.size(); j += n * n) {
+            if (!(t.bounds[j].sphere.w > 0)) continue;
+            glm::bvec2 hit = tile_test(t.bounds[j], f.view, rays, depth_a, depth_b, has_b);
+            in_a += hit.x, in_b += hit.y;
+          }
+          for (size_t i : index) {
+            float d = t.samples[i].pos_depth.w;
+            if (!(d > 0)) continue;
+            ++pixels;
+            mismatched += t.stats[i].x != (d > half_z ? in_b : in_a);
+          }
+        }
+      ASSERT_GT(pixels, 0u);
+      EXPECT_EQ(mismatched, 0u) << name << " N " << n << ": of " << pixels << " pixels";
+    }
+}
+
+namespace {
+
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(uint64_t seed) : g(seed) {}
+  double u() { return double(g() >> 11) * 0x1.0p-53; }
+  double range(double lo, double hi) { return lo + (hi - lo) * u(); }
+  double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
+  glm::dvec3 unit() {
+    double z = 2 * u() - 1, phi = 2 * kPi * u(), s = std::sqrt(std::max(0.0, 1 - z * z));
+    return {s * std::cos(phi), s * std::sin(phi), z};
+  }
+  glm::dvec3 ball() { return unit() * std::cbrt(u()); }
+};
+
+// A random camera and tile: a screen rectangle and two depth ranges (Half-Z's A and B) whose
+// union spans up to DEPTH_RATIO times its near depth.
+struct Tile {
+  glm::mat4 view;
+  glm::vec3 eye;
+  glm::vec4 slopes;
+  glm::vec2 depth[2];  // exact pixel depths, before tile_depth_range
+};
+
+Tile random_tile(Rng& r, double depth_ratio) {
+  Tile t;
+  t.eye = glm::vec3(r.range(-3, 3), r.range(-3, 3), r.range(-3, 3));
+  glm::vec3 target = t.eye + glm::vec3(r.unit());
+  glm::vec3 up = std::abs(glm::normalize(target - t.eye).y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+  t.view = glm::lookAt(t.eye, target, up);
+  glm::uvec2 screen(uint32_t(r.range(32, 2000)), uint32_t(r.range(32, 1200)));
+  float tan_y = float(r.range(0.1, 1.5));
+  glm::vec2 tan(tan_y * float(screen.x) / float(screen.y), tan_y);
+  glm::uvec2 size(uint32_t(r.log_range(1, 400)), uint32_t(r.log_range(1, 400)));
+  size = glm::min(size, screen);
+  glm::uvec2 lo(uint32_t(r.u() * (screen.x - size.x + 1)), uint32_t(r.u() * (screen.y - size.y + 1)));
+  t.slopes = tile_slopes(lo, lo + size, screen, tan);
+  float d0 = float(r.log_range(1e-3, 10)), d1 = d0 * float(1 + r.log_range(1e-5, depth_ratio - 1));
+  float split = float(r.range(d0, d1)), gap = float(r.range(0, 1)) * (d1 - split);
+  t.depth[0] = {d0, split}, t.depth[1] = {split + gap, d1};
+  return t;
+}
+
+// A world point inside the (exact) sub-frustum of T between depths D.
+glm::vec3 point_in_frustum(Rng& r, const Tile& t, glm::vec2 d) {
+  double depth = r.range(d.x, d.y);
+  glm::dvec3 v(r.range(t.slopes.x, t.slopes.y) * depth, r.range(t.slopes.z, t.slopes.w) * depth, -depth);
+  return glm::vec3(glm::inverse(glm::dmat4(t.view)) * glm::dvec4(v, 1));
+}
+
+bool in_frustum(const Tile& t, glm::vec2 d, glm::vec3 p) {
+  glm::dvec3 v(glm::dmat4(t.view) * glm::dvec4(glm::dvec3(p), 1));
+  double depth = -v.z;
+  return depth >= d.x && depth <= d.y && v.x >= t.slopes.x * depth && v.x <= t.slopes.y * depth &&
+         v.y >= t.slopes.z * depth && v.y <= t.slopes.w * depth;
+}
+
+// A point of the volume: p = centre + sum u_i s_i^2 m_i inverts the stretch (rows m_i = r_i / s_i).
+glm::vec3 point_in_volume(Rng& r, const gpu::VplBounds& b) {
+  glm::dvec3 u = r.ball(), c(glm::vec3(b.sphere));
+  if (!(b.axis.w > 0)) return glm::vec3(c + double(b.sphere.w) * u);
+  double a = b.shape.x, s = b.shape.y;
+  return glm::vec3(c + u.x * a * a * glm::dvec3(glm::vec3(b.m0)) + u.y * s * s * glm::dvec3(glm::vec3(b.m1)) +
+                   u.z * s * s * glm::dvec3(glm::vec3(b.m2)));
+}
+
+enum class Place { InFrustum, AroundEye, BehindEye };
+
+// A random VPL volume from vpl_bounds: diffuse spheres, GGX spheroids down to needles (alpha
+// 1e-3) and their spheres, placed at a frustum point, around the eye or behind it.
+gpu::VplBounds random_volume(Rng& r, const Tile& t, Place place, bool glossy, bool sphere, double alpha) {
+  VplT<float> v;
+  glm::vec3 forward = -view_axis(t.view, 2);
+  if (place == Place::InFrustum) v.pos = point_in_frustum(r, t, {t.depth[0].x, t.depth[1].y});
+  if (place == Place::AroundEye) v.pos = t.eye + glm::vec3(r.ball()) * 0.05f;
+  if (place == Place::BehindEye) v.pos = t.eye - forward * float(r.log_range(0.01, 3)) + glm::vec3(r.ball()) * 0.3f;
+  v.pos += glm::vec3(r.ball()) * float(r.log_range(1e-3, 2));
+  glm::dvec3 n = r.unit();
+  v.normal = glm::vec3(n);
+  glm::dvec3 wi = r.unit();
+  if (glm::dot(wi, n) < 0) wi = -wi;
+  v.wi = glm::vec3(wi);
+  v.cos_i = std::max(float(glm::dot(wi, n)), 1e-6f);
+  v.kind = glossy ? SLC_KIND_GLOSSY : SLC_KIND_DIFFUSE;
+  v.alpha = float(alpha);
+  v.flux = glm::vec3(float(r.log_range(1e-4, 10)));
+  v.f0 = glm::vec3(1);
+  return vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, sphere);
+}
+
+} // namespace
+
+// Test 2: whenever a point lies in both the volume and a sub-frustum (sampled from either
+// side), the tile test says "intersects".
+TEST(TileCull, Conservative) {
+  Rng r(7);
+  size_t witnessed = 0, missed = 0, trials = 0, rejected = 0;
+  for (int trial = 0; trial < 30000; ++trial) {
+    Tile t = random_tile(r, trial % 2 ? 20 : 1.3);
+    Place place = Place(trial % 3);
+    bool glossy = trial % 4 != 0, sphere = trial % 7 == 0;
+    double alpha = trial % 5 == 0 ? 1e-3 : r.log_range(1e-3, 1);
+    gpu::VplBounds b = random_volume(r, t, place, glossy, sphere, alpha);
+    if (!(b.sphere.w > 0)) continue;
+    glm::vec2 depth_a = tile_depth_range(t.depth[0].x, t.depth[0].y), depth_b = tile_depth_range(t.depth[1].x, t.depth[1].y);
+    TileRays rays = tile_rays(t.view, t.eye, t.slopes);
+    glm::bvec2 hit = tile_test(b, t.view, rays, depth_a, depth_b, true);
+    ASSERT_EQ(tile_test(b, t.view, rays, depth_a, depth_b, false), glm::bvec2(hit.x, false));
+    for (int k = 0; k < 2; ++k) {
+      ++trials;
+      bool witness = false;
+      for (int i = 0; i < 200 && !witness; ++i) witness = inside_bounds(b, point_in_frustum(r, t, t.depth[k]));
+      for (int i = 0; i < 200 && !witness; ++i) {
+        glm::vec3 p = point_in_volume(r, b);
+        witness = inside_bounds(b, p) && in_frustum(t, t.depth[k], p);
+      }
+      witnessed += witness;
+      rejected += !hit[k];
+      if (witness && !hit[k]) {
+        if (++missed < 10)
+          ADD_FAILURE() << "trial " << trial << " range " << k << " place " << int(place) << " axis.w " << b.axis.w
+                        << " a " << b.shape.x << " b " << b.shape.y;
+      }
+    }
+  }
+  EXPECT_EQ(missed, 0u);
+  // Meaningful: many intersecting pairs, and many rejected ones.
+  EXPECT_GT(witnessed, trials / 5);
+  EXPECT_GT(rejected, trials / 5);
+  printf("  %zu tile/volume pairs: %zu with a witness point, %zu rejected, %zu missed\n", trials, witnessed, rejected, missed);
+}
+
+// A spheroid laid out as vpl_bounds lays it out: semi-axes A along AXIS and B across it.
+gpu::VplBounds make_spheroid(glm::vec3 centre, glm::vec3 axis, float a, float b) {
+  glm::vec3 t1, t2;
+  orthonormal_basis(axis, t1, t2);
+  glm::vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
+  gpu::VplBounds o{};
+  o.sphere = glm::vec4(centre, a);
+  o.axis = glm::vec4(axis, 1);
+  o.shape = glm::vec4(a, b, 1, 0);
+  o.m0 = glm::vec4(r0, -glm::dot(r0, centre));
+  o.m1 = glm::vec4(r1, -glm::dot(r1, centre));
+  o.m2 = glm::vec4(r2, -glm::dot(r2, centre));
+  return o;
+}
+
+// The far-plane rotation: the stretched far face is perpendicular to z in test space, and on
+// Half-Z's thin depth slabs the rotated AABB is smaller and rejects more than the unrotated
+// one, never missing a witness. Spheroids of about the tile's size, near it, down to needles.
+TEST(TileCull, RotationTightens) {
+  Rng r(11);
+  double log_ratio = 0;
+  size_t count = 0, pass_rotated = 0, pass_plain = 0, witnessed = 0, missed = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Tile t = random_tile(r, 1.3);
+    glm::vec2 exact(t.depth[0].x, t.depth[1].y), depth = tile_depth_range(exact.x, exact.y);
+    float width = exact.y * std::max(t.slopes.y - t.slopes.x, t.slopes.w - t.slopes.z);
+    float a = width * float(r.log_range(0.1, 3)), b = a * float(r.log_range(1e-3, 1));
+    glm::vec3 centre = point_in_frustum(r, t, exact) + glm::vec3(r.unit()) * a * float(r.range(0, 2));
+    gpu::VplBounds v = make_spheroid(centre, glm::vec3(r.unit()), a, b);
+    TileRays rays = tile_rays(t.view, t.eye, t.slopes);
+    TileRays rotated = stretch_rays(v, rays, far_plane_rotation(v, -view_axis(t.view, 2)));
+    TileRays plain = stretch_rays(v, rays, glm::mat3(1));
+    // All four edges cross the far plane at one z: dir.z equal (relative to the dirs' size).
+    float scale = 0;
+    for (auto& d : rotated.dirs) scale = std::max(scale, glm::length(d));
+    for (auto& d : rotated.dirs) ASSERT_NEAR(d.z, rotated.dirs[0].z, 1e-4f * scale) << "trial " << trial;
+    glm::vec3 lo, hi, plo, phi;
+    frustum_aabb(rotated, depth, lo, hi);
+    frustum_aabb(plain, depth, plo, phi);
+    auto volume = [](glm::vec3 l, glm::vec3 h) { return double(h.x - l.x) * double(h.y - l.y) * double(h.z - l.z); };
+    double ratio = volume(lo, hi) / volume(plo, phi);
+    if (!(ratio > 0) || !std::isfinite(ratio)) continue;  // a flat box (the range rounds to one depth)
+    log_ratio += std::log(ratio);
+    ++count;
+    bool hit = unit_sphere_vs_frustum(rotated, depth), hit_plain = unit_sphere_vs_frustum(plain, depth);
+    pass_rotated += hit, pass_plain += hit_plain;
+    bool witness = false;
+    for (int i = 0; i < 200 && !witness; ++i) witness = inside_bounds(v, point_in_frustum(r, t, exact));
+    for (int i = 0; i < 200 && !witness; ++i) {
+      glm::vec3 p = point_in_volume(r, v);
+      witness = inside_bounds(v, p) && in_frustum(t, exact, p);
+    }
+    witnessed += witness;
+    missed += witness && !hit;
+  }
+  ASSERT_GT(count, 15000u);
+  double mean_ratio = std::exp(log_ratio / double(count));
+  printf("  %zu spheroid/tile pairs: AABB volume rotated / unrotated (geometric mean) %.3f; pass rotated %zu, "
+         "unrotated %zu, witnessed %zu\n", count, mean_ratio, pass_rotated, pass_plain, witnessed);
+  EXPECT_LT(mean_ratio, 0.5);
+  EXPECT_LT(pass_rotated, pass_plain);
+  EXPECT_EQ(missed, 0u);
+  EXPECT_GT(witnessed, count / 10);
+}
