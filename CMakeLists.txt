@@ -60,6 +60,7 @@ target_link_libraries(slcbench PRIVATE slc CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(harness/microbench)
 
 # The scene loader under libFuzzer (clang only): a bounded run is a test.
 option(SLC_FUZZ "Build the libFuzzer target for the scene loader (needs clang)" OFF)
