@@ -37,6 +37,18 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   if (!(s.delta > 0) || !std::isfinite(s.delta)) throw Error(fmt::format("--error-bound: {}: must be > 0", s.delta));
   if (!(s.dmin > 0) || !std::isfinite(s.dmin)) throw Error(fmt::format("dmin: {}: must be > 0", s.dmin));
   if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
+  const DeviceInfo& limits = device.info;
+  if (uint32_t(std::max(s.width, s.height)) > limits.max_image_dimension)
+    throw Error(fmt::format("--resolution: {}x{}: over the device's largest image side ({})", s.width, s.height,
+                            limits.max_image_dimension));
+  if (uint32_t(s.rsm) > limits.max_image_dimension)
+    throw Error(fmt::format("--rsm: {}: over the device's largest image side ({})", s.rsm, limits.max_image_dimension));
+  uint64_t max_vpls = uint64_t(std::max(int(effects.diffuse) + int(effects.glossy), 1)) * uint64_t(s.rsm) * uint64_t(s.rsm);
+  uint64_t vpl_bytes = max_vpls * sizeof(gpu::Vpl);
+  if (vpl_bytes > limits.max_storage_buffer_range)
+    throw Error(fmt::format("--rsm: {}: up to {} VPLs need {:.1f} MiB, over the device's maxStorageBufferRange ({:.1f} MiB)",
+                            s.rsm, max_vpls, double(vpl_bytes) / (1 << 20),
+                            double(limits.max_storage_buffer_range) / (1 << 20)));
 
   Frontend f;
   f.device = &device;

@@ -246,15 +246,23 @@ static uint32_t memory_type(const Device& device, uint32_t bits, VkMemoryPropert
   throw Error(fmt::format("device {}: no memory type with properties {:#x}", device.info.name, want));
 }
 
-static VkDeviceMemory allocate(Device& device, VkMemoryRequirements req, VkMemoryPropertyFlags want) {
+static VkDeviceMemory allocate(Device& device, VkMemoryRequirements req, VkMemoryPropertyFlags want, uint32_t& heap) {
   VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   info.allocationSize = req.size;
   info.memoryTypeIndex = memory_type(device, req.memoryTypeBits, want);
+  heap = device.memory.memoryTypes[info.memoryTypeIndex].heapIndex;
+  uint64_t heap_size = device.memory.memoryHeaps[heap].size;
+  if (device.heap_used[heap] + req.size > heap_size)
+    throw Error(fmt::format("device memory: {:.1f} MiB more would exceed memory heap {} of {} ({:.1f} MiB, {:.1f} MiB "
+                            "in use): use a smaller resolution, RSM or node buffer",
+                            double(req.size) / (1 << 20), heap, device.info.name, double(heap_size) / (1 << 20),
+                            double(device.heap_used[heap]) / (1 << 20)));
   VkDeviceMemory memory;
   VkResult result = vkAllocateMemory(device.device, &info, nullptr, &memory);
   if (result != VK_SUCCESS)
     throw Error(fmt::format("Vulkan: allocating {:.1f} MiB of device memory failed (VkResult {})",
                             double(req.size) / (1 << 20), int(result)));
+  device.heap_used[heap] += req.size;
   return memory;
 }
 
@@ -271,8 +279,14 @@ Buffer create_buffer(Device& device, VkDeviceSize size, bool host) {
   VK_CHECK(vkCreateBuffer(device.device, &info, nullptr, &buffer.buffer));
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(device.device, buffer.buffer, &req);
-  buffer.memory = allocate(device, req, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                             : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  try {
+    buffer.memory = allocate(device, req, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                               : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, buffer.heap);
+  } catch (...) {
+    vkDestroyBuffer(device.device, buffer.buffer, nullptr);
+    throw;
+  }
+  buffer.allocated = req.size;
   VK_CHECK(vkBindBufferMemory(device.device, buffer.buffer, buffer.memory, 0));
   if (host) VK_CHECK(vkMapMemory(device.device, buffer.memory, 0, size, 0, &buffer.data));
   return buffer;
@@ -281,6 +295,7 @@ Buffer create_buffer(Device& device, VkDeviceSize size, bool host) {
 void destroy_buffer(Device& device, Buffer& buffer) {
   if (buffer.buffer) vkDestroyBuffer(device.device, buffer.buffer, nullptr);
   if (buffer.memory) vkFreeMemory(device.device, buffer.memory, nullptr);
+  device.heap_used[buffer.heap] -= buffer.allocated;
   buffer = Buffer{};
 }
 
@@ -303,7 +318,13 @@ Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat for
   VK_CHECK(vkCreateImage(device.device, &info, nullptr, &image.image));
   VkMemoryRequirements req;
   vkGetImageMemoryRequirements(device.device, image.image, &req);
-  image.memory = allocate(device, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  try {
+    image.memory = allocate(device, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, image.heap);
+  } catch (...) {
+    vkDestroyImage(device.device, image.image, nullptr);
+    throw;
+  }
+  image.allocated = req.size;
   VK_CHECK(vkBindImageMemory(device.device, image.image, image.memory, 0));
   VkImageAspectFlags aspect = is_depth(format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
   VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
@@ -336,6 +357,7 @@ void destroy_image(Device& device, Image& image) {
   if (image.view) vkDestroyImageView(device.device, image.view, nullptr);
   if (image.image) vkDestroyImage(device.device, image.image, nullptr);
   if (image.memory) vkFreeMemory(device.device, image.memory, nullptr);
+  device.heap_used[image.heap] -= image.allocated;
   image = Image{};
 }
 

@@ -42,6 +42,9 @@ struct Device {
   bool conservative_raster = false;   // VK_EXT_conservative_rasterization enabled
   uint32_t* validation_messages = nullptr;  // counted by the debug callback; tests require 0
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_set = nullptr;
+  // Bytes allocated per memory heap, so a request beyond a heap fails with a clear message
+  // before the driver is asked.
+  uint64_t heap_used[VK_MAX_MEMORY_HEAPS] = {};
 };
 
 std::vector<DeviceInfo> list_devices();
@@ -55,6 +58,8 @@ struct Buffer {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   void* data = nullptr;  // mapped when host visible
   VkDeviceSize size = 0;
+  VkDeviceSize allocated = 0;  // of memory, in heap
+  uint32_t heap = 0;
 };
 // Storage buffer (plus transfer, indirect and vertex use); HOST makes it mapped and coherent.
 Buffer create_buffer(Device& device, VkDeviceSize size, bool host = false);
@@ -66,6 +71,8 @@ struct Image {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   VkFormat format = VK_FORMAT_UNDEFINED;
   uint32_t width = 0, height = 0;
+  VkDeviceSize allocated = 0;  // of memory, in heap
+  uint32_t heap = 0;
 };
 // Every image lives in VK_IMAGE_LAYOUT_GENERAL: attachments are also read as storage images.
 Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage);

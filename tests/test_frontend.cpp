@@ -131,4 +131,8 @@ INSTANTIATE_TEST_SUITE_P(
                       CliCase{"--interleave 0 --resolution 16x16 --rsm 4", "--interleave: 0"},
                       CliCase{"--frames 0 --resolution 16x16 --rsm 4", "--frames: 0"},
                       CliCase{"--frames 1 --warmup -1 --resolution 16x16 --rsm 4", "--warmup: -1"},
+                      CliCase{"--resolution 20000x10 --rsm 4", "--resolution: 20000x10"},
+                      CliCase{"--resolution 16000x16000 --rsm 4", "memory heap"},
+                      CliCase{"--rsm 20000 --resolution 16x16", "--rsm: 20000"},
+                      CliCase{"--rsm 4000 --resolution 16x16", "maxStorageBufferRange"},
                       CliCase{"--effects sparkle --resolution 16x16 --rsm 4", "--effects: sparkle"}));
