@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace {
 
@@ -119,7 +121,7 @@ TEST(Scene, GlossyRing) {
 // is open at z = +1, and its cone (as in the source data) leaves through that side beyond
 // 26.7 degrees from the axis: about 18% of the cone's solid angle.
 TEST(Scene, SpotConeLandsOnGeometry) {
-  for (const char* name : {"cornell-box", "cornell-empty", "glossy-ring"}) {
+  for (const char* name : {"cornell-box", "cornell-empty", "glossy-ring", "roughness-plane"}) {
     slc::Scene s = slc::load_scene(name);
     glm::vec3 d = s.light.direction;
     glm::vec3 t = glm::normalize(glm::cross(d, std::abs(d.x) < 0.9f ? glm::vec3(1, 0, 0)
@@ -130,7 +132,9 @@ TEST(Scene, SpotConeLandsOnGeometry) {
     for (int i = 0; i < 16; ++i) {
       float phi = glm::two_pi<float>() * i / 16;
       glm::vec3 w = std::cos(c) * d + std::sin(c) * (std::cos(phi) * t + std::sin(phi) * b);
-      if (s.name != "glossy-ring" && w.z > 0) continue;
+      if (s.name == "cornell-box" || s.name == "cornell-empty") {
+        if (w.z > 0) continue;
+      }
       EXPECT_GT(hit(s, s.light.position, w), 0) << name << " cone edge " << i;
     }
   }
@@ -289,6 +293,171 @@ TEST(SceneErrors, Values) {
     SCOPED_TRACE(c.pointer);
     expect_error(variant(c.pointer, c.value), {"variant.json", c.message});
   }
+}
+
+// The asset folder: $SLC_ASSETS, else ../shared/assets beside the project; "" if neither.
+std::string asset_dir() {
+  if (const char* env = std::getenv("SLC_ASSETS")) return env;
+  std::string beside = SLC_SOURCE_DIR "/../shared/assets";
+  return std::filesystem::is_directory(beside) ? beside : "";
+}
+
+// The asset scenes, loaded once (Sponza takes a second or two); GTEST_SKIP when absent.
+const slc::Scene* asset_scene(const std::string& name, std::string& why) {
+  static std::map<std::string, slc::Scene> cache;
+  if (auto it = cache.find(name); it != cache.end()) return &it->second;
+  std::string assets = asset_dir();
+  try {
+    if (assets.empty()) throw slc::Error("no asset folder (set SLC_ASSETS or put ../shared/assets beside the project)");
+    return &cache.emplace(name, slc::load_scene(name, assets)).first->second;
+  } catch (const slc::Error& e) {
+    why = e.what();
+    return nullptr;
+  }
+}
+
+size_t triangles_with(const slc::Scene& s, const std::string& material) {
+  size_t n = 0;
+  for (size_t i = 0; i < s.vertices.size(); i += 3)
+    n += s.materials[size_t(s.vertices[i].material)].name == material;
+  return n;
+}
+
+// Is P in the camera's view (square image of the scene's fov: conservative for wide images).
+bool in_view(const slc::Camera& c, glm::vec3 p) {
+  glm::vec3 f = glm::normalize(c.target - c.origin), r = glm::normalize(glm::cross(f, c.up));
+  glm::vec3 u = glm::cross(r, f), d = p - c.origin;
+  float t = std::tan(glm::radians(c.fov_deg) / 2), z = glm::dot(d, f);
+  return z > 0 && std::abs(glm::dot(d, r)) < t * z && std::abs(glm::dot(d, u)) < t * z;
+}
+
+// Every ray of the spot's cone lands on the glossy floor, and its mirror reflection lands on
+// the diffuse back wall in view: the glossy VPLs light what the camera sees.
+TEST(Scene, RoughnessPlaneLobesReachTheWallInView) {
+  slc::Scene s = slc::load_scene("roughness-plane");
+  EXPECT_TRUE(slc::has_glossy(s));
+  EXPECT_EQ(s.effects, (std::vector<std::string>{"direct", "glossy"}));
+  glm::vec3 d = s.light.direction;
+  glm::vec3 t = glm::normalize(glm::cross(d, glm::vec3(1, 0, 0))), b = glm::cross(d, t);
+  for (float angle : {0.0f, s.light.beam_deg, s.light.cutoff_deg})
+    for (int i = 0; i < 16; ++i) {
+      float phi = glm::two_pi<float>() * i / 16, c = glm::radians(angle);
+      glm::vec3 w = std::cos(c) * d + std::sin(c) * (std::cos(phi) * t + std::sin(phi) * b);
+      float dist = hit(s, s.light.position, w);
+      ASSERT_GT(dist, 0) << angle << " deg, ray " << i;
+      glm::vec3 p = s.light.position + dist * w;
+      ASSERT_NEAR(p.y, 0, 1e-5) << "the cone lands on the floor";
+      glm::vec3 mirror = glm::reflect(w, glm::vec3(0, 1, 0));
+      float wall = hit(s, p + 1e-4f * mirror, mirror);
+      ASSERT_GT(wall, 0) << angle << " deg, ray " << i << ": the reflection misses the wall";
+      glm::vec3 q = p + 1e-4f * mirror + wall * mirror;
+      EXPECT_NEAR(q.z, -2, 1e-4);
+      EXPECT_TRUE(in_view(s.camera, q)) << q.x << " " << q.y << " " << q.z;
+    }
+}
+
+TEST(Scene, FileMaterialsMapToSceneMaterials) {
+  slc::Scene s = slc::load_scene(kData + "material-map.json");
+  ASSERT_EQ(s.vertices.size(), 3u * 6);
+  EXPECT_EQ(triangles_with(s, "red"), 2u);    // stone
+  EXPECT_EQ(triangles_with(s, "metal"), 2u);  // gold
+  EXPECT_EQ(triangles_with(s, "grey"), 2u);   // cloth, by "*"
+  for (size_t i = 0; i < s.vertices.size(); i += 3) {  // square k spans x in [k, k + 1]
+    float x = (s.vertices[i].pos.x + s.vertices[i + 1].pos.x + s.vertices[i + 2].pos.x) / 3;
+    const char* expected = x < 1 ? "red" : x < 2 ? "metal" : "grey";
+    EXPECT_EQ(s.materials[size_t(s.vertices[i].material)].name, expected) << "x " << x;
+  }
+  EXPECT_TRUE(slc::has_glossy(s));
+  EXPECT_TRUE(slc::has_diffuse(s));
+  expect_ccw(s);
+}
+
+TEST(SceneErrors, MaterialMap) {
+  std::ifstream in(kData + "material-map.json");
+  json base = json::parse(in);
+  auto with = [&](const json& materials, bool also_material = false) {
+    json j = base;
+    j["meshes"][0]["materials"] = materials;
+    if (also_material) j["meshes"][0]["material"] = "grey";
+    // Next to the fixtures, so that three-materials.obj is found.
+    std::string path = kData + "material-map.variant.json";
+    std::ofstream(path) << j.dump(1);
+    return path;
+  };
+  std::string path = with({{"gold", "blue"}, {"*", "grey"}});
+  expect_error(path, {"meshes[0].materials.gold", "\"blue\" is not in materials", "grey, metal, red"});
+  expect_error(with({{"gold", "metal"}, {"*", "purple"}}), {"meshes[0].materials.*", "\"purple\""});
+  expect_error(with({{"glod", "metal"}, {"*", "grey"}}),
+               {"meshes[0].materials.glod", "not a material of three-materials.obj", "stone", "gold", "cloth"});
+  expect_error(with({{"gold", "metal"}, {"stone", "red"}}),
+               {"meshes[0].materials", "no entry for \"cloth\"", "\"*\""});
+  expect_error(with({{"*", "grey"}}, true), {"meshes[0].material", "not both"});
+  expect_error(with(json::object()), {"meshes[0].materials: {} must be an object"});
+  expect_error(with("grey"), {"meshes[0].materials: \"grey\" must be an object"});
+  std::filesystem::remove(path);
+  // A map on a type other than mesh is an unknown field.
+  expect_error(variant("/meshes/0/materials", {{"*", "grey"}}), {"meshes[0].materials: unknown field"});
+}
+
+TEST(SceneErrors, Effects) {
+  EXPECT_EQ(slc::load_scene(variant("/effects", {"glossy", "direct"})).effects,
+            (std::vector<std::string>{"glossy", "direct"}));
+  expect_error(variant("/effects", {"direct", "sparkle"}),
+               {"variant.json: effects[1]: \"sparkle\" is not an effect (direct, diffuse, glossy)"});
+  expect_error(variant("/effects", {"glossy", "glossy"}), {"effects[1]: \"glossy\" is listed twice"});
+  expect_error(variant("/effects", json::array()), {"effects: [] must not be empty"});
+  expect_error(variant("/effects", "glossy"), {"effects: \"glossy\" must be an array"});
+}
+
+// A missing asset names the file, the folders looked in, how to set the folder, and where the
+// file comes from.
+TEST(SceneErrors, MissingAssetSaysWhereToGetIt) {
+  expect_error("sponza", {"sponza.json", "meshes[0].file", "sponza/sponza.obj", "/no/such/dir/sponza/sponza.obj",
+                          "--assets DIR", "SLC_ASSETS", "casual-effects.com", "shared/assets/sponza", "README.txt"},
+               "/no/such/dir");
+  expect_error("bunny", {"bunny.json", "meshes[1].file", "bunny/bun_zipper.ply", "--assets DIR", "SLC_ASSETS",
+                         "Stanford", "shared/assets/bunny"},
+               "/no/such/dir");
+}
+
+TEST(Scene, Sponza) {
+  std::string why;
+  const slc::Scene* s = asset_scene("sponza", why);
+  if (!s) GTEST_SKIP() << why;
+  EXPECT_EQ(s->vertices.size(), 3u * 262267);
+  EXPECT_EQ(triangles_with(*s, "polished_floor"), 21u);
+  EXPECT_EQ(triangles_with(*s, "polished_column"), 2816u + 23208 + 7088);
+  EXPECT_EQ(triangles_with(*s, "brass"), 17688u);
+  EXPECT_EQ(triangles_with(*s, "grey"), 262267u - 21 - 2816 - 23208 - 7088 - 17688);
+  EXPECT_NEAR(s->bounds_min.x, -1920.95, 0.01);
+  EXPECT_NEAR(s->bounds_max.y, 1429.43, 0.01);
+  EXPECT_TRUE(slc::has_glossy(*s));
+  EXPECT_FLOAT_EQ(s->defaults.dmin, 1);
+  for (const slc::Vertex& v : s->vertices) ASSERT_NEAR(glm::length(v.normal), 1, 1e-4);
+  // The spot hangs inside the atrium: between the roof top and the floor.
+  EXPECT_GT(s->light.position.y, 1000);
+  EXPECT_LT(s->light.position.y, s->bounds_max.y);
+}
+
+TEST(Scene, Bunny) {
+  std::string why;
+  const slc::Scene* s = asset_scene("bunny", why);
+  if (!s) GTEST_SKIP() << why;
+  EXPECT_EQ(s->vertices.size(), 3u * (69451 + 2));
+  EXPECT_EQ(triangles_with(*s, "copper"), 69451u);
+  EXPECT_TRUE(slc::has_glossy(*s));
+  glm::vec3 lo(1e9f), hi(-1e9f);
+  for (const slc::Vertex& v : s->vertices)
+    if (s->materials[size_t(v.material)].name == "copper") lo = glm::min(lo, v.pos), hi = glm::max(hi, v.pos);
+  EXPECT_NEAR(lo.y, 0, 1e-4) << "stands on the floor";
+  EXPECT_NEAR(lo.x + hi.x, 0, 1e-3) << "centred";
+  EXPECT_NEAR(lo.z + hi.z, 0, 1e-3) << "centred";
+  // The spot's axis lands on the bunny.
+  float dist = hit(*s, s->light.position, s->light.direction);
+  ASSERT_GT(dist, 0);
+  EXPECT_GT((s->light.position + dist * s->light.direction).y, 0.01f);
+  // --assets may also name the asset's own folder.
+  EXPECT_EQ(slc::load_scene("bunny", asset_dir() + "/bunny").vertices.size(), s->vertices.size());
 }
 
 } // namespace
