@@ -16,7 +16,7 @@ using nlohmann::json;
 static const std::set<std::string> kPlanKeys{"description", "scenes",      "backends", "error_bounds", "rsm",
                                              "alphas",      "ranges",      "bounds",   "resolutions",  "interleave",
                                              "seeds",       "bias_seeds",  "frames",   "warmup",       "tile",
-                                             "cluster_tile", "cluster_slices", "node_buffer"};
+                                             "cluster_tile", "cluster_slices", "node_buffer", "errors"};
 
 template <class T> static std::vector<T> axis(const json& plan, const std::string& path, const char* key, std::vector<T> fallback) {
   if (!plan.contains(key)) return fallback;
@@ -80,6 +80,10 @@ std::vector<RunOptions> expand_plan(const std::string& path) {
   base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 32, 1));
   base.backend.cluster_slices = uint32_t(integer(plan, path, "cluster_slices", 16, 1));
   base.backend.node_buffer = uint64_t(integer(plan, path, "node_buffer", 0, 0));
+  if (plan.contains("errors")) {
+    if (!plan["errors"].is_boolean()) throw Error(fmt::format("{}: errors: {}: must be true or false", path, plan["errors"].dump()));
+    base.errors = plan["errors"].get<bool>();
+  }
 
   auto positive = [&](const json& v, const char* key, bool integral) {
     if (v.is_null()) return;

@@ -14,6 +14,16 @@ inline Device& device() {
   return d;
 }
 
+// Whatever a test did with the device, the validation layer must have stayed silent: checked
+// once more when the test binary ends (CTest runs each test in a process of its own).
+struct ValidationSilence : ::testing::Environment {
+  void TearDown() override {
+    if (getenv("SLC_VALIDATION") && device().validation_messages)
+      EXPECT_EQ(*device().validation_messages, 0u) << "validation layer messages during the test";
+  }
+};
+inline ::testing::Environment* const validation_silence = ::testing::AddGlobalTestEnvironment(new ValidationSilence);
+
 // A small frame of a built-in scene: WIDTH x HEIGHT, RSM x RSM texels, interleave N.
 inline FrameSettings small_frame(const Scene& scene, int width, int height, int rsm, int n) {
   FrameSettings s;

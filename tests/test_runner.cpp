@@ -116,6 +116,29 @@ TEST(Sweep, InterruptedAndResumedEqualsUninterrupted) {
   fs::remove_all(dir);
 }
 
+TEST(Sweep, AFailedConfigurationIsRecordedAndTheSweepGoesOn) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / fmt::format("slc_sweepfail_{}", getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string plan = (dir / "plan.json").string();
+  // The second scene is broken; the 16000x16000 frame does not fit the device's memory.
+  std::ofstream(plan) << R"({"scenes": ["cornell-box", ")" << SLC_SOURCE_DIR << R"(/tests/data/scenes/nan.json"],
+    "backends": ["unculled"], "resolutions": ["32x24", "16000x16000"], "rsm": [8], "frames": 1, "warmup": 0, "errors": false})";
+  SweepOptions options{plan, (dir / "r.json").string(), "", ""};
+  EXPECT_EQ(sweep(device(), options), 3);
+  std::ifstream file(options.out);
+  nlohmann::json r = nlohmann::json::parse(file);
+  ASSERT_EQ(r["runs"].size(), 4u);
+  EXPECT_EQ(r["runs"][0]["status"], "ok");
+  EXPECT_FALSE(r["runs"][0].contains("error"));
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_EQ(r["runs"][i]["status"], "failed");
+    EXPECT_FALSE(r["runs"][i]["error_message"].get<std::string>().empty());
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, BadPlanNamesFileFieldAndValue) {
   namespace fs = std::filesystem;
   fs::path plan = fs::temp_directory_path() / fmt::format("slc_badplan_{}.json", getpid());
