@@ -1,4 +1,5 @@
 #include "clustered.h"
+#include "proxy_mesh.h"
 #include "config.h"
 #include "error.h"
 
@@ -23,36 +24,16 @@ struct ClusterPush {
   glm::vec4 viewport;  // the subset's viewport in the tile raster
 };
 
-// Proxy polytope: a once-subdivided icosahedron (80 faces), scaled so that every face plane lies
-// at distance >= 1 from the centre: it circumscribes the unit sphere, and its image under the
-// VPL's affine map circumscribes the VPL's sphere or spheroid. Returns the triangles' vertices
-// (3 per triangle), then each triangle's unit-space plane (n, d), n.u = d on the face.
-std::vector<glm::vec4> proxy_mesh() {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  std::vector<glm::dvec3> v{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                            {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  const int faces[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                            {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                            {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-  std::vector<std::array<glm::dvec3, 3>> tris;
-  for (auto& f : faces) {
-    glm::dvec3 a = glm::normalize(v[f[0]]), b = glm::normalize(v[f[1]]), c = glm::normalize(v[f[2]]);
-    glm::dvec3 ab = glm::normalize(a + b), bc = glm::normalize(b + c), ca = glm::normalize(c + a);
-    tris.push_back({a, ab, ca}), tris.push_back({ab, b, bc}), tris.push_back({ca, bc, c}), tris.push_back({ab, bc, ca});
-  }
-  double inradius = 1;
-  for (auto& tri : tris) {
-    glm::dvec3 n = glm::normalize(glm::cross(tri[1] - tri[0], tri[2] - tri[0]));
-    inradius = std::min(inradius, std::abs(glm::dot(n, tri[0])));
-  }
-  // 1e-5 of slack keeps every float face outside the unit sphere.
-  double scale = (1 + 1e-5) / inradius;
+// The proxy polytope (backends/proxy_mesh.h; 1e-5 of slack keeps every float face outside the
+// unit sphere): the triangles' vertices (3 per triangle), then each triangle's unit-space
+// plane (n, d), n.u = d on the face.
+std::vector<glm::vec4> cluster_proxy_mesh() {
+  std::vector<glm::dvec3> tris = proxy_mesh(1, 1e-5);
   std::vector<glm::vec4> verts, planes;
-  for (auto& tri : tris) {
-    glm::dvec3 n = glm::normalize(glm::cross(tri[1] - tri[0], tri[2] - tri[0]));
-    if (glm::dot(n, tri[0]) < 0) n = -n;
-    for (auto& p : tri) verts.push_back(glm::vec4(glm::vec3(p * scale), 1));
-    planes.push_back(glm::vec4(glm::vec3(n), float(glm::dot(n, tri[0]) * scale)));
+  for (size_t i = 0; i < tris.size(); i += 3) {
+    glm::dvec3 n = glm::normalize(glm::cross(tris[i + 1] - tris[i], tris[i + 2] - tris[i]));
+    for (int k = 0; k < 3; ++k) verts.push_back(glm::vec4(glm::vec3(tris[i + k]), 1));
+    planes.push_back(glm::vec4(glm::vec3(n), float(glm::dot(n, tris[i]))));
   }
   verts.insert(verts.end(), planes.begin(), planes.end());
   return verts;
@@ -114,7 +95,7 @@ struct Clustered : Backend {
     }
     capacity = std::clamp<uint64_t>(capacity, 1, 0x7fffffff);
 
-    std::vector<glm::vec4> m = proxy_mesh();
+    std::vector<glm::vec4> m = cluster_proxy_mesh();
     triangles = uint32_t(m.size() / 4);
     Buffer staging = create_buffer(device, m.size() * 16, true);
     memcpy(staging.data, m.data(), m.size() * 16);

@@ -1,4 +1,5 @@
 #include "splatting.h"
+#include "proxy_mesh.h"
 #include "config.h"
 #include "error.h"
 
@@ -15,35 +16,8 @@ static const double kProxyMargin = 1e-3;
 static const int kProxySubdivisions = 1;  // icosahedron split once: 80 faces, face planes at >= 0.94
 
 std::vector<glm::vec4> splat_proxy_mesh() {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  std::vector<glm::dvec3> v{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                            {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  const int faces[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                            {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                            {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  using Tri = std::array<glm::dvec3, 3>;
-  std::vector<Tri> tris;
-  for (auto& f : faces) tris.push_back({glm::normalize(v[f[0]]), glm::normalize(v[f[1]]), glm::normalize(v[f[2]])});
-  for (int level = 0; level < kProxySubdivisions; ++level) {
-    std::vector<Tri> finer;
-    for (auto& [a, b, c] : tris) {
-      glm::dvec3 ab = glm::normalize(a + b), bc = glm::normalize(b + c), ca = glm::normalize(c + a);
-      finer.insert(finer.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
-    }
-    tris = std::move(finer);
-  }
-  // Vertices on the unit sphere: the faces are inside it. Scale so the nearest face plane
-  // touches it (plus the margin); outward winding, whatever the table's order.
-  double nearest = 1;
-  for (auto& tri : tris) {
-    glm::dvec3 n = glm::cross(tri[1] - tri[0], tri[2] - tri[0]);
-    if (glm::dot(n, tri[0] + tri[1] + tri[2]) < 0) std::swap(tri[1], tri[2]), n = -n;
-    nearest = std::min(nearest, glm::dot(glm::normalize(n), tri[0]));
-  }
-  double scale = (1 + kProxyMargin) / nearest;
   std::vector<glm::vec4> mesh;
-  for (auto& tri : tris)
-    for (auto& p : tri) mesh.push_back(glm::vec4(glm::vec3(p * scale), 1));
+  for (const glm::dvec3& p : proxy_mesh(kProxySubdivisions, kProxyMargin)) mesh.push_back(glm::vec4(glm::vec3(p), 1));
   return mesh;
 }
 
