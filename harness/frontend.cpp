@@ -130,7 +130,7 @@ void destroy_frontend(Frontend& f) {
   for (Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth})
     destroy_image(d, *i);
   for (Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds, &f.samples,
-                    &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image})
+                    &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
     destroy_buffer(d, *b);
   for (Pipeline* p : {&f.raster, &f.generate, &f.compact, &f.vpl_bounds, &f.interleave, &f.resolve, &f.direct_light})
     destroy_pipeline(d, *p);
@@ -174,6 +174,15 @@ void set_frame(Frontend& f, const Scene& scene, uint32_t seed) {
   memcpy(f.frame.data, &d, sizeof(d));
 }
 
+void set_vertices(Frontend& f, const std::vector<Vertex>& vertices) {
+  if (vertices.size() != f.vertex_count)
+    throw Error(fmt::format("internal: {} posed vertices for {} uploaded ones", vertices.size(), f.vertex_count));
+  VkDeviceSize size = vertices.size() * sizeof(Vertex);
+  if (!f.vertex_staging.buffer) f.vertex_staging = create_buffer(*f.device, size, true);  // once, then reused
+  memcpy(f.vertex_staging.data, vertices.data(), size);
+  f.vertices_pending = true;
+}
+
 static void rasterize(VkCommandBuffer cmd, Frontend& f, const Image& pos, const Image& normal, const Image& depth,
                       const RasterPush& push) {
   VkRenderingAttachmentInfo colors[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}, {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
@@ -213,6 +222,12 @@ void record_front(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
   const FrameLayout& l = f.layout;
   uint32_t rsm = uint32_t(f.settings.rsm);
   fill_buffer(cmd, f.counts, 0);
+  if (f.vertices_pending) {
+    timer_begin(cmd, timer, "upload");
+    copy_buffer(cmd, f.vertex_staging, f.vertices, f.vertex_staging.size);
+    timer_end(cmd, timer);
+    f.vertices_pending = false;
+  }
   pass_barrier(cmd);
 
   timer_begin(cmd, timer, "gbuffer");
@@ -302,7 +317,7 @@ std::vector<glm::vec4> read_shading(const Frontend& f) {
 uint64_t frontend_memory_bytes(const Frontend& f) {
   uint64_t bytes = 0;
   for (const Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds,
-                          &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image})
+                          &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
     bytes += b->size;
   for (const Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.rsm_pos, &f.rsm_normal})
     bytes += uint64_t(i->width) * i->height * 16;

@@ -30,6 +30,8 @@ struct Frontend {
   Image gbuf_pos, gbuf_normal, gbuf_depth, rsm_pos, rsm_normal, rsm_depth;
   Buffer frame, vertices, materials, candidates, vpls, counts, bounds, samples, shading, stats;
   Buffer direct, indirect, final_image;  // screen layout, host visible
+  Buffer vertex_staging;                 // animated meshes only: the next frame's vertices
+  bool vertices_pending = false;         // record_front copies vertex_staging into vertices
   Pipeline raster, generate, compact, vpl_bounds, interleave, resolve, direct_light;
   // Names of the pipelines created, with their variant: passes of a disabled effect get none.
   std::vector<std::string> pipelines;
@@ -39,6 +41,9 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
 void destroy_frontend(Frontend& frontend);
 // Camera, light and seed of the frame (scene animation changes them between frames).
 void set_frame(Frontend& frontend, const Scene& scene, uint32_t seed);
+// Posed vertices of an animated scene (same count as at creation), uploaded by the next
+// record_front in its "upload" pass. Static scenes never call it: no upload per frame.
+void set_vertices(Frontend& frontend, const std::vector<Vertex>& vertices);
 
 // G-buffer, RSM, VPL generation and compaction, bounds, G-buffer interleaving.
 void record_front(VkCommandBuffer cmd, Frontend& frontend, GpuTimer& timer);

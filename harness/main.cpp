@@ -60,7 +60,11 @@ int main(int argc, char** argv) {
   run->add_option("--rsm", given.rsm, "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)");
   run->add_option("--frames", o.frames, "timed frames")->capture_default_str();
   run->add_option("--warmup", o.warmup, "untimed frames first")->capture_default_str();
-  run->add_option("--seed", o.seed, "seed of xi")->capture_default_str();
+  run->add_option("--seed", o.seed, "seed of xi (of frame 0; frame k > 0 gets a hash of seed and k)")->capture_default_str();
+  run->add_option("--time", o.time, "seconds: instant of the first timed frame (animated scenes)")->capture_default_str();
+  double time_step = 0;
+  run->add_option("--time-step", time_step, "seconds between timed frames (default: the scene's frame_step, static: 0)");
+  run->add_flag("--per-frame-stats", o.per_frame_stats, "a stats frame (VPLs/pixel) after every timed frame");
   run->add_option("--error-bound", given.error_bound, "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's");
   run->add_option("--dmin", given.dmin, "distance clamp in scene units (default: the scene's)");
   run->add_option("--range", o.range, "stochastic | fixed")->capture_default_str();
@@ -124,6 +128,7 @@ int main(int argc, char** argv) {
     if (run->count("--error-bound")) o.error_bound = given.error_bound;
     if (run->count("--dmin")) o.dmin = given.dmin;
     if (run->count("--alpha")) o.alpha = given.alpha;
+    if (run->count("--time-step")) o.time_step = time_step;
     o.backends = {backend};
     o.errors = !no_errors;
     Device d = create_device(device, validation);

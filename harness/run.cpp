@@ -2,9 +2,11 @@
 #include "error.h"
 #include "images.h"
 #include "metrics.h"
+#include "slc_math.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -90,18 +92,64 @@ void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer
   submit_and_wait(device);
 }
 
+uint32_t frame_seed(uint32_t seed, int k) {
+  return k == 0 ? seed : pcg_hash(pcg_hash(seed) ^ pcg_hash(uint32_t(k) + 0x9e3779b9u));
+}
+
 Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                const std::string& backend_name, const BackendOptions& options, int frames, int warmup) {
+                const std::string& backend_name, const BackendOptions& options, int frames, int warmup,
+                const Timeline& timeline) {
   if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
   if (warmup < 0) throw Error(fmt::format("--warmup: {}: must be >= 0", warmup));
-  Frontend f = create_frontend(device, scene, settings, effects);
+  if (!std::isfinite(timeline.time)) throw Error(fmt::format("--time: {}: must be finite", timeline.time));
+  if (!(timeline.step >= 0) || !std::isfinite(timeline.step))
+    throw Error(fmt::format("--time-step: {}: must be >= 0 and finite", timeline.step));
+  bool animated = scene.animation.has_value(), moving = animates_meshes(scene);
+  auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
+  Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, effects);
   Rendered r;
   try {
     std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
     GpuTimer timer = create_timer(device, 64);
     size_t pixels = size_t(settings.width) * settings.height;
     auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
+    // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
+    auto prepare = [&](int k) {
+      uint32_t seed = frame_seed(settings.seed, k);
+      if (!animated) return set_frame(f, scene, seed);
+      Scene posed = scene_at(scene, instant(k));
+      set_frame(f, posed, seed);
+      if (moving) set_vertices(f, posed.vertices);
+    };
+    // Per-pixel counts of the stats frame just rendered; IMAGE: the counts image too.
+    auto count = [&](FrameRecord& rec, std::vector<float>* image) {
+      const uint32_t* stats = static_cast<const uint32_t*>(f.stats.data);
+      const float* indirect = static_cast<const float*>(f.indirect.data);
+      if (image) image->assign(pixels * 4, 0.0f);
+      uint64_t tested = 0, rejected = 0;
+      uint32_t n = f.layout.interleave;
+      for (uint32_t y = 0; y < uint32_t(settings.height); ++y)
+        for (uint32_t x = 0; x < uint32_t(settings.width); ++x) {
+          size_t p = size_t(y) * settings.width + x;
+          if (!(indirect[p * 4 + 3] > 0)) continue;
+          size_t s = size_t((y % n) * f.layout.sub_height + y / n) * f.layout.shading_width + (x % n) * f.layout.sub_width + x / n;
+          uint32_t t = stats[2 * s], a = stats[2 * s + 1];
+          if (image) {
+            float* c = image->data() + p * 4;
+            c[0] = float(t), c[1] = float(t - a), c[2] = float(a), c[3] = 1;
+          }
+          tested += t, rejected += t - a;
+          ++rec.covered_pixels;
+        }
+      rec.has_stats = true;
+      if (rec.covered_pixels) {
+        rec.vpls_per_pixel = double(tested) / double(rec.covered_pixels);
+        rec.fp_vpls_per_pixel = double(rejected) / double(rec.covered_pixels);
+      }
+    };
     for (int i = 0; i < warmup + frames; ++i) {
+      int k = std::max(i - warmup, 0);
+      prepare(k);
       frame(false);
       if (i < warmup) continue;
       std::map<std::string, double> times;
@@ -111,35 +159,31 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
         times[name] += ms;
       }
       r.frame_times.push_back(times);
+      FrameRecord rec{instant(k), frame_seed(settings.seed, k), read_counts(f)};
+      if (k == 0) {
+        r.direct = read_rgba(f.direct, pixels);
+        r.indirect = read_rgba(f.indirect, pixels);
+        r.final_image = read_rgba(f.final_image, pixels);
+        r.vpls = rec.vpls;
+      }
+      if (timeline.on_frame) timeline.on_frame(k, f);
+      if (timeline.per_frame_stats && backend->has_stats()) {
+        frame(true);
+        count(rec, nullptr);
+      }
+      r.frames.push_back(rec);
     }
-    r.direct = read_rgba(f.direct, pixels);
-    r.indirect = read_rgba(f.indirect, pixels);
-    r.final_image = read_rgba(f.final_image, pixels);
-    r.vpls = read_counts(f);
     r.pipelines = f.pipelines;
     r.report = backend->report();
     r.has_stats = backend->has_stats();
-    if (r.has_stats) {
+    if (r.has_stats) {  // the stats frame renders frame 0 again: its counts match its image
+      prepare(0);
       frame(true);
-      const uint32_t* stats = static_cast<const uint32_t*>(f.stats.data);
-      r.counts.assign(pixels * 4, 0.0f);
-      uint64_t tested = 0, rejected = 0;
-      uint32_t n = f.layout.interleave;
-      for (uint32_t y = 0; y < uint32_t(settings.height); ++y)
-        for (uint32_t x = 0; x < uint32_t(settings.width); ++x) {
-          size_t p = size_t(y) * settings.width + x;
-          if (!(r.indirect[p * 4 + 3] > 0)) continue;
-          size_t s = size_t((y % n) * f.layout.sub_height + y / n) * f.layout.shading_width + (x % n) * f.layout.sub_width + x / n;
-          uint32_t t = stats[2 * s], a = stats[2 * s + 1];
-          r.counts[p * 4 + 0] = float(t), r.counts[p * 4 + 1] = float(t - a), r.counts[p * 4 + 2] = float(a);
-          r.counts[p * 4 + 3] = 1;
-          tested += t, rejected += t - a;
-          ++r.covered_pixels;
-        }
-      if (r.covered_pixels) {
-        r.vpls_per_pixel = double(tested) / double(r.covered_pixels);
-        r.fp_vpls_per_pixel = double(rejected) / double(r.covered_pixels);
-      }
+      FrameRecord rec;
+      count(rec, &r.counts);
+      r.covered_pixels = rec.covered_pixels;
+      r.vpls_per_pixel = rec.vpls_per_pixel;
+      r.fp_vpls_per_pixel = rec.fp_vpls_per_pixel;
       r.report = backend->report();
     }
     r.backend_memory = backend->memory_bytes();
@@ -170,6 +214,9 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
   std::string key = fmt::format("{}|{}|{}x{}|{}|{}|{}|{}{}{}", scene.path, scene.name, s.width, s.height, s.rsm,
                                 s.interleave, s.dmin, effects.direct, effects.diffuse, effects.glossy);
   for (auto& m : scene.materials) key += fmt::format("|{}", m.alpha);
+  const Camera& c = scene.camera;
+  const SpotLight& l = scene.light;  // an animated scene's reference differs per instant
+  for (glm::vec3 v : {c.origin, c.target, l.position, l.direction}) key += fmt::format("|{},{},{}", v.x, v.y, v.z);
   key += "|" + device.info.name + "|" + device.info.driver + "|" + std::to_string(fnv1a(std::string(
              reinterpret_cast<const char*>(scene.vertices.data()), scene.vertices.size() * sizeof(Vertex))));
   auto it = cache.find(key);
@@ -254,7 +301,7 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
   std::vector<float> mean(ref.indirect.size());
   for (int k = 1; k <= o.seeds; ++k) {
     s.seed = o.seed + uint32_t(k - 1);
-    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0);
+    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, Timeline{o.time});
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
     if ((k & (k - 1)) != 0) continue;
     for (size_t i = 0; i < sum.size(); ++i) mean[i] = float(sum[i] / k);
@@ -265,7 +312,7 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
   return out;
 }
 
-static const std::vector<std::string> kFrontPasses{"gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
+static const std::vector<std::string> kFrontPasses{"upload", "gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
 
 std::vector<json> run_all(Device& device, const RunOptions& o) {
   Scene scene = prepare_scene(o);
@@ -274,11 +321,47 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
   std::vector<std::string> backends = o.backends;
   if (backends.size() == 1 && backends[0] == "all") backends = backend_names();
 
+  double step = o.time_step.value_or(scene.animation ? scene.animation->frame_step : 0.0);
+  std::optional<Scene> posed;  // the record frame's instant, --time
+  if (scene.animation) posed = scene_at(scene, o.time);
+  const Scene& instant = posed ? *posed : scene;
+  FrameSettings exact = settings;
+  exact.interleave = 1;
+
   struct Output { std::string path; std::vector<float> image; int w, h; };
   std::vector<Output> images;
   std::vector<json> runs;
   for (const std::string& name : backends) {
-    Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup);
+    const Rendered* ref = o.errors ? &reference_for(device, instant, exact, effects) : nullptr;
+    Timeline timeline{o.time, step, o.per_frame_stats};
+    // Temporal stability of a static scene over frames with their own seeds: the flicker of
+    // the indirect image, and how fast the running mean converges to the exact reference.
+    json flicker = json::array(), running_rmse = json::array();
+    std::vector<float> previous, mean;
+    std::vector<double> sum;
+    auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+    if (!scene.animation && o.frames >= 2)
+      timeline.on_frame = [&](int k, const Frontend& f) {
+        const float* image = static_cast<const float*>(f.indirect.data);
+        size_t n = size_t(settings.width) * settings.height * 4;
+        if (k == 0) {
+          flicker.push_back(nullptr);
+        } else {
+          double diff = 0, norm = 0;
+          for (size_t i = 0; i < n; ++i) {
+            if (i % 4 == 3 || !(image[i - i % 4 + 3] > 0)) continue;
+            double d = double(image[i]) - previous[i];
+            diff += d * d, norm += double(image[i]) * image[i];
+          }
+          flicker.push_back(norm > 0 ? number(std::sqrt(diff / norm)) : json(nullptr));
+        }
+        previous.assign(image, image + n);
+        if (!ref) return;
+        sum.resize(n, 0.0), mean.resize(n);
+        for (size_t i = 0; i < n; ++i) sum[i] += image[i], mean[i] = float(sum[i] / (k + 1));
+        running_rmse.push_back(number(image_error(mean, ref->indirect).rmse));
+      };
+    Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
     json run;
     run["scene"] = scene.name;
     run["scene_path"] = scene.path;
@@ -294,7 +377,14 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
                          {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
                          {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
                          {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
-                         {"cluster_slices", o.backend.cluster_slices}};
+                         {"cluster_slices", o.backend.cluster_slices}, {"time", o.time}, {"time_step", step},
+                         {"per_frame_stats", o.per_frame_stats}};
+    if (scene.animation) {
+      json targets = json::array();
+      for (const Track& t : scene.animation->tracks) targets.push_back(t.name);
+      run["animation"] = {{"duration", scene.animation->duration}, {"frame_step", scene.animation->frame_step},
+                          {"targets", targets}};
+    }
     run["passes"] = r.passes;
     run["pipelines"] = r.pipelines;
     json times = json::object();
@@ -316,6 +406,24 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
     times["backend"] = time_stats(backend_total);
     run["times_ms"] = times;
     run["frame_times_ms"] = frame_total;
+    json frames = json::array();
+    for (size_t k = 0; k < r.frames.size(); ++k) {
+      const FrameRecord& fr = r.frames[k];
+      json t(r.frame_times[k]);
+      t["frame"] = frame_total[k], t["backend"] = backend_total[k];
+      json rec = {{"time", fr.time}, {"seed", fr.seed}, {"times_ms", t},
+                  {"vpls", {{"generated", fr.vpls.vpls}, {"diffuse", fr.vpls.diffuse}, {"glossy", fr.vpls.glossy},
+                            {"texels_dropped", fr.vpls.texels_dropped}}}};
+      if (fr.has_stats)
+        rec["stats"] = {{"vpls_per_pixel", fr.vpls_per_pixel}, {"fp_vpls_per_pixel", fr.fp_vpls_per_pixel},
+                        {"covered_pixels", fr.covered_pixels}};
+      frames.push_back(rec);
+    }
+    run["frames"] = frames;
+    if (!flicker.empty()) {
+      run["temporal"] = {{"flicker", flicker}};
+      if (ref) run["temporal"]["running_mean_rmse"] = running_rmse;
+    }
     run["vpls"] = {{"generated", r.vpls.vpls}, {"diffuse", r.vpls.diffuse}, {"glossy", r.vpls.glossy},
                    {"texels_dropped", r.vpls.texels_dropped}, {"slots", settings.rsm * settings.rsm * (int(effects.diffuse) + int(effects.glossy))}};
     if (r.has_stats)
@@ -336,23 +444,20 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
     add("final", r.final_image);
     add("counts", r.counts);
 
-    if (o.errors) {
-      FrameSettings exact = settings;
-      exact.interleave = 1;
-      const Rendered& ref = reference_for(device, scene, exact, effects);
-      json err = {{"indirect", error_json(image_error(r.indirect, ref.indirect))},
-                  {"final", error_json(image_error(r.final_image, ref.final_image))}};
+    if (ref) {
+      json err = {{"indirect", error_json(image_error(r.indirect, ref->indirect))},
+                  {"final", error_json(image_error(r.final_image, ref->final_image))}};
       if (settings.interleave > 1) {
-        const Rendered& iref = reference_for(device, scene, settings, effects);
+        const Rendered& iref = reference_for(device, instant, settings, effects);
         err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, iref.indirect));
       }
-      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, ref);
+      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref);
       run["error"] = err;
-      add("error", error_image(r.indirect, ref.indirect));
+      add("error", error_image(r.indirect, ref->indirect));
       if (!stem.empty()) {
         std::string ref_path = o.images + "/" + scene.name + "_reference_exact_indirect.exr";
         paths["reference_indirect"] = ref_path;
-        images.push_back({ref_path, ref.indirect, settings.width, settings.height});
+        images.push_back({ref_path, ref->indirect, settings.width, settings.height});
       }
     }
     run["images"] = paths;

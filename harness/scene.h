@@ -1,6 +1,7 @@
 // Scenes: JSON files (scenes/README.md) turned into one flat triangle list with materials.
 #pragma once
 #include <glm/glm.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,31 @@ struct RenderSettings {  // a scene's defaults; command-line options override th
   float dmin = 0.01f;         // distance clamp, scene units
 };
 
+// Animation (scenes/README.md, "animation"): keyframe tracks over a looping time line.
+enum class Interpolation { linear, smooth };  // smooth: smoothstep-eased segments, zero speed at every key
+
+struct Track {
+  enum class Target { light_position, light_direction, camera_origin, camera_target, mesh_rotation, mesh_translation };
+  Target target = Target::light_position;
+  std::string name;  // as the file writes it: "light.position", "meshes[ring].rotation"...
+  size_t mesh = 0;   // index into Scene::meshes (mesh targets only)
+  Interpolation interpolation = Interpolation::linear;
+  std::vector<float> times;       // strictly increasing, in [0, duration]
+  std::vector<glm::vec3> values;  // rotation: x = angle in degrees; direction: unit
+  glm::vec3 axis{0, 1, 0}, pivot{0};  // rotation only: unit axis through pivot
+};
+
+struct Animation {
+  float duration = 0;    // seconds; time loops: tracks see t mod duration
+  float frame_step = 0;  // seconds between frames unless --time-step says otherwise
+  std::vector<Track> tracks;
+};
+
+struct MeshRange {  // a mesh of the file as a range of Scene::vertices
+  std::string name;  // its "name", or empty
+  size_t first = 0, count = 0;
+};
+
 struct Scene {
   std::string name;  // file stem
   std::string path;  // the JSON file it came from
@@ -51,6 +77,10 @@ struct Scene {
   RenderSettings defaults;
   std::vector<std::string> effects;  // as the file declares them (direct, diffuse, glossy); empty: derived
   glm::vec3 bounds_min{0}, bounds_max{0};  // of every vertex
+  std::vector<MeshRange> meshes;           // in file order
+  // Present when the file has "animation"; camera, light and vertices above are then the rest
+  // pose (the file's values), and scene_at() gives the scene at an instant.
+  std::optional<Animation> animation;
 };
 
 // NAME is a built-in scene (scenes/NAME.json) or a path to a JSON file. ASSETS is the folder
@@ -61,6 +91,21 @@ Scene load_scene(const std::string& name_or_path, const std::string& assets_dir 
 // Uniformly scales geometry, camera, light position and dmin by S (the hard case of
 // method.md: a scene scaled by 1e-3 or 1e3 must give the same image scaled by 1/S^2).
 void scale_scene(Scene& scene, float s);
+
+// A track's value at time T (seconds, already inside [0, duration]): clamped to the first and
+// last keys outside them; linear or smoothstep-eased between keys; directions by slerp (unit).
+glm::vec3 track_value(const Track& track, float t);
+// Where T (any finite time) falls in the animation's loop: T mod duration, in [0, duration).
+float animation_time(const Animation& animation, double t);
+// Rigid transform of mesh MESH at animation time T (identity when no track moves it):
+// p -> pivot + R (p - pivot) + translation.
+glm::mat4 mesh_transform(const Scene& scene, size_t mesh, float t);
+// Does the animation move geometry (so vertices change between frames), or only light/camera.
+bool animates_meshes(const Scene& scene);
+// The scene at time T as a static snapshot (no animation): camera, light, posed vertices and
+// their bounds. A static scene is returned unchanged. Throws slc::Error when the pose is
+// degenerate (camera origin on its target, up along the view direction).
+Scene scene_at(const Scene& scene, double t);
 
 // Does a triangle of the scene use a material with a glossy (GGX) lobe, or a diffuse one.
 bool has_glossy(const Scene& scene);

@@ -16,7 +16,8 @@ using nlohmann::json;
 static const std::set<std::string> kPlanKeys{"description", "scenes",      "backends", "error_bounds", "rsm",
                                              "alphas",      "ranges",      "bounds",   "resolutions",  "interleave",
                                              "seeds",       "bias_seeds",  "frames",   "warmup",       "tile",
-                                             "cluster_tile", "cluster_slices", "node_buffer", "errors"};
+                                             "cluster_tile", "cluster_slices", "node_buffer", "errors",
+                                             "time",         "time_step",   "per_frame_stats"};
 
 template <class T> static std::vector<T> axis(const json& plan, const std::string& path, const char* key, std::vector<T> fallback) {
   if (!plan.contains(key)) return fallback;
@@ -83,6 +84,20 @@ std::vector<RunOptions> expand_plan(const std::string& path) {
   if (plan.contains("errors")) {
     if (!plan["errors"].is_boolean()) throw Error(fmt::format("{}: errors: {}: must be true or false", path, plan["errors"].dump()));
     base.errors = plan["errors"].get<bool>();
+  }
+  // One timeline for the whole plan.
+  auto seconds = [&](const char* key, double min) {
+    const json& v = plan[key];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < min)
+      throw Error(fmt::format("{}: {}: {}: must be a finite number{}", path, key, v.dump(), min > -1e300 ? " >= 0" : ""));
+    return v.get<double>();
+  };
+  if (plan.contains("time")) base.time = seconds("time", -HUGE_VAL);
+  if (plan.contains("time_step")) base.time_step = seconds("time_step", 0);
+  if (plan.contains("per_frame_stats")) {
+    if (!plan["per_frame_stats"].is_boolean())
+      throw Error(fmt::format("{}: per_frame_stats: {}: must be true or false", path, plan["per_frame_stats"].dump()));
+    base.per_frame_stats = plan["per_frame_stats"].get<bool>();
   }
 
   auto positive = [&](const json& v, const char* key, bool integral) {

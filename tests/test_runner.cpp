@@ -85,6 +85,7 @@ static nlohmann::json strip(nlohmann::json results) {
   results.erase("created");
   for (auto& r : results["runs"]) {
     r.erase("times_ms"), r.erase("frame_times_ms"), r.erase("images");
+    for (auto& f : r["frames"]) f.erase("times_ms");
   }
   return results;
 }

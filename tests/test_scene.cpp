@@ -32,14 +32,21 @@ void expect_error(const std::string& path, const std::vector<std::string>& parts
     EXPECT_NE(message.find(part), std::string::npos) << "\"" << part << "\" not in: " << message;
 }
 
-// valid.json with the value at POINTER replaced, written next to the fixtures' temp copy.
-std::string variant(const std::string& pointer, const json& value) {
-  std::ifstream in(kData + "valid.json");
+// FILE with the value at POINTER replaced, written to a temp file of this test's own (CTest
+// runs tests in parallel processes: a shared name would race).
+std::string variant_of(const std::string& file, const std::string& pointer, const json& value) {
+  std::ifstream in(file);
   json j = json::parse(in);
   j[json::json_pointer(pointer)] = value;
-  std::string path = testing::TempDir() + "variant.json";
+  std::string path = testing::TempDir() + testing::UnitTest::GetInstance()->current_test_info()->name() +
+                     "-variant.json";
   std::ofstream(path) << j.dump(1);
   return path;
+}
+
+// valid.json with the value at POINTER replaced.
+std::string variant(const std::string& pointer, const json& value) {
+  return variant_of(kData + "valid.json", pointer, value);
 }
 
 glm::vec3 geometric_normal(const slc::Vertex* t) {
@@ -461,3 +468,109 @@ TEST(Scene, Bunny) {
 }
 
 } // namespace
+
+// Animated scenes: the built-in variants, and one clear error per bad animation block.
+const std::string kScenes = SLC_SOURCE_DIR "/scenes/";
+
+TEST(Scene, AnimatedVariants) {
+  slc::Scene ring = slc::load_scene("glossy-ring-turning");
+  ASSERT_TRUE(ring.animation);
+  EXPECT_EQ(ring.animation->tracks.size(), 1u);
+  EXPECT_EQ(ring.animation->tracks[0].name, "meshes[ring].rotation");
+  ASSERT_EQ(ring.meshes.size(), 2u);
+  EXPECT_EQ(ring.meshes[1].name, "ring");
+  EXPECT_EQ(ring.meshes[1].first + ring.meshes[1].count, ring.vertices.size());
+  EXPECT_TRUE(slc::animates_meshes(ring));
+  // Posed at any instant: counter-clockwise, unit normals, the ring never below the floor.
+  for (double t : {0.0, 0.7, 1.0, 2.5, 3.99}) {
+    SCOPED_TRACE(t);
+    slc::Scene s = slc::scene_at(ring, t);
+    EXPECT_FALSE(s.animation);
+    expect_ccw(s);
+    float lowest = 1e9f;
+    for (size_t i = ring.meshes[1].first; i < s.vertices.size(); ++i) lowest = std::min(lowest, s.vertices[i].pos.y);
+    EXPECT_GE(lowest, 0.0f);
+    EXPECT_LT(lowest, 0.01f) << "the tilted ring rests on its low point";
+  }
+  slc::Scene swing = slc::load_scene("cornell-box-swing");
+  ASSERT_TRUE(swing.animation);
+  EXPECT_FALSE(slc::animates_meshes(swing));
+  EXPECT_EQ(swing.animation->tracks[0].name, "light.direction");
+  EXPECT_EQ(swing.vertices.size(), slc::load_scene("cornell-box").vertices.size());
+  // 26.6 degrees left, straight down half way, 26.6 degrees right, and back: it loops.
+  EXPECT_NEAR(slc::scene_at(swing, 0).light.direction.x, -1 / std::sqrt(5.0f), 1e-6f);
+  EXPECT_NEAR(slc::scene_at(swing, 0.5).light.direction.x, 0, 1e-6f);
+  EXPECT_NEAR(slc::scene_at(swing, 1).light.direction.x, 1 / std::sqrt(5.0f), 1e-6f);
+  EXPECT_NEAR(slc::scene_at(swing, 2.25).light.direction.x, slc::scene_at(swing, 0.25).light.direction.x, 1e-6f);
+  EXPECT_FALSE(slc::load_scene("glossy-ring").animation);
+}
+
+TEST(SceneErrors, Animation) {
+  struct Case {
+    std::string file;
+    const char* pointer;
+    json value;
+    std::string message;
+  };
+  const std::string ring = kScenes + "glossy-ring-turning.json", swing = kScenes + "cornell-box-swing.json";
+  json track0 = json::parse(std::ifstream(ring))["animation"]["tracks"][0];
+  json camera = {{"duration", 1}, {"frame_step", 0.1},
+                 {"tracks", {{{"target", "camera.origin"}, {"keys", {{0, {0, 0, 0}}, {1, {0, 1, 3}}}}}}}};
+  json translation = {{"duration", 1}, {"frame_step", 0.1},
+                      {"tracks", {{{"target", "meshes[x].translation"}, {"keys", {{0, {1, 2}}}}}}}};
+  const Case cases[] = {
+      {ring, "/animation/loop", true, "animation.loop: unknown field"},
+      {ring, "/animation/duration", 0, "animation.duration: 0 must be > 0"},
+      {ring, "/animation/frame_step", -1, "animation.frame_step: -1 must be > 0"},
+      {ring, "/animation/tracks", json::array(), "animation.tracks: [] must not be empty"},
+      {ring, "/animation/tracks/1", track0, "animation.tracks[1].target: \"meshes[ring].rotation\" is animated twice"},
+      {ring, "/animation/tracks/0/target", "light.colour",
+       "animation.tracks[0].target: \"light.colour\" is not an animation target (light.position"},
+      {ring, "/animation/tracks/0/target", "meshes[ring].scale", "\"meshes[ring].scale\" is not an animation target"},
+      {ring, "/animation/tracks/0/target", "meshes[rim].rotation",
+       "animation.tracks[0].target: \"meshes[rim].rotation\": no mesh is named \"rim\" (named meshes: floor, ring)"},
+      {ring, "/meshes/0/name", "ring", "meshes[0] and meshes[1] are both named \"ring\""},
+      {ring, "/animation/tracks/0/interpolation", "cubic",
+       "animation.tracks[0].interpolation: \"cubic\" is not an interpolation (linear, smooth)"},
+      {ring, "/animation/tracks/0/speed", 1, "animation.tracks[0].speed: unknown field"},
+      {ring, "/animation/tracks/0/axis", {0, 0, 0}, "animation.tracks[0].axis: [0,0,0] must not be zero"},
+      {ring, "/animation/tracks/0/pivot", {0, 1}, "animation.tracks[0].pivot: [0,1] must have 3 elements"},
+      {ring, "/animation/tracks/0/keys", json::array(), "animation.tracks[0].keys: [] must not be empty"},
+      {ring, "/animation/tracks/0/keys/1/0", 0,
+       "animation.tracks[0].keys[1][0]: 0 must be greater than the previous key's time (0)"},
+      {ring, "/animation/tracks/0/keys/0/0", 5, "animation.tracks[0].keys[0][0]: 5 must be in [0, duration] = [0, 4]"},
+      {ring, "/animation/tracks/0/keys/1/0", "nan", "animation.tracks[0].keys[1][0]: \"nan\" must be a finite number"},
+      {ring, "/animation/tracks/0/keys/1", {4}, "animation.tracks[0].keys[1]: [4] must be [time, value]"},
+      {ring, "/animation/tracks/0/keys/1", {4, 360, 1}, "animation.tracks[0].keys[1]: [4,360,1] must be [time, value]"},
+      {ring, "/animation/tracks/0/keys/1/1", {1, 2, 3},
+       "animation.tracks[0].keys[1][1]: [1,2,3] must be a number (degrees about axis)"},
+      {ring, "/animation/tracks/0/keys/1/1", 1e300, "animation.tracks[0].keys[1][1]: 1e+300 is not a finite 32-bit float"},
+      {swing, "/animation/tracks/0/keys/1/1/0", "nan", "animation.tracks[0].keys[1][1][0]: \"nan\" must be a finite number"},
+      {swing, "/animation/tracks/0/keys/1/1", {0, 0, 0}, "animation.tracks[0].keys[1][1]: [0,0,0] must not be zero"},
+      {swing, "/animation/tracks/0/keys/1/1", {0.5, 1, 0},
+       "animation.tracks[0].keys[1][1]: [0.5,1,0] is opposite the previous key's direction"},
+      {swing, "/animation/tracks/0/axis", {0, 1, 0}, "animation.tracks[0].axis: unknown field"},
+      {swing, "/animation/tracks/0/keys/1/1", {0.5, -1}, "animation.tracks[0].keys[1][1]: [0.5,-1] must have 3 elements"},
+      {kData + "valid.json", "/animation", translation,
+       "animation.tracks[0].target: \"meshes[x].translation\": no mesh is named \"x\" (named meshes: none"},
+      {kData + "valid.json", "/animation", camera, "animation at t = 0: camera.origin [0, 0, 0] equals camera.target"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.pointer);
+    expect_error(variant_of(c.file, c.pointer, c.value), {"variant.json", c.message});
+  }
+  // A mesh translation with the wrong arity, once the mesh has a name.
+  json named = json::parse(std::ifstream(ring));
+  named["animation"]["tracks"][0] = {{"target", "meshes[ring].translation"}, {"keys", {{0, {1, 2}}}}};
+  std::string path = testing::TempDir() + "Animation-arity-variant.json";
+  std::ofstream(path) << named.dump(1);
+  expect_error(path, {"animation.tracks[0].keys[0][1]: [1,2] must have 3 elements"});
+}
+
+TEST(Scene, ScaleSceneScalesAnimation) {
+  slc::Scene a = slc::load_scene("glossy-ring-turning"), b = a;
+  slc::scale_scene(b, 1e-3f);
+  slc::Scene pa = slc::scene_at(a, 1.3), pb = slc::scene_at(b, 1.3);
+  for (size_t i = 0; i < pa.vertices.size(); i += 97)
+    EXPECT_NEAR(glm::length(pb.vertices[i].pos - pa.vertices[i].pos * 1e-3f), 0, 1e-6f);
+}

@@ -1,0 +1,272 @@
+// Dynamic scenes: track interpolation, frames that depend on nothing but their instant and
+// seed (bit-identical to a fresh render of that instant), and the temporal metrics.
+#include "error.h"
+#include "gpu.h"
+#include "images.h"
+
+#include <cstring>
+#include <filesystem>
+#include <fmt/core.h>
+#include <unistd.h>
+
+using namespace slc;
+using namespace slc::test;
+
+static bool bit_identical(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+static Track track(Track::Target target, Interpolation i, std::vector<float> times, std::vector<glm::vec3> values) {
+  Track t;
+  t.target = target, t.interpolation = i, t.times = std::move(times), t.values = std::move(values);
+  return t;
+}
+
+TEST(Tracks, LinearAndSmoothAtKeysBetweenAndOutside) {
+  for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
+    SCOPED_TRACE(i == Interpolation::linear ? "linear" : "smooth");
+    Track t = track(Track::Target::light_position, i, {1, 3, 4}, {{0, 0, 0}, {2, 4, 6}, {2, 4, 10}});
+    EXPECT_EQ(track_value(t, 1), glm::vec3(0, 0, 0));  // at keys: the key, exactly
+    EXPECT_EQ(track_value(t, 3), glm::vec3(2, 4, 6));
+    EXPECT_EQ(track_value(t, 4), glm::vec3(2, 4, 10));
+    EXPECT_EQ(track_value(t, -7), glm::vec3(0, 0, 0));  // clamped outside the keys
+    EXPECT_EQ(track_value(t, 0.5f), glm::vec3(0, 0, 0));
+    EXPECT_EQ(track_value(t, 9), glm::vec3(2, 4, 10));
+    glm::vec3 mid = track_value(t, 2);  // half way: both give the middle
+    EXPECT_NEAR(glm::length(mid - glm::vec3(1, 2, 3)), 0, 1e-6f);
+    float u = 0.25f, eased = i == Interpolation::smooth ? u * u * (3 - 2 * u) : u;  // smoothstep
+    EXPECT_NEAR(glm::length(track_value(t, 1.5f) - eased * glm::vec3(2, 4, 6)), 0, 1e-6f);
+    EXPECT_NEAR(track_value(t, 3.5f).z, 8, 1e-5f);  // half way through the second segment
+  }
+  // Smooth keys have zero speed at every key, linear ones do not.
+  Track s = track(Track::Target::light_position, Interpolation::smooth, {0, 1}, {{0, 0, 0}, {1, 0, 0}});
+  Track l = track(Track::Target::light_position, Interpolation::linear, {0, 1}, {{0, 0, 0}, {1, 0, 0}});
+  EXPECT_LT(track_value(s, 1e-3f).x, 1e-5f);
+  EXPECT_NEAR(track_value(l, 1e-3f).x, 1e-3f, 1e-7f);
+  EXPECT_GT(1 - track_value(s, 1 - 1e-3f).x, 0);
+  EXPECT_LT(1 - track_value(s, 1 - 1e-3f).x, 1e-5f);
+}
+
+TEST(Tracks, DirectionsStayUnitAndTurnAtConstantRate) {
+  for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
+    Track t = track(Track::Target::light_direction, i, {0, 1, 2},
+                    {{1, 0, 0}, {0, 1, 0}, glm::normalize(glm::vec3(0, 1, 1))});
+    for (int k = 0; k <= 200; ++k) {
+      float time = 2.0f * k / 200;
+      glm::vec3 d = track_value(t, time);
+      ASSERT_NEAR(glm::length(d), 1, 1e-6f) << time;
+      // Slerp: the angle from the segment's first key grows as the (eased) parameter.
+      float u = time < 1 ? time : time - 1;
+      if (time >= 2) continue;
+      float eased = i == Interpolation::smooth ? u * u * (3 - 2 * u) : u;
+      glm::vec3 a = time < 1 ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+      float span = time < 1 ? 90.0f : 45.0f;
+      ASSERT_NEAR(glm::degrees(std::acos(std::clamp(glm::dot(a, d), -1.0f, 1.0f))), eased * span, 2e-2f) << time;
+    }
+  }
+}
+
+TEST(Tracks, RotationIsRigidAboutItsPivotAndTimeLoops) {
+  Scene scene = load_scene("glossy-ring-turning");
+  const Animation& a = *scene.animation;
+  EXPECT_EQ(animation_time(a, 0), 0);
+  EXPECT_EQ(animation_time(a, 1), 1);
+  EXPECT_EQ(animation_time(a, 4), 0);
+  EXPECT_EQ(animation_time(a, 5), 1);
+  EXPECT_EQ(animation_time(a, -1), 3);
+  glm::vec3 pivot = a.tracks[0].pivot;
+  EXPECT_EQ(pivot, glm::vec3(0, 0.34f, 0));
+  for (float t : {0.0f, 0.3f, 1.0f, 2.0f, 3.7f}) {
+    SCOPED_TRACE(t);
+    glm::mat4 m = mesh_transform(scene, 1, t);
+    glm::mat3 r(m);
+    glm::mat3 rtr = glm::transpose(r) * r;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(rtr[i][j], i == j ? 1 : 0, 1e-6f);
+    EXPECT_NEAR(glm::determinant(r), 1, 1e-6f);
+    EXPECT_NEAR(glm::length(glm::vec3(m * glm::vec4(pivot, 1)) - pivot), 0, 1e-6f);
+    // The axis (vertical) is fixed; a horizontal vector turns by the track's angle.
+    float angle = glm::degrees(std::atan2(-(r * glm::vec3(1, 0, 0)).z, (r * glm::vec3(1, 0, 0)).x));
+    EXPECT_NEAR(std::fmod(angle + 360, 360.0f), std::fmod(90 * t, 360.0f), 1e-3f);
+    EXPECT_EQ(mesh_transform(scene, 0, t), glm::mat4(1)) << "the floor does not move";
+    Scene s = scene_at(scene, t);
+    ASSERT_EQ(s.vertices.size(), scene.vertices.size());
+    for (const Vertex& v : s.vertices) ASSERT_NEAR(glm::length(v.normal), 1, 1e-6f);
+  }
+}
+
+// Small frames for lavapipe.
+static FrameSettings frame_of(const Scene& scene, int n = 4) { return small_frame(scene, 64, 40, 16, n); }
+
+struct Captured {
+  std::vector<std::vector<float>> indirect, final_image;
+};
+
+static Rendered render_sequence(const Scene& scene, const FrameSettings& s, const std::string& backend, int frames,
+                                double time, double step, Captured& out) {
+  Timeline timeline{time, step};
+  size_t n = size_t(s.width) * s.height * 4;
+  timeline.on_frame = [&](int, const Frontend& f) {
+    const float* i = static_cast<const float*>(f.indirect.data);
+    const float* c = static_cast<const float*>(f.final_image.data);
+    out.indirect.emplace_back(i, i + n);
+    out.final_image.emplace_back(c, c + n);
+  };
+  return render(device(), scene, s, scene_effects(scene), backend, {}, frames, 1, timeline);
+}
+
+class AnimatedScene : public ::testing::TestWithParam<std::string> {};
+
+// Frame k of a sequence (light swung, or ring turned, since the frame before) equals a fresh
+// single-frame render of its instant with its seed: nothing carries over between frames.
+TEST_P(AnimatedScene, EveryFrameEqualsAFreshRenderOfItsInstant) {
+  Scene scene = load_scene(GetParam());
+  FrameSettings s = frame_of(scene);
+  s.seed = 11;
+  double step = scene.animation->frame_step * 1.5;
+  uint32_t before = *device().validation_messages;
+  Captured seq;
+  Rendered r = render_sequence(scene, s, "tiled", 3, 0.25, step, seq);
+  ASSERT_EQ(seq.indirect.size(), 3u);
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_TRUE(bit_identical(r.indirect, seq.indirect[0])) << "the record holds frame 0";
+  EXPECT_EQ(std::count(r.passes.begin(), r.passes.end(), "upload"), animates_meshes(scene) ? 1 : 0);
+  for (int k = 1; k < 3; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_FALSE(bit_identical(seq.indirect[k], seq.indirect[k - 1])) << "the scene must change between frames";
+    EXPECT_EQ(r.frames[k].time, 0.25 + k * step);
+    EXPECT_EQ(r.frames[k].seed, frame_seed(11, k));
+    FrameSettings fresh = s;
+    fresh.seed = frame_seed(11, k);
+    Rendered one = render(device(), scene, fresh, scene_effects(scene), "tiled", {}, 1, 0, Timeline{0.25 + k * step});
+    EXPECT_TRUE(bit_identical(one.indirect, seq.indirect[k]));
+    EXPECT_TRUE(bit_identical(one.final_image, seq.final_image[k]));
+    EXPECT_EQ(one.vpls.vpls, r.frames[k].vpls.vpls);
+    EXPECT_EQ(one.vpls.glossy, r.frames[k].vpls.glossy);
+    // And a static snapshot of that instant renders the same frame too.
+    Rendered snap = render(device(), scene_at(scene, 0.25 + k * step), fresh, scene_effects(scene), "tiled", {}, 1, 0);
+    EXPECT_TRUE(bit_identical(snap.indirect, seq.indirect[k]));
+  }
+  // Same seed: the same sequence, frame by frame.
+  Captured again;
+  render_sequence(scene, s, "tiled", 3, 0.25, step, again);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(bit_identical(seq.indirect[k], again.indirect[k])) << k;
+    EXPECT_TRUE(bit_identical(seq.final_image[k], again.final_image[k])) << k;
+  }
+  EXPECT_EQ(*device().validation_messages, before);
+}
+
+INSTANTIATE_TEST_SUITE_P(Dynamic, AnimatedScene, ::testing::Values("cornell-box-swing", "glossy-ring-turning"),
+                         [](const auto& info) { return info.param == "cornell-box-swing" ? std::string("Swing")
+                                                                                           : std::string("Turning"); });
+
+static nlohmann::json run_one(RunOptions o) {
+  std::vector<nlohmann::json> runs = run_all(device(), o);
+  return runs.at(0);
+}
+
+static RunOptions small_run(const std::string& scene, const std::string& backend) {
+  RunOptions o;
+  o.scene = scene;
+  o.backends = {backend};
+  o.width = 64, o.height = 40, o.rsm = 16, o.interleave = 4;
+  o.warmup = 0;
+  return o;
+}
+
+// slcbench run --time T renders the frame a sequence renders at T (with that frame's seed),
+// and the results record every frame.
+TEST(Dynamic, TimeOptionEqualsTheSequencesFrame) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / fmt::format("slc_dynamic_{}", getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  uint32_t before = *device().validation_messages;
+  RunOptions o = small_run("glossy-ring-turning", "tiled");
+  o.frames = 3, o.seed = 5, o.errors = false, o.per_frame_stats = true;
+  nlohmann::json seq = run_one(o);
+  EXPECT_EQ(seq["parameters"]["time"], 0.0);
+  EXPECT_EQ(seq["parameters"]["time_step"], 0.25);
+  EXPECT_EQ(seq["animation"]["targets"], nlohmann::json::array({"meshes[ring].rotation"}));
+  EXPECT_FALSE(seq.contains("temporal")) << "no single reference for a moving scene";
+  ASSERT_EQ(seq["frames"].size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const nlohmann::json& f = seq["frames"][k];
+    EXPECT_EQ(f["time"], 0.25 * k);
+    EXPECT_EQ(f["seed"], frame_seed(5, k));
+    EXPECT_TRUE(f["times_ms"].contains("upload"));
+    EXPECT_GT(f["times_ms"]["frame"].get<double>(), 0);
+    EXPECT_GT(f["vpls"]["generated"].get<int>(), 0);
+    EXPECT_GT(f["stats"]["vpls_per_pixel"].get<double>(), 0);
+  }
+  EXPECT_EQ(seq["frames"][0]["stats"], seq["stats"]) << "the record's stats frame is frame 0";
+  EXPECT_EQ(seq["frames"][0]["vpls"]["glossy"], seq["vpls"]["glossy"]);
+
+  Captured captured;
+  Scene scene = load_scene("glossy-ring-turning");
+  FrameSettings s = frame_settings(scene, o);
+  render_sequence(scene, s, "tiled", 3, 0, 0.25, captured);
+  RunOptions at = o;
+  at.frames = 1, at.time = 0.5, at.seed = frame_seed(5, 2), at.per_frame_stats = false;
+  at.images = dir.string();
+  nlohmann::json one = run_one(at);
+  int w = 0, h = 0;
+  std::vector<float> image = read_exr(one["images"]["indirect"].get<std::string>(), w, h);
+  EXPECT_TRUE(bit_identical(image, captured.indirect[2]));
+  EXPECT_EQ(one["stats"], seq["frames"][2]["stats"]);
+  EXPECT_EQ(*device().validation_messages, before);
+  fs::remove_all(dir);
+}
+
+// A static scene over frames with their own seeds: the stochastic estimate flickers, the
+// exact sum does not, and the running mean converges towards the exact reference.
+TEST(Dynamic, TemporalMetricsOfAStaticScene) {
+  uint32_t before = *device().validation_messages;
+  RunOptions o = small_run("cornell-box", "tiled");
+  o.backends = {"reference", "tiled"};
+  o.interleave = 1, o.frames = 8;
+  o.error_bound = 1e-2f;  // 20x the scene's delta: most VPLs are culled stochastically
+  std::vector<nlohmann::json> runs = run_all(device(), o);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const nlohmann::json& r : runs) {
+    SCOPED_TRACE(r["backend"].get<std::string>());
+    ASSERT_TRUE(r.contains("temporal"));
+    const nlohmann::json& flicker = r["temporal"]["flicker"];
+    const nlohmann::json& rmse = r["temporal"]["running_mean_rmse"];
+    ASSERT_EQ(flicker.size(), 8u);
+    ASSERT_EQ(rmse.size(), 8u);
+    EXPECT_TRUE(flicker[0].is_null());
+    EXPECT_EQ(r["frames"][0]["seed"], 1);
+    EXPECT_FALSE(std::count(r["passes"].begin(), r["passes"].end(), "upload")) << "no upload for a static scene";
+    bool exact = r["backend"] == "reference";
+    for (int k = 1; k < 8; ++k) {
+      if (exact) EXPECT_EQ(flicker[k].get<double>(), 0) << k;
+      else EXPECT_GT(flicker[k].get<double>(), 1e-3) << k;
+    }
+    if (exact) {
+      EXPECT_LT(rmse[7].get<double>(), 1e-6);
+    } else {
+      EXPECT_LT(rmse[7].get<double>(), 0.8 * rmse[0].get<double>());
+      EXPECT_NEAR(rmse[0].get<double>(), r["error"]["indirect"]["rmse"].get<double>(), 1e-9)
+          << "frame 0 is the record's frame";
+    }
+  }
+  EXPECT_EQ(*device().validation_messages, before);
+}
+
+TEST(Dynamic, BadTimelineNamesTheOption) {
+  Scene scene = load_scene("cornell-box-swing");
+  FrameSettings s = frame_of(scene);
+  auto message = [&](Timeline t) {
+    try {
+      render(device(), scene, s, scene_effects(scene), "tiled", {}, 1, 0, t);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(message(Timeline{0, -0.5}).find("--time-step: -0.5"), std::string::npos);
+  EXPECT_NE(message(Timeline{NAN, 0}).find("--time: nan"), std::string::npos);
+  EXPECT_NE(message(Timeline{0, INFINITY}).find("--time-step: inf"), std::string::npos);
+}
