@@ -153,7 +153,8 @@ static std::string config_id(const RunOptions& o) {
 int sweep(Device& device, const SweepOptions& s) {
   std::vector<RunOptions> runs = expand_plan(s.plan);
   json results = results_header(device);
-  results["plan"] = s.plan;
+  std::ifstream plan_file(s.plan);
+  results["plan"] = {{"path", s.plan}, {"definition", json::parse(plan_file)}};
   std::set<std::string> done;
   if (s.resume && std::filesystem::exists(s.out)) {
     std::ifstream file(s.out);

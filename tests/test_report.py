@@ -221,16 +221,16 @@ def test_perfcheck():
         assert r.returncode == 0, "a float-noise error change failed: " + r.stdout
         r = variant(lambda d: d["runs"].remove(tiled(d)))
         assert r.returncode == 1 and "missing" in r.stdout, r.stdout
-        r = variant(lambda d: tiled(d)["times_ms"]["backend"].update(median=tiled(d)["times_ms"]["backend"]["median"] * 3))
+        r = variant(lambda d: tiled(d)["times_ms"]["frame"].update(min=tiled(d)["times_ms"]["frame"]["min"] * 3))
         assert r.returncode == 1 and "time / reference" in r.stdout and "FAIL" in r.stdout, r.stdout
         # Within tolerance: tiled 50 % slower, and every backend (reference included) 40 % slower.
-        r = variant(lambda d: tiled(d)["times_ms"]["backend"].update(median=tiled(d)["times_ms"]["backend"]["median"] * 1.5))
+        r = variant(lambda d: tiled(d)["times_ms"]["frame"].update(min=tiled(d)["times_ms"]["frame"]["min"] * 1.5))
         assert r.returncode == 0, r.stdout
 
         def all_slower(d):
             for x in d["runs"]:
                 if "times_ms" in x:
-                    x["times_ms"]["backend"]["median"] *= 1.4
+                    x["times_ms"]["frame"]["min"] *= 1.4
         assert variant(all_slower).returncode == 0
         # Timing-only parameters do not break the match; new runs are fine.
         r = variant(lambda d: d["runs"].append(dict(copy.deepcopy(tiled(d)), scene="new-scene")))
