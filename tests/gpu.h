@@ -18,8 +18,9 @@ inline Device& device() {
 // once more when the test binary ends (CTest runs each test in a process of its own).
 struct ValidationSilence : ::testing::Environment {
   void TearDown() override {
-    if (getenv("SLC_VALIDATION") && device().validation_messages)
+    if (getenv("SLC_VALIDATION") && device().validation_messages) {
       EXPECT_EQ(*device().validation_messages, 0u) << "validation layer messages during the test";
+    }
   }
 };
 inline ::testing::Environment* const validation_silence = ::testing::AddGlobalTestEnvironment(new ValidationSilence);
