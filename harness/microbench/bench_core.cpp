@@ -179,10 +179,20 @@ void BM_spheroid_vs_frustum(benchmark::State& state) {
     ++iteration;
   }
   benchmark::DoNotOptimize(hits);
+  // Tightness on the same fixed (volume, tile) pairs for both variants, whatever the number of
+  // timed iterations: the fraction of pairs the test lets through.
+  size_t fixed_hits = 0;
+  const size_t kFixedIterations = 64;
+  for (size_t it = 0; it < kFixedIterations; ++it)
+    for (size_t i = 0; i < kBatch; ++i) {
+      size_t k = tile_of(i, it, t.rays.size());
+      glm::mat3 q = rotate ? far_plane_rotation(b[i], t.forward) : glm::mat3(1.0f);
+      fixed_hits += unit_sphere_vs_frustum(stretch_rays(b[i], t.rays[k], q), t.depth[k]);
+    }
   size_t spheroids = 0;
   for (const gpu::VplBounds& v : all) spheroids += v.axis.w > 0;
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(kBatch));
-  state.counters["hit_fraction"] = double(hits) / double(std::max<size_t>(iteration * kBatch, 1));
+  state.counters["hit_fraction"] = double(fixed_hits) / double(kFixedIterations * kBatch);
   state.counters["spheroid_fraction"] = double(spheroids) / double(all.size());
 }
 BENCHMARK(BM_spheroid_vs_frustum)->ArgNames({"alpha_milli", "rotate"})->ArgsProduct({{100, 300, 1000}, {0, 1}});
