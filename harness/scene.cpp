@@ -28,6 +28,10 @@ namespace {
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
+// Tessellation cap of the built-in primitives: 1024 x 1024 quads is 2M triangles, already far
+// finer than any frame resolves; more only exhausts memory.
+constexpr int kMaxSegments = 1024;
+
 std::string show(float x) {
   std::ostringstream s;
   s.precision(6);
@@ -100,10 +104,12 @@ struct Node {
     require(x > 0, "must be > 0");
     return x;
   }
-  int integer(int min) const {
+  int integer(int min, int max = INT_MAX) const {
     if (!v.is_number_integer()) fail(v.dump() + " must be an integer");
     long long i = v.get<long long>();
-    require(i >= min && i <= INT_MAX, "must be an integer >= " + std::to_string(min));
+    require(i >= min && i <= max, max == INT_MAX ? "must be an integer >= " + std::to_string(min)
+                                                 : "must be an integer in [" + std::to_string(min) + ", " +
+                                                       std::to_string(max) + "]");
     return int(i);
   }
   std::string string() const {
@@ -283,7 +289,7 @@ std::vector<Vertex> box(float material) {
 std::vector<Vertex> sphere(const Node& m, float material) {
   glm::vec3 center = m.at("center").vec3();
   float radius = m.at("radius").positive();
-  int segments = m.get("segments") ? m.at("segments").integer(3) : 32;
+  int segments = m.get("segments") ? m.at("segments").integer(3, kMaxSegments) : 32;
   int rings = std::max(2, segments / 2);
   auto normal = [&](int i, int j) {
     float theta = glm::pi<float>() * i / rings, phi = glm::two_pi<float>() * j / segments;
@@ -312,8 +318,8 @@ std::vector<Vertex> torus(const Node& m, float material) {
   Node minor_node = m.at("minor_radius");
   float minor = minor_node.positive();
   minor_node.require(minor < major, "must be < major_radius (a torus cannot cross itself)");
-  int segments = m.get("segments") ? m.at("segments").integer(3) : 64;
-  int tube = m.get("tube_segments") ? m.at("tube_segments").integer(3) : 16;
+  int segments = m.get("segments") ? m.at("segments").integer(3, kMaxSegments) : 64;
+  int tube = m.get("tube_segments") ? m.at("tube_segments").integer(3, kMaxSegments) : 16;
   // Right-handed frame (x, y, z) with y the axis, so the winding above is kept.
   glm::vec3 z = glm::normalize(glm::cross(std::abs(y.x) < 0.9f ? glm::vec3(1, 0, 0)
                                                                 : glm::vec3(0, 0, 1), y));
