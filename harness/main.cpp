@@ -135,10 +135,12 @@ int main(int argc, char** argv) {
     int status = 0;
     try {
       nlohmann::json results = results_header(d);
+      std::vector<PendingImage> images;
       for (auto& scene : scenes) {
         o.scene = scene;
-        for (auto& r : run_all(d, o)) results["runs"].push_back(r);
+        for (auto& r : run_all(d, o, &images)) results["runs"].push_back(r);
       }
+      write_images(images);  // only now that every scene and backend has succeeded
       if (!out.empty()) write_file_atomic(out, results.dump(2) + "\n");
       print_table(results["runs"]);
       if (d.validation_messages && *d.validation_messages) {

@@ -314,7 +314,11 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
 
 static const std::vector<std::string> kFrontPasses{"upload", "gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
 
-std::vector<json> run_all(Device& device, const RunOptions& o) {
+void write_images(const std::vector<PendingImage>& images) {
+  for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
+}
+
+std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<PendingImage>* pending) {
   Scene scene = prepare_scene(o);
   FrameSettings settings = frame_settings(scene, o);
   Effects effects = effects_for(scene, o);
@@ -328,8 +332,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
   FrameSettings exact = settings;
   exact.interleave = 1;
 
-  struct Output { std::string path; std::vector<float> image; int w, h; };
-  std::vector<Output> images;
+  std::vector<PendingImage> images;
   std::vector<json> runs;
   for (const std::string& name : backends) {
     const Rendered* ref = o.errors ? &reference_for(device, instant, exact, effects) : nullptr;
@@ -463,7 +466,8 @@ std::vector<json> run_all(Device& device, const RunOptions& o) {
     run["images"] = paths;
     runs.push_back(run);
   }
-  for (auto& i : images) write_exr(i.path, i.w, i.h, i.image);
+  if (pending) pending->insert(pending->end(), std::make_move_iterator(images.begin()), std::make_move_iterator(images.end()));
+  else write_images(images);
   return runs;
 }
 

@@ -93,6 +93,15 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
 nlohmann::json device_json(const Device& device);
 nlohmann::json results_header(const Device& device);
 // Runs every backend of OPTIONS on the same configuration; one record per backend.
-std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options);
+// Images are written when every backend has rendered; with PENDING they are appended there
+// instead, for the caller to write once all of its work has succeeded.
+struct PendingImage {
+  std::string path;
+  std::vector<float> rgba;
+  int width = 0, height = 0;
+};
+std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options,
+                                    std::vector<PendingImage>* pending = nullptr);
+void write_images(const std::vector<PendingImage>& images);
 
 } // namespace slc

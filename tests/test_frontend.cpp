@@ -118,6 +118,8 @@ INSTANTIATE_TEST_SUITE_P(
                       CliCase{"--device 99 --resolution 16x16 --rsm 4", "--device: 99"},
                       CliCase{"--device nosuchgpu --resolution 16x16 --rsm 4", "--device: nosuchgpu"},
                       CliCase{"--scene /nonexistent/scene.json", "/nonexistent/scene.json"},
+                      CliCase{"--scene cornell-box --scene /nonexistent/second.json --resolution 16x16 --rsm 4",
+                              "/nonexistent/second.json"},
                       CliCase{"--scene " SLC_SOURCE_DIR "/tests/data/scenes/malformed.json", "malformed.json"},
                       CliCase{"--scene " SLC_SOURCE_DIR "/tests/data/scenes/missing-mesh.json", "missing-mesh.json"},
                       CliCase{"--scene " SLC_SOURCE_DIR "/tests/data/scenes/unknown-field.json", "unknown-field.json"},
