@@ -616,11 +616,18 @@ void timer_reset(VkCommandBuffer cmd, GpuTimer& timer) {
 
 void timer_begin(VkCommandBuffer cmd, GpuTimer& timer, const std::string& name) {
   if (timer.names.size() * 2 >= timer.capacity) throw Error("internal: too many timed passes");
+  // Full barriers after the begin stamp and before the end stamp. The stamps' own scopes should
+  // suffice, but lavapipe takes a stamp only when its rasterizer flushes, after compute work that
+  // came later has already run synchronously: without the barriers it booked a compute pass's
+  // time to the next draw (the filter read 0 ms) and left ~200 ms of a 640x360 frame untimed.
+  // With them the stamps cover the frame (sum of passes = host wall time within 1%).
   vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timer.pool, uint32_t(timer.names.size() * 2));
+  pass_barrier(cmd);
   timer.names.push_back(name);
 }
 
 void timer_end(VkCommandBuffer cmd, GpuTimer& timer) {
+  pass_barrier(cmd);  // see timer_begin
   vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timer.pool, uint32_t(timer.names.size() * 2 - 1));
 }
 
