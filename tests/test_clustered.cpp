@@ -6,6 +6,7 @@
 #include "error.h"
 #include "frontend.h"
 #include "gpu.h"
+#include "volumes.h"
 #include "slc_math.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -15,6 +16,8 @@
 namespace {
 
 using namespace slc;
+using slc::test::sphere_volume;
+using slc::test::spheroid_volume;
 
 struct Rng {
   std::mt19937 g;
@@ -34,27 +37,6 @@ struct Rng {
   }
 };
 
-gpu::VplBounds sphere_bounds(glm::vec3 c, float r) {
-  gpu::VplBounds b{};
-  b.sphere = glm::vec4(c, r);
-  b.shape = glm::vec4(r, r, 0.5f, 0);
-  return b;
-}
-
-// A prolate spheroid as vpl_bounds makes it: major axis AXIS, semi-axes a >= b.
-gpu::VplBounds spheroid_bounds(glm::vec3 c, glm::vec3 axis, float a, float b) {
-  glm::vec3 t1, t2;
-  orthonormal_basis(axis, t1, t2);
-  glm::vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
-  gpu::VplBounds o{};
-  o.sphere = glm::vec4(c, a);
-  o.axis = glm::vec4(axis, 1);
-  o.shape = glm::vec4(a, b, 0.5f, 0);
-  o.m0 = glm::vec4(r0, -glm::dot(r0, c));
-  o.m1 = glm::vec4(r1, -glm::dot(r1, c));
-  o.m2 = glm::vec4(r2, -glm::dot(r2, c));
-  return o;
-}
 
 glm::vec3 volume_point(const gpu::VplBounds& b, glm::vec3 u) {
   if (b.axis.w == 0) return glm::vec3(b.sphere) + b.sphere.w * u;
@@ -108,9 +90,9 @@ void check_assignment(const std::string& conservative) {
     if (kind == 1 || kind == 2 || kind == 3) {
       float alpha = kind == 1 ? 1e-3f : kind == 2 ? rng.log_range(0.01f, 0.3f) : rng.range(0.3f, 1);
       float a = rng.log_range(0.2f, 6), b = a * 2 * alpha / (1 + alpha * alpha);
-      bounds.push_back(spheroid_bounds(c, rng.unit(), a, b));
+      bounds.push_back(spheroid_volume(c, rng.unit(), a, b));
     } else {
-      bounds.push_back(sphere_bounds(c, r));
+      bounds.push_back(sphere_volume(c, r));
     }
   }
   bounds.push_back(gpu::VplBounds{});  // reaches nothing

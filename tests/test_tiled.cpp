@@ -3,6 +3,7 @@
 // far-plane rotation tightens the spheroid test, the GLSL agrees with tile_cull.h, and empty
 // tiles cost nothing and produce zero.
 #include "gpu.h"
+#include "volumes.h"
 #include "tiled/tile_cull.h"
 #include "tiled/tiled.h"
 
@@ -345,20 +346,6 @@ TEST(TileCull, Conservative) {
   printf("  %zu tile/volume pairs: %zu with a witness point, %zu rejected, %zu missed\n", trials, witnessed, rejected, missed);
 }
 
-// A spheroid laid out as vpl_bounds lays it out: semi-axes A along AXIS and B across it.
-gpu::VplBounds make_spheroid(glm::vec3 centre, glm::vec3 axis, float a, float b) {
-  glm::vec3 t1, t2;
-  orthonormal_basis(axis, t1, t2);
-  glm::vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
-  gpu::VplBounds o{};
-  o.sphere = glm::vec4(centre, a);
-  o.axis = glm::vec4(axis, 1);
-  o.shape = glm::vec4(a, b, 1, 0);
-  o.m0 = glm::vec4(r0, -glm::dot(r0, centre));
-  o.m1 = glm::vec4(r1, -glm::dot(r1, centre));
-  o.m2 = glm::vec4(r2, -glm::dot(r2, centre));
-  return o;
-}
 
 // The far-plane rotation: the stretched far face is perpendicular to z in test space, and on
 // Half-Z's thin depth slabs the rotated AABB is smaller and rejects more than the unrotated
@@ -373,7 +360,7 @@ TEST(TileCull, RotationTightens) {
     float width = exact.y * std::max(t.slopes.y - t.slopes.x, t.slopes.w - t.slopes.z);
     float a = width * float(r.log_range(0.1, 3)), b = a * float(r.log_range(1e-3, 1));
     glm::vec3 centre = point_in_frustum(r, t, exact) + glm::vec3(r.unit()) * a * float(r.range(0, 2));
-    gpu::VplBounds v = make_spheroid(centre, glm::vec3(r.unit()), a, b);
+    gpu::VplBounds v = spheroid_volume(centre, glm::vec3(r.unit()), a, b, 1);
     TileRays rays = tile_rays(t.view, t.eye, t.slopes);
     TileRays rotated = stretch_rays(v, rays, far_plane_rotation(v, -view_axis(t.view, 2)));
     TileRays plain = stretch_rays(v, rays, glm::mat3(1));
