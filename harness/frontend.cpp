@@ -63,65 +63,70 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   f.layout.shading_height = f.layout.sub_height * n;
   f.layout.vpl_slots = std::max(lobes, 1u) * rsm * rsm;
 
-  VkImageUsageFlags attachment = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
-  f.gbuf_pos = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-  f.gbuf_normal = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-  f.gbuf_depth = create_image(device, w, h, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
-  f.rsm_pos = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-  f.rsm_normal = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-  f.rsm_depth = create_image(device, rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  try {  // a failed allocation must not leak the ones before it: a sweep goes on
+    VkImageUsageFlags attachment = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
+    f.gbuf_pos = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+    f.gbuf_normal = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+    f.gbuf_depth = create_image(device, w, h, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+    f.rsm_pos = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+    f.rsm_normal = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+    f.rsm_depth = create_image(device, rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
 
-  std::vector<gpu::Material> materials;
-  for (auto& m : scene.materials)
-    materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
-  f.vertex_count = uint32_t(scene.vertices.size());
-  f.vertices = upload(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
-  f.materials = upload(device, materials.data(), materials.size() * sizeof(gpu::Material));
+    std::vector<gpu::Material> materials;
+    for (auto& m : scene.materials)
+      materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
+    f.vertex_count = uint32_t(scene.vertices.size());
+    f.vertices = upload(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
+    f.materials = upload(device, materials.data(), materials.size() * sizeof(gpu::Material));
 
-  VkDeviceSize slots = f.layout.vpl_slots, shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
-  f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
-  if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
-  f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
-  f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
-  f.counts = create_buffer(device, 16 * sizeof(uint32_t), true);
-  f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
-  f.shading = create_buffer(device, shading_pixels * 16);
-  f.stats = create_buffer(device, shading_pixels * 8, true);
-  f.direct = create_buffer(device, VkDeviceSize(w) * h * 16, true);
-  f.indirect = create_buffer(device, VkDeviceSize(w) * h * 16, true);
-  f.final_image = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+    VkDeviceSize slots = f.layout.vpl_slots, shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
+    f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
+    if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
+    f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
+    f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
+    f.counts = create_buffer(device, 16 * sizeof(uint32_t), true);
+    f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
+    f.shading = create_buffer(device, shading_pixels * 16);
+    f.stats = create_buffer(device, shading_pixels * 8, true);
+    f.direct = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+    f.indirect = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+    f.final_image = create_buffer(device, VkDeviceSize(w) * h * 16, true);
 
-  GraphicsState raster;
-  raster.vert = "raster.vert";
-  raster.frag = "raster.frag";
-  raster.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
-  raster.depth_format = VK_FORMAT_D32_SFLOAT;
-  raster.depth_test = raster.depth_write = true;
-  raster.vertex_stride = sizeof(Vertex);
-  raster.vertex_attributes = 2;
-  f.raster = create_graphics_pipeline(device, raster, {}, sizeof(RasterPush));
-  f.pipelines.push_back("raster");
-  // Only the passes of the run's effects get pipelines: no VPL passes without a VPL lobe, no
-  // spheroid setup without the glossy lobe (GLOSSY_ON = 0 compiles it out), no direct light.
-  if (lobes > 0) {
-    std::string kinds = std::string(effects.diffuse ? "diffuse" : "") + (effects.diffuse && effects.glossy ? "+" : "") +
-                        (effects.glossy ? "glossy" : "");
-    f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
-                                         {effects.diffuse, effects.glossy});
-    f.compact = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
-    f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
-    f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
-                                           effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
+    GraphicsState raster;
+    raster.vert = "raster.vert";
+    raster.frag = "raster.frag";
+    raster.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
+    raster.depth_format = VK_FORMAT_D32_SFLOAT;
+    raster.depth_test = raster.depth_write = true;
+    raster.vertex_stride = sizeof(Vertex);
+    raster.vertex_attributes = 2;
+    f.raster = create_graphics_pipeline(device, raster, {}, sizeof(RasterPush));
+    f.pipelines.push_back("raster");
+    // Only the passes of the run's effects get pipelines: no VPL passes without a VPL lobe, no
+    // spheroid setup without the glossy lobe (GLOSSY_ON = 0 compiles it out), no direct light.
+    if (lobes > 0) {
+      std::string kinds = std::string(effects.diffuse ? "diffuse" : "") + (effects.diffuse && effects.glossy ? "+" : "") +
+                          (effects.glossy ? "glossy" : "");
+      f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
+                                           {effects.diffuse, effects.glossy});
+      f.compact = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
+      f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
+      f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
+                                             effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
+    }
+    f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", {kBuf, kImg, kImg, kBuf}, 0);
+    f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0);
+    f.pipelines.insert(f.pipelines.end(), {"interleave", "resolve"});
+    if (effects.direct) {
+      f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
+      f.pipelines.push_back("direct_light");
+    }
+
+    set_frame(f, scene, s.seed);
+  } catch (...) {
+    destroy_frontend(f);
+    throw;
   }
-  f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", {kBuf, kImg, kImg, kBuf}, 0);
-  f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0);
-  f.pipelines.insert(f.pipelines.end(), {"interleave", "resolve"});
-  if (effects.direct) {
-    f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
-    f.pipelines.push_back("direct_light");
-  }
-
-  set_frame(f, scene, s.seed);
   return f;
 }
 

@@ -108,9 +108,10 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
   auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
   Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, effects);
   Rendered r;
+  GpuTimer timer;
   try {
     std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
-    GpuTimer timer = create_timer(device, 64);
+    timer = create_timer(device, 64);
     size_t pixels = size_t(settings.width) * settings.height;
     auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
     // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
@@ -190,6 +191,7 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
     r.frontend_memory = frontend_memory_bytes(f);
     destroy_timer(device, timer);
   } catch (...) {
+    destroy_timer(device, timer);
     destroy_frontend(f);
     throw;
   }

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fmt/core.h>
+#include <cmath>
 #include <fstream>
 #include <unistd.h>
 
@@ -123,11 +124,18 @@ TEST(Sweep, AFailedConfigurationIsRecordedAndTheSweepGoesOn) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string plan = (dir / "plan.json").string();
-  // The second scene is broken; the 16000x16000 frame does not fit the device's memory.
+  // The second scene is broken. The big frame's first G-buffer image takes 3/4 of the device's
+  // memory, so the second one fails: the first must be given back (or the side is beyond the
+  // device's image limit, which fails too).
+  int side = int(std::sqrt(0.75 * double(device().info.device_local_bytes) / 16.0));
   std::ofstream(plan) << R"({"scenes": ["cornell-box", ")" << SLC_SOURCE_DIR << R"(/tests/data/scenes/nan.json"],
-    "backends": ["unculled"], "resolutions": ["32x24", "16000x16000"], "rsm": [8], "frames": 1, "warmup": 0, "errors": false})";
+    "backends": ["unculled"], "resolutions": ["32x24", ")" << side << "x" << side << R"("], "rsm": [8],
+    "frames": 1, "warmup": 0, "errors": false})";
   SweepOptions options{plan, (dir / "r.json").string(), "", ""};
+  std::vector<uint64_t> heaps(std::begin(device().heap_used), std::end(device().heap_used));
   EXPECT_EQ(sweep(device(), options), 3);
+  EXPECT_EQ(heaps, std::vector<uint64_t>(std::begin(device().heap_used), std::end(device().heap_used)))
+      << "a failed configuration leaked device memory";
   std::ifstream file(options.out);
   nlohmann::json r = nlohmann::json::parse(file);
   ASSERT_EQ(r["runs"].size(), 4u);
