@@ -99,14 +99,16 @@ Convergence converge(Session& s, const std::vector<float>& ref, uint32_t k_max) 
   return c;
 }
 
+// The exact reference of the frame, for the seed means to converge to.
+static std::vector<float> reference_image(const slc::Scene& scene, const slc::FrameSettings& settings) {
+  Session r(scene, settings, "reference");
+  return r.frame(1);
+}
+
 TEST(Core, StochasticMeanConvergesToReference) {
   slc::Scene scene = slc::load_scene("cornell-box");
   slc::FrameSettings settings = cornell_frame(scene);
-  std::vector<float> ref;
-  {
-    Session r(scene, settings, "reference");
-    ref = r.frame(1);
-  }
+  std::vector<float> ref = reference_image(scene, settings);
   Session s(scene, settings, "unculled");
   s.frame(1, true);
   double rejected = s.rejected_fraction();
@@ -130,11 +132,7 @@ TEST(Core, StochasticMeanConvergesToReference) {
 TEST(Core, FixedRangeBiasDoesNotFall) {
   slc::Scene scene = slc::load_scene("cornell-box");
   slc::FrameSettings settings = cornell_frame(scene);
-  std::vector<float> ref;
-  {
-    Session r(scene, settings, "reference");
-    ref = r.frame(1);
-  }
+  std::vector<float> ref = reference_image(scene, settings);
   settings.fixed_range = true;
   Session s(scene, settings, "unculled");
   Convergence c = converge(s, ref, 256);
