@@ -12,11 +12,12 @@ struct FrameInputs {
   const Buffer& frame;      // gpu::FrameData
   const Buffer& samples;    // gpu::GSample per shading pixel
   const Buffer& materials;  // gpu::Material
-  const Buffer& vpls;       // gpu::Vpl, packed
+  const Buffer& vpls;       // gpu::Vpl, packed subset-major
   const Buffer& bounds;     // gpu::VplBounds per VPL
-  const Buffer& counts;     // uint: [0] VPLs
+  const Buffer& counts;     // uint: [0] VPLs; from SLC_COUNT_SUBSETS each subset's first VPL (config.h)
   const Buffer& shading;    // out: vec4 indirect per shading pixel
-  const Buffer& stats;      // out in stats frames: uvec2 (VPLs tested, accepted) per shading pixel
+  const Buffer& stats;      // out in stats frames: uvec4 per shading pixel, VPLs tested and accepted per lobe
+                            // (diffuse tested, diffuse accepted, glossy tested, glossy accepted)
 };
 
 struct FrameLayout {  // sizes fixed for the life of a backend
@@ -25,8 +26,9 @@ struct FrameLayout {  // sizes fixed for the life of a backend
 };
 
 struct BackendOptions {
-  uint32_t tile = 16;                  // tiled: tile side in pixels of the shading layout
-  uint32_t cluster_tile = 32;          // clustered: screen tile side of a froxel
+  // Tile sides are in shading-layout (sub-image) pixels for both: one covers N x side screen pixels.
+  uint32_t tile = 16;                  // tiled: tile side
+  uint32_t cluster_tile = 16;          // clustered: froxel tile side (the same footprint as tiled's)
   uint32_t cluster_slices = 16;        // clustered: exponential depth slices
   uint64_t node_buffer = 0;            // clustered: list nodes (0: sized from the VPL count)
   std::string conservative = "auto";   // clustered: ext | emulated | auto
@@ -39,9 +41,11 @@ class Backend {
   virtual void record(VkCommandBuffer cmd, const FrameInputs& inputs, GpuTimer& timer, bool stats) = 0;
   virtual uint64_t memory_bytes() const = 0;            // device memory this backend allocated
   virtual nlohmann::json report() { return nlohmann::json::object(); }  // backend-specific results, read after a frame
-  virtual bool has_stats() const { return true; }
 };
 
+// Throws slc::Error naming the option and value on an unknown NAME or a bad option of it: cheap,
+// so callers check every configuration before any GPU work.
+void check_backend(const std::string& name, const BackendOptions& options);
 // NAME: reference, unculled, tiled, splatting, clustered. Throws slc::Error on an unknown name.
 std::unique_ptr<Backend> create_backend(Device& device, const std::string& name, const FrameLayout& layout,
                                         const BackendOptions& options);

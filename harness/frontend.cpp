@@ -1,7 +1,9 @@
 #include "frontend.h"
 #include "error.h"
 
+#include <cmath>
 #include <cstring>
+#include <numeric>
 #include <fmt/core.h>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -30,12 +32,16 @@ static float scene_extent(const Scene& scene) {
   return glm::length(scene.bounds_max - scene.bounds_min) * 1.001f;
 }
 
-Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& s, const Effects& effects) {
+void check_settings(const FrameSettings& s) {
   if (s.width <= 0 || s.height <= 0) throw Error(fmt::format("--resolution: {}x{}: must be positive", s.width, s.height));
   if (s.rsm <= 0) throw Error(fmt::format("--rsm: {}: must be positive", s.rsm));
   if (s.interleave < 1) throw Error(fmt::format("--interleave: {}: must be >= 1", s.interleave));
   if (!(s.delta > 0) || !std::isfinite(s.delta)) throw Error(fmt::format("--error-bound: {}: must be > 0", s.delta));
-  if (!(s.dmin > 0) || !std::isfinite(s.dmin)) throw Error(fmt::format("dmin: {}: must be > 0", s.dmin));
+  if (!(s.dmin > 0) || !std::isfinite(s.dmin)) throw Error(fmt::format("--dmin: {}: must be > 0", s.dmin));
+}
+
+Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& s, const Effects& effects) {
+  check_settings(s);
   if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
   const DeviceInfo& limits = device.info;
   if (uint32_t(std::max(s.width, s.height)) > limits.max_image_dimension)
@@ -43,7 +49,7 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
                             limits.max_image_dimension));
   if (uint32_t(s.rsm) > limits.max_image_dimension)
     throw Error(fmt::format("--rsm: {}: over the device's largest image side ({})", s.rsm, limits.max_image_dimension));
-  uint64_t max_vpls = uint64_t(std::max(int(effects.diffuse) + int(effects.glossy), 1)) * uint64_t(s.rsm) * uint64_t(s.rsm);
+  uint64_t max_vpls = vpl_slots(s, effects);
   uint64_t vpl_bytes = max_vpls * sizeof(gpu::Vpl);
   if (vpl_bytes > limits.max_storage_buffer_range)
     throw Error(fmt::format("--rsm: {}: up to {} VPLs need {:.1f} MiB, over the device's maxStorageBufferRange ({:.1f} MiB)",
@@ -56,12 +62,7 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   f.effects = effects;
   uint32_t n = uint32_t(s.interleave), w = uint32_t(s.width), h = uint32_t(s.height), rsm = uint32_t(s.rsm);
   uint32_t lobes = uint32_t(effects.diffuse) + uint32_t(effects.glossy);
-  f.layout.interleave = n;
-  f.layout.sub_width = (w + n - 1) / n;
-  f.layout.sub_height = (h + n - 1) / n;
-  f.layout.shading_width = f.layout.sub_width * n;
-  f.layout.shading_height = f.layout.sub_height * n;
-  f.layout.vpl_slots = std::max(lobes, 1u) * rsm * rsm;
+  f.layout = frame_layout(s, effects);
 
   try {  // a failed allocation must not leak the ones before it: a sweep goes on
     VkImageUsageFlags attachment = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
@@ -84,10 +85,11 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
     f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
     f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
-    f.counts = create_buffer(device, 16 * sizeof(uint32_t), true);
+    f.counts = create_buffer(device, (SLC_COUNT_SUBSETS + n * n + 1) * sizeof(uint32_t), true);
+    if (lobes > 0) f.compact_groups = create_buffer(device, groups(uint32_t(slots), SLC_COMPACT_THREADS) * sizeof(uint32_t));
     f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
     f.shading = create_buffer(device, shading_pixels * 16);
-    f.stats = create_buffer(device, shading_pixels * 8, true);
+    f.stats = create_buffer(device, shading_pixels * sizeof(glm::uvec4), true);
     f.direct = create_buffer(device, VkDeviceSize(w) * h * 16, true);
     f.indirect = create_buffer(device, VkDeviceSize(w) * h * 16, true);
     f.final_image = create_buffer(device, VkDeviceSize(w) * h * 16, true);
@@ -109,7 +111,9 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
                           (effects.glossy ? "glossy" : "");
       f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
                                            {effects.diffuse, effects.glossy});
-      f.compact = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf}, 0);
+      f.compact_count = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {0});
+      f.compact_scan = create_compute_pipeline(device, "vpl_compact_scan.comp", {kBuf, kBuf, kBuf}, 0);
+      f.compact_scatter = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {1});
       f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
       f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
                                              effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
@@ -134,10 +138,11 @@ void destroy_frontend(Frontend& f) {
   Device& d = *f.device;
   for (Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth})
     destroy_image(d, *i);
-  for (Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds, &f.samples,
-                    &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
+  for (Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
+                    &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
     destroy_buffer(d, *b);
-  for (Pipeline* p : {&f.raster, &f.generate, &f.compact, &f.vpl_bounds, &f.interleave, &f.resolve, &f.direct_light})
+  for (Pipeline* p : {&f.raster, &f.generate, &f.compact_count, &f.compact_scan, &f.compact_scatter, &f.vpl_bounds,
+                      &f.interleave, &f.resolve, &f.direct_light})
     destroy_pipeline(d, *p);
 }
 
@@ -148,9 +153,26 @@ static glm::mat4 projection(float fovy, float aspect, float near, float far) {
   return p;
 }
 
+FrameLayout frame_layout(const FrameSettings& s, const Effects& effects) {
+  FrameLayout l;
+  uint32_t n = uint32_t(s.interleave);
+  l.interleave = n;
+  l.sub_width = (uint32_t(s.width) + n - 1) / n;
+  l.sub_height = (uint32_t(s.height) + n - 1) / n;
+  l.shading_width = l.sub_width * n;
+  l.shading_height = l.sub_height * n;
+  l.vpl_slots = uint32_t(vpl_slots(s, effects));
+  return l;
+}
+
 void set_frame(Frontend& f, const Scene& scene, uint32_t seed) {
-  const FrameSettings& s = f.settings;
-  gpu::FrameData& d = f.data;
+  f.data = frame_data(scene, f.settings, f.layout, seed);
+  f.camera_forward = glm::normalize(scene.camera.target - scene.camera.origin);
+  memcpy(f.frame.data, &f.data, sizeof(f.data));
+}
+
+gpu::FrameData frame_data(const Scene& scene, const FrameSettings& s, const FrameLayout& layout, uint32_t seed) {
+  gpu::FrameData d{};
   const Camera& c = scene.camera;
   float aspect = float(s.width) / float(s.height);
   float fov = glm::radians(c.fov_deg);  // along the smaller image axis
@@ -159,7 +181,6 @@ void set_frame(Frontend& f, const Scene& scene, uint32_t seed) {
   d.view_proj = projection(fovy, aspect, c.near, c.far) * d.view;
   d.proj = glm::vec4(std::tan(fovy / 2) * aspect, std::tan(fovy / 2), c.near, c.far);
   d.eye = glm::vec4(c.origin, 0);
-  f.camera_forward = glm::normalize(c.target - c.origin);
 
   const SpotLight& l = scene.light;
   float extent = scene_extent(scene);
@@ -173,10 +194,11 @@ void set_frame(Frontend& f, const Scene& scene, uint32_t seed) {
   d.spot = glm::vec4(glm::radians(l.beam_deg), cutoff, 0, 0);
   d.culling = glm::vec4(s.delta, s.dmin, extent, 0);
   d.screen = glm::uvec4(s.width, s.height, s.interleave, s.rsm);
-  d.shading = glm::uvec4(f.layout.shading_width, f.layout.shading_height, f.layout.sub_width, f.layout.sub_height);
-  d.vpl = glm::uvec4(f.layout.vpl_slots, seed,
-                     (s.fixed_range ? SLC_FLAG_FIXED_RANGE : 0) | (s.sphere_bounds ? SLC_FLAG_SPHERE_BOUNDS : 0), 0);
-  memcpy(f.frame.data, &d, sizeof(d));
+  d.shading = glm::uvec4(layout.shading_width, layout.shading_height, layout.sub_width, layout.sub_height);
+  d.vpl = glm::uvec4(layout.vpl_slots, seed,
+                     (s.fixed_range ? SLC_FLAG_FIXED_RANGE : 0) | (s.sphere_bounds ? SLC_FLAG_SPHERE_BOUNDS : 0),
+                     subset_generator(layout.interleave * layout.interleave));
+  return d;
 }
 
 void set_vertices(Frontend& f, const std::vector<Vertex>& vertices) {
@@ -250,11 +272,19 @@ void record_front(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
 
   if (vpls) {
     timer_begin(cmd, timer, "vpl_generate");
+    uint32_t subsets = l.interleave * l.interleave, padded = (rsm + subsets - 1) / subsets * subsets;  // whole runs
     bind(d, cmd, f.generate, {f.frame, f.rsm_pos, f.rsm_normal, f.materials, f.candidates, f.counts});
-    vkCmdDispatch(cmd, groups(rsm, SLC_GROUP_2D), groups(rsm, SLC_GROUP_2D), 1);
+    vkCmdDispatch(cmd, groups(padded, SLC_GROUP_2D), groups(rsm, SLC_GROUP_2D), 1);
     pass_barrier(cmd);
-    bind(d, cmd, f.compact, {f.frame, f.candidates, f.vpls, f.counts});
+    uint32_t compact_groups = groups(l.vpl_slots, SLC_COMPACT_THREADS);
+    bind(d, cmd, f.compact_count, {f.frame, f.candidates, f.vpls, f.counts, f.compact_groups});
+    vkCmdDispatch(cmd, compact_groups, 1, 1);
+    pass_barrier(cmd);
+    bind(d, cmd, f.compact_scan, {f.frame, f.counts, f.compact_groups});
     vkCmdDispatch(cmd, 1, 1, 1);
+    pass_barrier(cmd);
+    bind(d, cmd, f.compact_scatter, {f.frame, f.candidates, f.vpls, f.counts, f.compact_groups});
+    vkCmdDispatch(cmd, compact_groups, 1, 1);
     timer_end(cmd, timer);
     pass_barrier(cmd);
 
@@ -296,6 +326,25 @@ VplCounts read_counts(const Frontend& f) {
   return {c[0], c[1], c[2], c[3]};
 }
 
+std::vector<uint32_t> read_subset_firsts(const Frontend& f) {
+  const uint32_t* c = static_cast<const uint32_t*>(f.counts.data) + SLC_COUNT_SUBSETS;
+  return std::vector<uint32_t>(c, c + f.layout.interleave * f.layout.interleave + 1);
+}
+
+uint64_t vpl_slots(const FrameSettings& s, const Effects& effects) {
+  uint64_t lobes = std::max(int(effects.diffuse) + int(effects.glossy), 1);
+  uint64_t subsets = uint64_t(s.interleave) * s.interleave, padded = (uint64_t(s.rsm) + subsets - 1) / subsets * subsets;
+  return lobes * padded * uint64_t(s.rsm);
+}
+
+uint32_t subset_generator(uint32_t subsets) {
+  double golden = subsets / 1.6180339887498949;
+  for (uint32_t d = 0; d <= subsets; ++d)  // the nearest coprime integer; 1 always is
+    for (uint32_t g : {uint32_t(std::lround(golden)) - d, uint32_t(std::lround(golden)) + d})
+      if (g >= 1 && g < std::max(subsets, 2u) && std::gcd(g, subsets) == 1) return g;
+  return 1;
+}
+
 template <class T> static std::vector<T> read_back(const Frontend& f, const Buffer& b, size_t count) {
   Device& d = *f.device;
   Buffer staging = create_buffer(d, std::max<VkDeviceSize>(count * sizeof(T), 16), true);
@@ -321,7 +370,7 @@ std::vector<glm::vec4> read_shading(const Frontend& f) {
 
 uint64_t frontend_memory_bytes(const Frontend& f) {
   uint64_t bytes = 0;
-  for (const Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.bounds,
+  for (const Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
                           &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
     bytes += b->size;
   for (const Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.rsm_pos, &f.rsm_normal})

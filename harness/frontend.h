@@ -28,17 +28,23 @@ struct Frontend {
   glm::vec3 camera_forward{0, 0, -1};
   uint32_t vertex_count = 0;
   Image gbuf_pos, gbuf_normal, gbuf_depth, rsm_pos, rsm_normal, rsm_depth;
-  Buffer frame, vertices, materials, candidates, vpls, counts, bounds, samples, shading, stats;
+  Buffer frame, vertices, materials, candidates, vpls, counts, compact_groups, bounds, samples, shading, stats;
   Buffer direct, indirect, final_image;  // screen layout, host visible
   Buffer vertex_staging;                 // animated meshes only: the next frame's vertices
   bool vertices_pending = false;         // record_front copies vertex_staging into vertices
-  Pipeline raster, generate, compact, vpl_bounds, interleave, resolve, direct_light;
+  Pipeline raster, generate, compact_count, compact_scan, compact_scatter, vpl_bounds, interleave, resolve, direct_light;
   // Names of the pipelines created, with their variant: passes of a disabled effect get none.
   std::vector<std::string> pipelines;
 };
 
+// Throws slc::Error naming the option and value of a setting no device could render.
+void check_settings(const FrameSettings& settings);
 Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects);
 void destroy_frontend(Frontend& frontend);
+// Sizes of the shading layout and the VPL slots of a configuration.
+FrameLayout frame_layout(const FrameSettings& settings, const Effects& effects);
+// The frame constants every pass reads: camera, light, culling parameters, sizes and seed.
+gpu::FrameData frame_data(const Scene& scene, const FrameSettings& settings, const FrameLayout& layout, uint32_t seed);
 // Camera, light and seed of the frame (scene animation changes them between frames).
 void set_frame(Frontend& frontend, const Scene& scene, uint32_t seed);
 // Posed vertices of an animated scene (same count as at creation), uploaded by the next
@@ -55,6 +61,15 @@ struct VplCounts {
   uint32_t vpls = 0, diffuse = 0, glossy = 0, texels_dropped = 0;
 };
 VplCounts read_counts(const Frontend& frontend);
+// First VPL index of each interleave subset, then the VPL total (N^2 + 1 entries): subset s is
+// VPLs [firsts[s], firsts[s + 1]) (subset-major storage, shaders/common.glsl texel_slot).
+std::vector<uint32_t> read_subset_firsts(const Frontend& frontend);
+// VPL candidate slots of a configuration: lobes x the RSM's rows padded to whole runs of N^2
+// texels (shaders/common.glsl texel_slot).
+uint64_t vpl_slots(const FrameSettings& settings, const Effects& effects);
+// The row shift of the interleave pattern over SUBSETS = N^2 subsets: the integer nearest
+// N^2 / phi that is coprime with N^2 (39 for N = 8).
+uint32_t subset_generator(uint32_t subsets);
 // Copies of device-local buffers, for tests and oracles (waits for the device).
 std::vector<gpu::Vpl> read_vpls(const Frontend& frontend);
 std::vector<gpu::VplBounds> read_bounds(const Frontend& frontend);

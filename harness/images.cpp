@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fmt/core.h>
 #include <fstream>
+#include <unistd.h>
 
 namespace slc {
 
@@ -20,7 +21,7 @@ static void make_parent(const std::string& path) {
 
 void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba) {
   make_parent(path);
-  std::string tmp = path + ".tmp";
+  std::string tmp = fmt::format("{}.{}.tmp", path, getpid());  // unique per process: writers may share a folder
   try {
     Imf::Header header(width, height);
     Imf::FrameBuffer frame;
@@ -61,7 +62,7 @@ std::vector<float> read_exr(const std::string& path, int& width, int& height) {
 
 void write_file_atomic(const std::string& path, const std::string& contents) {
   make_parent(path);
-  std::string tmp = path + ".tmp";
+  std::string tmp = fmt::format("{}.{}.tmp", path, getpid());  // unique per process: writers may share a folder
   {
     std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
     file << contents;

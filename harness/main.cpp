@@ -11,15 +11,6 @@
 
 using namespace slc;
 
-static void parse_resolution(const std::string& text, RunOptions& o) {
-  int w = 0, h = 0;
-  char x = 0, rest = 0;
-  if (sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
-    throw Error(fmt::format("--resolution: {}: expected WxH with positive integers, e.g. 640x360", text));
-  o.width = w;
-  o.height = h;
-}
-
 static void print_devices() {
   for (const DeviceInfo& i : list_devices()) {
     fmt::print("[{}] {} ({}, {})\n", i.index, i.name, i.type, i.driver);
@@ -72,8 +63,11 @@ int main(int argc, char** argv) {
   run->add_option("--interleave", given.interleave, "N: N x N interleaved sampling, 1 turns it off (default: the scene's)");
   run->add_option("--alpha", given.alpha, "override the GGX alpha of every glossy material, in (0, 1]");
   run->add_option("--effects", o.effects, "comma list of direct, diffuse, glossy (default: what the scene's materials call for)");
-  run->add_option("--tile", o.backend.tile, "tiled: tile side in pixels")->capture_default_str();
-  run->add_option("--cluster-tile", o.backend.cluster_tile, "clustered: froxel tile side in pixels")->capture_default_str();
+  run->add_option("--tile", o.backend.tile, "tiled: tile side in sub-image pixels (N x that in screen pixels)")
+      ->capture_default_str();
+  run->add_option("--cluster-tile", o.backend.cluster_tile,
+                  "clustered: froxel tile side in sub-image pixels (N x that in screen pixels)")
+      ->capture_default_str();
   run->add_option("--cluster-slices", o.backend.cluster_slices, "clustered: depth slices")->capture_default_str();
   run->add_option("--node-buffer", o.backend.node_buffer, "clustered: list nodes (0: sized from the VPL count)");
   run->add_option("--conservative", o.backend.conservative, "clustered: ext | emulated | auto")->capture_default_str();
@@ -109,7 +103,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand("sweep")) {
-      expand_plan(sw.plan);  // a bad plan fails before any device work
+      std::vector<RunOptions> runs = expand_plan(sw.plan);
+      for (RunOptions& r : runs) r.assets = sw.assets;
+      check_options(runs);  // a bad plan or scene value fails before any device work
       Device d = create_device(device, validation);
       int failed = 0;
       try {
@@ -122,7 +118,7 @@ int main(int argc, char** argv) {
       if (failed) fmt::print(stderr, "slcbench: {} runs failed (recorded in {})\n", failed, sw.out);
       return failed ? 2 : 0;
     }
-    if (!resolution.empty()) parse_resolution(resolution, o);
+    if (!resolution.empty()) std::tie(o.width, o.height) = parse_resolution(resolution, "--resolution");
     if (run->count("--rsm")) o.rsm = given.rsm;
     if (run->count("--interleave")) o.interleave = given.interleave;
     if (run->count("--error-bound")) o.error_bound = given.error_bound;
@@ -131,15 +127,16 @@ int main(int argc, char** argv) {
     if (run->count("--time-step")) o.time_step = time_step;
     o.backends = {backend};
     o.errors = !no_errors;
+    std::vector<RunOptions> runs;
+    for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;
+    check_options(runs);  // every value, scenes included, before any device work
     Device d = create_device(device, validation);
     int status = 0;
     try {
       nlohmann::json results = results_header(d);
       std::vector<PendingImage> images;
-      for (auto& scene : scenes) {
-        o.scene = scene;
-        for (auto& r : run_all(d, o, &images)) results["runs"].push_back(r);
-      }
+      for (auto& r : runs)
+        for (auto& record : run_all(d, r, &images)) results["runs"].push_back(record);
       write_images(images);  // only now that every scene and backend has succeeded
       if (!out.empty()) write_file_atomic(out, results.dump(2) + "\n");
       print_table(results["runs"]);

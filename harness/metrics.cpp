@@ -6,6 +6,43 @@
 
 namespace slc {
 
+VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int height, const FrameLayout& l,
+                    CountImages* images) {
+  size_t pixels = size_t(width) * height;
+  if (images) {
+    for (auto* image : {&images->all, &images->diffuse, &images->glossy}) image->assign(pixels * 4, 0.0f);
+  }
+  uint64_t tested[2] = {}, accepted[2] = {};
+  VplStats out;
+  uint32_t n = l.interleave;
+  for (uint32_t y = 0; y < uint32_t(height); ++y)
+    for (uint32_t x = 0; x < uint32_t(width); ++x) {
+      size_t p = size_t(y) * width + x;
+      if (!(indirect[p * 4 + 3] > 0)) continue;
+      size_t s = size_t((y % n) * l.sub_height + y / n) * l.shading_width + (x % n) * l.sub_width + x / n;
+      const uint32_t* c = stats + 4 * s;  // diffuse tested, accepted, glossy tested, accepted
+      for (int lobe = 0; lobe < 2; ++lobe) tested[lobe] += c[2 * lobe], accepted[lobe] += c[2 * lobe + 1];
+      if (images) {
+        auto put = [&](std::vector<float>& image, uint32_t t, uint32_t a) {
+          float* q = image.data() + p * 4;
+          q[0] = float(t), q[1] = float(t - a), q[2] = float(a), q[3] = 1;
+        };
+        put(images->diffuse, c[0], c[1]);
+        put(images->glossy, c[2], c[3]);
+        put(images->all, c[0] + c[2], c[1] + c[3]);
+      }
+      ++out.covered_pixels;
+    }
+  if (out.covered_pixels) {
+    double covered = double(out.covered_pixels);
+    auto lobe = [&](uint64_t t, uint64_t a) { return LobeStats{double(t) / covered, double(t - a) / covered}; };
+    out.diffuse = lobe(tested[0], accepted[0]);
+    out.glossy = lobe(tested[1], accepted[1]);
+    out.all = lobe(tested[0] + tested[1], accepted[0] + accepted[1]);
+  }
+  return out;
+}
+
 ImageError image_error(const std::vector<float>& test, const std::vector<float>& reference) {
   if (test.size() != reference.size()) throw Error("internal: images of different sizes compared");
   ImageError e;

@@ -1,6 +1,9 @@
 // Error of an image against a reference, over the pixels with geometry (RGBA, A = coverage).
 #pragma once
+#include "backend.h"
+
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace slc {
@@ -17,5 +20,24 @@ constexpr double kRelMseEpsilon = 1e-2;
 ImageError image_error(const std::vector<float>& test, const std::vector<float>& reference);
 // |t - r| per channel, A copied from the reference.
 std::vector<float> error_image(const std::vector<float>& test, const std::vector<float>& reference);
+
+// VPLs per covered pixel of one stats frame. Tested: VPLs whose exact contribution a backend
+// evaluated at the pixel after all of its culling; FP (false positives): tested and rejected by
+// the exact test. The same definition for every backend, per lobe and for both lobes together.
+struct LobeStats {
+  double vpls_per_pixel = 0, fp_vpls_per_pixel = 0;
+};
+struct VplStats {
+  size_t covered_pixels = 0;
+  LobeStats all, diffuse, glossy;
+};
+// Per-pixel count images (screen layout): R tested, G false positives, B accepted, A 1.
+struct CountImages {
+  std::vector<float> all, diffuse, glossy;
+};
+// STATS: the stats buffer (uvec4 per shading pixel, backend.h); INDIRECT: the screen-layout
+// indirect image, whose A marks the covered pixels. IMAGES: also the count images.
+VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int height, const FrameLayout& layout,
+                    CountImages* images = nullptr);
 
 } // namespace slc

@@ -1,5 +1,6 @@
 #include "run.h"
 #include "error.h"
+#include "reference_cache.h"
 #include "images.h"
 #include "metrics.h"
 #include "slc_math.h"
@@ -16,66 +17,6 @@
 namespace slc {
 
 using nlohmann::json;
-
-Scene prepare_scene(const RunOptions& o) {
-  Scene scene = load_scene(o.scene, o.assets);
-  if (o.alpha) {
-    if (!(*o.alpha > 0 && *o.alpha <= 1))
-      throw Error(fmt::format("--alpha: {}: must be in (0, 1] (the GGX bound needs D to decrease with angle)", *o.alpha));
-    for (auto& m : scene.materials)
-      if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = *o.alpha;
-  }
-  return scene;
-}
-
-FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
-  const RenderSettings& d = scene.defaults;
-  FrameSettings s;
-  s.width = o.width.value_or(d.width);
-  s.height = o.height.value_or(d.height);
-  s.rsm = o.rsm.value_or(d.rsm);
-  s.interleave = o.interleave.value_or(d.interleave);
-  s.delta = o.error_bound.value_or(d.error_bound);
-  s.dmin = o.dmin.value_or(d.dmin);
-  s.seed = o.seed;
-  if (o.range != "stochastic" && o.range != "fixed")
-    throw Error(fmt::format("--range: {}: must be stochastic or fixed", o.range));
-  if (o.bounds != "ellipsoid" && o.bounds != "sphere")
-    throw Error(fmt::format("--bounds: {}: must be ellipsoid or sphere", o.bounds));
-  s.fixed_range = o.range == "fixed";
-  s.sphere_bounds = o.bounds == "sphere";
-  return s;
-}
-
-static Effects parse_effects(const std::vector<std::string>& names, const std::string& field) {
-  Effects e{false, false, false};
-  for (const std::string& item : names) {
-    if (item == "direct") e.direct = true;
-    else if (item == "diffuse") e.diffuse = true;
-    else if (item == "glossy") e.glossy = true;
-    else throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", field, item));
-  }
-  return e;
-}
-
-Effects effects_for(const Scene& scene, const RunOptions& o) {
-  if (!o.effects.empty()) {
-    std::vector<std::string> items;
-    size_t start = 0;
-    while (true) {
-      size_t end = o.effects.find(',', start);
-      items.push_back(o.effects.substr(start, end == std::string::npos ? std::string::npos : end - start));
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-    return parse_effects(items, "--effects");
-  }
-  if (!scene.effects.empty()) return parse_effects(scene.effects, scene.path + ": effects");
-  Effects e;
-  e.diffuse = has_diffuse(scene);
-  e.glossy = has_glossy(scene);
-  return e;
-}
 
 static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
   const float* p = static_cast<const float*>(b.data);
@@ -96,14 +37,17 @@ uint32_t frame_seed(uint32_t seed, int k) {
   return k == 0 ? seed : pcg_hash(pcg_hash(seed) ^ pcg_hash(uint32_t(k) + 0x9e3779b9u));
 }
 
-Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                const std::string& backend_name, const BackendOptions& options, int frames, int warmup,
-                const Timeline& timeline) {
+void check_frames(int frames, int warmup, double time, double step) {
   if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
   if (warmup < 0) throw Error(fmt::format("--warmup: {}: must be >= 0", warmup));
-  if (!std::isfinite(timeline.time)) throw Error(fmt::format("--time: {}: must be finite", timeline.time));
-  if (!(timeline.step >= 0) || !std::isfinite(timeline.step))
-    throw Error(fmt::format("--time-step: {}: must be >= 0 and finite", timeline.step));
+  if (!std::isfinite(time)) throw Error(fmt::format("--time: {}: must be finite", time));
+  if (!(step >= 0) || !std::isfinite(step)) throw Error(fmt::format("--time-step: {}: must be >= 0 and finite", step));
+}
+
+Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
+                const std::string& backend_name, const BackendOptions& options, int frames, int warmup,
+                const Timeline& timeline, bool stats) {
+  check_frames(frames, warmup, timeline.time, timeline.step);
   bool animated = scene.animation.has_value(), moving = animates_meshes(scene);
   auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
   Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, effects);
@@ -122,31 +66,10 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
       set_frame(f, posed, seed);
       if (moving) set_vertices(f, posed.vertices);
     };
-    // Per-pixel counts of the stats frame just rendered; IMAGE: the counts image too.
-    auto count = [&](FrameRecord& rec, std::vector<float>* image) {
-      const uint32_t* stats = static_cast<const uint32_t*>(f.stats.data);
-      const float* indirect = static_cast<const float*>(f.indirect.data);
-      if (image) image->assign(pixels * 4, 0.0f);
-      uint64_t tested = 0, rejected = 0;
-      uint32_t n = f.layout.interleave;
-      for (uint32_t y = 0; y < uint32_t(settings.height); ++y)
-        for (uint32_t x = 0; x < uint32_t(settings.width); ++x) {
-          size_t p = size_t(y) * settings.width + x;
-          if (!(indirect[p * 4 + 3] > 0)) continue;
-          size_t s = size_t((y % n) * f.layout.sub_height + y / n) * f.layout.shading_width + (x % n) * f.layout.sub_width + x / n;
-          uint32_t t = stats[2 * s], a = stats[2 * s + 1];
-          if (image) {
-            float* c = image->data() + p * 4;
-            c[0] = float(t), c[1] = float(t - a), c[2] = float(a), c[3] = 1;
-          }
-          tested += t, rejected += t - a;
-          ++rec.covered_pixels;
-        }
-      rec.has_stats = true;
-      if (rec.covered_pixels) {
-        rec.vpls_per_pixel = double(tested) / double(rec.covered_pixels);
-        rec.fp_vpls_per_pixel = double(rejected) / double(rec.covered_pixels);
-      }
+    // Per-pixel counts of the stats frame just rendered; IMAGES: the count images too.
+    auto count = [&](CountImages* images) {
+      return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
+                        settings.width, settings.height, f.layout, images);
     };
     for (int i = 0; i < warmup + frames; ++i) {
       int k = std::max(i - warmup, 0);
@@ -168,23 +91,18 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
         r.vpls = rec.vpls;
       }
       if (timeline.on_frame) timeline.on_frame(k, f);
-      if (timeline.per_frame_stats && backend->has_stats()) {
+      if (timeline.per_frame_stats) {
         frame(true);
-        count(rec, nullptr);
+        rec.stats = count(nullptr);
       }
       r.frames.push_back(rec);
     }
     r.pipelines = f.pipelines;
     r.report = backend->report();
-    r.has_stats = backend->has_stats();
-    if (r.has_stats) {  // the stats frame renders frame 0 again: its counts match its image
+    if (stats) {  // the stats frame renders frame 0 again: its counts match its image
       prepare(0);
       frame(true);
-      FrameRecord rec;
-      count(rec, &r.counts);
-      r.covered_pixels = rec.covered_pixels;
-      r.vpls_per_pixel = rec.vpls_per_pixel;
-      r.fp_vpls_per_pixel = rec.fp_vpls_per_pixel;
+      r.stats = count(&r.counts);
       r.report = backend->report();
     }
     r.backend_memory = backend->memory_bytes();
@@ -197,47 +115,6 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
   }
   destroy_frontend(f);
   return r;
-}
-
-static std::string reference_cache_folder;
-void set_reference_cache(const std::string& folder) { reference_cache_folder = folder; }
-
-// FNV-1a: a stable file name for a cache key.
-static uint64_t fnv1a(const std::string& text) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
-
-const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
-  static std::map<std::string, Rendered> cache;
-  // The exact sum does not depend on xi, delta or the bound type.
-  s.seed = 1, s.delta = 1, s.fixed_range = false, s.sphere_bounds = false;
-  std::string key = fmt::format("{}|{}|{}x{}|{}|{}|{}|{}{}{}", scene.path, scene.name, s.width, s.height, s.rsm,
-                                s.interleave, s.dmin, effects.direct, effects.diffuse, effects.glossy);
-  for (auto& m : scene.materials) key += fmt::format("|{}", m.alpha);
-  const Camera& c = scene.camera;
-  const SpotLight& l = scene.light;  // an animated scene's reference differs per instant
-  for (glm::vec3 v : {c.origin, c.target, l.position, l.direction}) key += fmt::format("|{},{},{}", v.x, v.y, v.z);
-  key += "|" + device.info.name + "|" + device.info.driver + "|" + std::to_string(fnv1a(std::string(
-             reinterpret_cast<const char*>(scene.vertices.data()), scene.vertices.size() * sizeof(Vertex))));
-  auto it = cache.find(key);
-  if (it != cache.end()) return it->second;
-  std::string stem = reference_cache_folder.empty() ? ""
-                     : fmt::format("{}/{}_{:016x}", reference_cache_folder, scene.name, fnv1a(key));
-  Rendered r;
-  if (!stem.empty() && std::filesystem::exists(stem + "_final.exr")) {
-    int w = 0, h = 0;
-    r.indirect = read_exr(stem + "_indirect.exr", w, h);
-    r.final_image = read_exr(stem + "_final.exr", w, h);
-  } else {
-    r = render(device, scene, s, effects, "reference", {}, 1, 0);
-    if (!stem.empty()) {
-      write_exr(stem + "_indirect.exr", s.width, s.height, r.indirect);
-      write_exr(stem + "_final.exr", s.width, s.height, r.final_image);
-    }
-  }
-  return cache.emplace(key, std::move(r)).first->second;
 }
 
 json device_json(const Device& d) {
@@ -288,6 +165,18 @@ static json error_json(const ImageError& e) {
   return {{"rmse", e.rmse}, {"rel_mse", e.rel_mse}, {"mean_rel_bias", e.mean_rel_bias}, {"max_abs", e.max_abs}};
 }
 
+// VPLs per pixel of both lobes together, and of each lobe (0 where the run has none).
+static json stats_json(const VplStats& s) {
+  auto lobe = [](const LobeStats& l) {
+    return json{{"vpls_per_pixel", l.vpls_per_pixel}, {"fp_vpls_per_pixel", l.fp_vpls_per_pixel}};
+  };
+  json out = lobe(s.all);
+  out["covered_pixels"] = s.covered_pixels;
+  out["diffuse"] = lobe(s.diffuse);
+  out["glossy"] = lobe(s.glossy);
+  return out;
+}
+
 static json time_stats(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   size_t n = v.size();
@@ -303,7 +192,7 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
   std::vector<float> mean(ref.indirect.size());
   for (int k = 1; k <= o.seeds; ++k) {
     s.seed = o.seed + uint32_t(k - 1);
-    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, Timeline{o.time});
+    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, Timeline{o.time}, false);  // images only
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
     if ((k & (k - 1)) != 0) continue;
     for (size_t i = 0; i < sum.size(); ++i) mean[i] = float(sum[i] / k);
@@ -382,7 +271,9 @@ std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<Pendi
                          {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
                          {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
                          {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
-                         {"cluster_slices", o.backend.cluster_slices}, {"time", o.time}, {"time_step", step},
+                         {"cluster_slices", o.backend.cluster_slices}, {"node_buffer", o.backend.node_buffer},
+                         {"conservative", o.backend.conservative}, {"tile_units", "sub-image pixels"},
+                         {"time", o.time}, {"time_step", step},
                          {"per_frame_stats", o.per_frame_stats}};
     if (scene.animation) {
       json targets = json::array();
@@ -419,9 +310,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<Pendi
       json rec = {{"time", fr.time}, {"seed", fr.seed}, {"times_ms", t},
                   {"vpls", {{"generated", fr.vpls.vpls}, {"diffuse", fr.vpls.diffuse}, {"glossy", fr.vpls.glossy},
                             {"texels_dropped", fr.vpls.texels_dropped}}}};
-      if (fr.has_stats)
-        rec["stats"] = {{"vpls_per_pixel", fr.vpls_per_pixel}, {"fp_vpls_per_pixel", fr.fp_vpls_per_pixel},
-                        {"covered_pixels", fr.covered_pixels}};
+      if (fr.stats) rec["stats"] = stats_json(*fr.stats);
       frames.push_back(rec);
     }
     run["frames"] = frames;
@@ -430,10 +319,8 @@ std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<Pendi
       if (ref) run["temporal"]["running_mean_rmse"] = running_rmse;
     }
     run["vpls"] = {{"generated", r.vpls.vpls}, {"diffuse", r.vpls.diffuse}, {"glossy", r.vpls.glossy},
-                   {"texels_dropped", r.vpls.texels_dropped}, {"slots", settings.rsm * settings.rsm * (int(effects.diffuse) + int(effects.glossy))}};
-    if (r.has_stats)
-      run["stats"] = {{"vpls_per_pixel", r.vpls_per_pixel}, {"fp_vpls_per_pixel", r.fp_vpls_per_pixel},
-                      {"covered_pixels", r.covered_pixels}};
+                   {"texels_dropped", r.vpls.texels_dropped}, {"slots", effects.diffuse || effects.glossy ? vpl_slots(settings, effects) : 0}};
+    run["stats"] = stats_json(r.stats);
     run["memory_bytes"] = {{"frontend", r.frontend_memory}, {"backend", r.backend_memory}};
     run["backend_report"] = r.report;
 
@@ -447,7 +334,8 @@ std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<Pendi
     add("direct", r.direct);
     add("indirect", r.indirect);
     add("final", r.final_image);
-    add("counts", r.counts);
+    add("counts", r.counts.all);
+    if (effects.diffuse && effects.glossy) add("counts_diffuse", r.counts.diffuse), add("counts_glossy", r.counts.glossy);
 
     if (ref) {
       json err = {{"indirect", error_json(image_error(r.indirect, ref->indirect))},

@@ -1,6 +1,7 @@
 #include "sweep.h"
 #include "error.h"
 #include "images.h"
+#include "reference_cache.h"
 
 #include <chrono>
 #include <cmath>
@@ -78,7 +79,7 @@ std::vector<RunOptions> expand_plan(const std::string& path) {
   base.warmup = integer(plan, path, "warmup", 1, 0);
   base.seeds = integer(plan, path, "bias_seeds", 1, 1);
   base.backend.tile = uint32_t(integer(plan, path, "tile", 16, 1));
-  base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 32, 1));
+  base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 16, 1));
   base.backend.cluster_slices = uint32_t(integer(plan, path, "cluster_slices", 16, 1));
   base.backend.node_buffer = uint64_t(integer(plan, path, "node_buffer", 0, 0));
   if (plan.contains("errors")) {
@@ -119,13 +120,9 @@ std::vector<RunOptions> expand_plan(const std::string& path) {
                       RunOptions o = base;
                       o.scene = scene;
                       o.backends = {backend};
-                      if (!res.is_null()) {
-                        int w = 0, h = 0;
-                        std::string text = res.is_string() ? res.get<std::string>() : "";
-                        if (sscanf(text.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0)
-                          throw Error(fmt::format("{}: resolutions: {}: expected \"WxH\"", path, res.dump()));
-                        o.width = w, o.height = h;
-                      }
+                      if (!res.is_null())
+                        std::tie(o.width, o.height) =
+                            parse_resolution(res.is_string() ? res.get<std::string>() : res.dump(), path + ": resolutions");
                       positive(rsm, "rsm", true), positive(n, "interleave", true);
                       positive(alpha, "alphas", false), positive(delta, "error_bounds", false);
                       if (!rsm.is_null()) o.rsm = rsm.get<int>();

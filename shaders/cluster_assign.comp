@@ -24,10 +24,16 @@ void main() {
   if (r.y == CLUSTER_NONE) return;  // no back face: the proxy misses the tile
   uint far_slice = pc.grid.z - 1u - r.y;
   uint near_slice = r.x == CLUSTER_NONE ? 0u : min(r.x, far_slice);
-  uint n = frame.screen.z;
+  // The subset of VPL j: the last one that starts at or before j (subsets are contiguous).
+  uint lo = 0u, hi = frame.screen.z * frame.screen.z;
+  while (hi - lo > 1u) {
+    uint mid = (lo + hi) / 2u;
+    if (counts[SLC_COUNT_SUBSETS + mid] <= j) lo = mid;
+    else hi = mid;
+  }
   uvec2 tile = uvec2(t % pc.grid.x, t / pc.grid.x);
   for (uint k = near_slice; k <= far_slice; ++k) {
-    uint c = cluster_index(j % (n * n), tile, k, pc.grid);
+    uint c = cluster_index(lo, tile, k, pc.grid);
     uint node = atomicAdd(info[0], 1u);
     if (node < pc.lists.x) {
       nodes[node] = uvec2(j, atomicExchange(heads[c], node));

@@ -29,15 +29,15 @@ vec4 to_clip(vec3 p) {
 }
 
 void main() {
-  uint n = frame.screen.z;
-  uint j = pc.lists.y + n * n * uint(gl_InstanceIndex);
+  uint subset = SLC_COUNT_SUBSETS + pc.lists.y;
+  uint j = counts[subset] + uint(gl_InstanceIndex);
   uint tri = uint(gl_VertexIndex) / 3u, corner = uint(gl_VertexIndex) % 3u;
   v_vpl = j;
   v_box = vec4(0.0);
   v_plane = vec4(0.0);
   v_info = vec4(0.0);
   gl_Position = vec4(0.0, 0.0, 2.0, 1.0);  // beyond the far side of the clip volume: culled
-  if (j >= counts[0]) return;
+  if (j >= counts[subset + 1]) return;
   VplBounds b = bounds[j];
   if (!(b.sphere.w > 0.0)) return;  // reaches nothing
 

@@ -13,7 +13,7 @@ layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
 layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
 layout(binding = 5) readonly buffer Counts { uint counts[]; };
 layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
-layout(binding = 7) writeonly buffer Stats { uvec2 stats[]; };  // (VPLs tested, VPLs accepted)
+layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted
 layout(binding = 8) readonly buffer Heads { uint heads[]; };
 layout(binding = 9) readonly buffer Nodes { uvec2 nodes[]; };
 layout(binding = 10) readonly buffer Overflowed { uint overflowed[]; };
@@ -21,14 +21,14 @@ layout(push_constant) uniform Push { ClusterPush pc; };
 
 Surface s;
 vec3 sum;
-uint tested, accepted;
+uvec4 counted;
 
 void add_vpl(uint j, bool fixed_range) {
-  Contribution c = surface_contribution(s, vpls[j], frame.culling.y);
+  Vpl v = vpls[j];
+  Contribution c = surface_contribution(s, v, frame.culling.y);
   bool ok;
   sum += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
-  accepted += uint(ok);
-  ++tested;
+  if (STATS == 1u) counted = count_vpl(counted, v, ok);
 }
 
 void main() {
@@ -37,7 +37,7 @@ void main() {
   uint index = sp.y * frame.shading.x + sp.x;
   GSample g = samples[index];
   sum = vec3(0.0);
-  tested = 0u, accepted = 0u;
+  counted = uvec4(0u);
   if (g.pos_depth.w > 0.0) {
     s = make_surface(g, materials[uint(g.normal_mat.w)], frame.eye.xyz);
     uint n = frame.screen.z, subset = subset_of(sp, frame.shading, n);
@@ -47,12 +47,13 @@ void main() {
     float depth = -(frame.view * vec4(s.p, 1.0)).z;
     uint c = cluster_index(subset, tile, depth_slice(depth, frame.proj, pc.grid.z), pc.grid);
     if (overflowed[c] != 0u) {
-      for (uint j = subset, count = counts[0]; j < count; j += n * n) add_vpl(j, fixed_range);
+      uint first = SLC_COUNT_SUBSETS + subset;
+      for (uint j = counts[first], end = counts[first + 1]; j < end; ++j) add_vpl(j, fixed_range);
     } else {
       for (uint node = heads[c]; node != CLUSTER_NONE; node = nodes[node].y) add_vpl(nodes[node].x, fixed_range);
     }
     sum *= float(n * n);
   }
   shading[index] = vec4(sum, 1.0);
-  if (STATS == 1u) stats[index] = uvec2(tested, accepted);
+  if (STATS == 1u) stats[index] = counted;
 }

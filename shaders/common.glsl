@@ -25,6 +25,28 @@ Contribution surface_contribution(Surface s, Vpl v, float dmin) {
 // which shades VPL subset (sx / sub_w) + N (sy / sub_h). N = 1 is the plain screen.
 uint subset_of(uvec2 sp, uvec4 shading, uint n) { return (sp.x / shading.z) + n * (sp.y / shading.w); }
 
+// Stats frames count, per shading pixel and per lobe, the VPLs a backend tests (evaluates the
+// exact contribution of, after all of its culling) and those the exact test accepts:
+// (diffuse tested, diffuse accepted, glossy tested, glossy accepted). Tested - accepted are the
+// false positives, defined so for every backend.
+uvec4 count_vpl(uvec4 counted, Vpl v, bool accepted) {
+  uvec2 add = uvec2(1u, uint(accepted));
+  return counted + (v.pos.w == SLC_KIND_GLOSSY ? uvec4(0u, 0u, add) : uvec4(add, 0u, 0u));
+}
+
+// Interleaved sampling of the VPLs, per RSM texel (both lobes of a texel share its subset): texel
+// t falls in subset (t.x + g t.y) mod N^2, a rank-1 lattice. Every run of N^2 texels along a row
+// holds each subset once and each row shifts the pattern by g, the integer nearest N^2 / phi that
+// is coprime with N^2 (FrameData.vpl.w), so a subset spreads evenly over the RSM in 2D: neither a
+// set of rows or columns, nor an axis-aligned lattice that aliases with axis-aligned walls. The
+// texel's rank in its subset is (row, run), so the candidate slots of a subset are contiguous:
+// slot LOBES (subset * rsm * runs + t.y * runs + t.x / N^2) + lobe, runs = ceil(rsm / N^2).
+uint texel_slot(uvec2 t, uint rsm, uint n, uint g) {
+  uint subsets = n * n, runs = (rsm + subsets - 1u) / subsets;
+  uint subset = (t.x + g * t.y) % subsets;
+  return subset * rsm * runs + t.y * runs + t.x / subsets;
+}
+
 // Screen pixel -> shading-layout index.
 uint shading_index(uvec2 xy, uvec4 shading, uint n) {
   uvec2 sp = uvec2((xy.x % n) * shading.z + xy.x / n, (xy.y % n) * shading.w + xy.y / n);

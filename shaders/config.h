@@ -11,10 +11,15 @@ using glm::vec4; using glm::uvec4; using glm::mat4; using uint = unsigned int;
 
 #define SLC_GROUP_1D 64            // threads per group of 1-D compute passes
 #define SLC_GROUP_2D 8             // 8x8 threads per group of per-pixel compute passes
-#define SLC_COMPACT_THREADS 256    // single-group VPL compaction
+#define SLC_COMPACT_THREADS 256    // candidate slots per group of the VPL compaction passes
 #define SLC_KIND_DIFFUSE 0
 #define SLC_KIND_GLOSSY 1
 #define SLC_ALPHA_MIN 1e-4         // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
+
+// The counts buffer: [0] VPLs, [1] diffuse, [2] glossy, [3] texels that made no VPL, then from
+// SLC_COUNT_SUBSETS the first VPL index of each of the N^2 interleave subsets and the total:
+// VPLs are stored subset-major, subset s holds vpls[counts[SLC_COUNT_SUBSETS + s], counts[... + s + 1]).
+#define SLC_COUNT_SUBSETS 4
 
 // A virtual point light made from one RSM texel lobe.
 struct Vpl {
@@ -61,7 +66,8 @@ struct FrameData {
   vec4 culling;          // x delta (error bound), y dmin, z scene extent (bounding-box diagonal)
   uvec4 screen;          // x width, y height, z interleave N, w RSM size
   uvec4 shading;         // x width, y height of the shading layout, z sub-image width, w sub-image height
-  uvec4 vpl;             // x VPL slots, y seed, z SLC_FLAG_*
+  uvec4 vpl;             // x VPL slots (subset-major, common.glsl texel_slot), y seed, z SLC_FLAG_*,
+                         // w row shift g of the interleave pattern
   mat4 view;             // camera, world -> view (looks down -z; view depth = -z)
   vec4 proj;             // x tan(fov_x / 2), y tan(fov_y / 2), z near, w far
 };

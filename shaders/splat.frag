@@ -11,7 +11,7 @@ layout(binding = 1) readonly buffer Samples { GSample samples[]; };
 layout(binding = 2) readonly buffer Materials { Material materials[]; };
 layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
 layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
-layout(binding = 5) buffer Stats { uint stats[]; };  // per shading pixel: VPLs tested, VPLs accepted
+layout(binding = 5) buffer Stats { uint stats[]; };  // per shading pixel and lobe: VPLs tested, accepted (common.glsl)
 
 layout(location = 0) flat in uint vpl;
 layout(location = 0) out vec4 out_color;
@@ -33,8 +33,9 @@ void main() {
   bool accepted;
   vec3 estimate = rr_estimate(c, bounds[vpl].shape.z, frame.culling.x, fixed_range, accepted);
   if (STATS == 1) {
-    atomicAdd(stats[2 * index], 1u);
-    if (accepted) atomicAdd(stats[2 * index + 1], 1u);
+    uint lobe = vpls[vpl].pos.w == SLC_KIND_GLOSSY ? 2u : 0u;
+    atomicAdd(stats[4 * index + lobe], 1u);
+    if (accepted) atomicAdd(stats[4 * index + lobe + 1], 1u);
   }
   if (!accepted) discard;
   uint n = frame.screen.z;

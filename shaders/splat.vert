@@ -7,6 +7,7 @@ layout(push_constant) uniform Push { uint subset; } pc;
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
+layout(binding = 6) readonly buffer Counts { uint counts[]; };
 
 layout(location = 0) in vec4 in_pos;  // proxy vertex, w 1
 layout(location = 0) flat out uint vpl;
@@ -25,7 +26,7 @@ vec4 subset_clip_map(uvec2 b, uvec4 screen, uvec4 shading) {
 
 void main() {
   uint n = frame.screen.z;
-  vpl = pc.subset + uint(gl_InstanceIndex) * n * n;
+  vpl = counts[SLC_COUNT_SUBSETS + pc.subset] + uint(gl_InstanceIndex);  // the draw has the subset's count
   VplBounds b = bounds[vpl];
   if (!(b.sphere.w > 0.0)) {  // the VPL reaches nothing: outside the clip volume, no fragments
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);

@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Indirect draw arguments of the splatting pass: subset k draws one proxy instance per VPL
-// j = k + i N^2 < counts[0], so no instance is spent on an empty slot.
+// Indirect draw arguments of the splatting pass: subset k draws one proxy instance per VPL of
+// the subset (counts[SLC_COUNT_SUBSETS + k] on), so no instance is spent on an empty slot.
 #include "config.h"
 layout(local_size_x = SLC_GROUP_1D) in;
 layout(constant_id = 0) const uint SUBSETS = 1;        // N^2
@@ -13,7 +13,6 @@ layout(binding = 1) writeonly buffer Args { uvec4 args[]; };  // VkDrawIndirectC
 void main() {
   uint k = gl_GlobalInvocationID.x;
   if (k >= SUBSETS) return;
-  uint count = counts[0];
-  uint instances = count > k ? (count - k + SUBSETS - 1) / SUBSETS : 0;
+  uint instances = counts[SLC_COUNT_SUBSETS + k + 1] - counts[SLC_COUNT_SUBSETS + k];
   args[k] = uvec4(PROXY_VERTICES, instances, 0, 0);
 }

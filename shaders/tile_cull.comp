@@ -24,7 +24,7 @@ layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
 layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
 layout(binding = 5) readonly buffer Counts { uint counts[]; };
 layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
-layout(binding = 7) writeonly buffer Stats { uvec2 stats[]; };  // (list entries tested, VPLs accepted)
+layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: list entries tested, accepted
 
 // Depths are positive, so their float bits order like the floats: uint atomics suffice.
 shared uint depth_min, depth_max, depth_max2, depth_min2;
@@ -64,7 +64,7 @@ void main() {
     for (uint i = 0; i < PIXELS; ++i) {
       if (index[i] == NO_PIXEL) continue;
       shading[index[i]] = vec4(0.0, 0.0, 0.0, 1.0);
-      if (STATS == 1) stats[index[i]] = uvec2(0);
+      if (STATS == 1) stats[index[i]] = uvec4(0);
     }
     return;
   }
@@ -87,24 +87,24 @@ void main() {
 
   Surface surface[PIXELS];
   vec3 sum[PIXELS];
-  uint tested[PIXELS], accepted[PIXELS];
+  uvec4 counted[PIXELS];
   for (uint i = 0; i < PIXELS; ++i) {
     if (depth[i] > 0.0) {
       GSample g = samples[index[i]];
       surface[i] = make_surface(g, materials[uint(g.normal_mat.w)], frame.eye.xyz);
     }
-    sum[i] = vec3(0.0), tested[i] = 0u, accepted[i] = 0u;
+    sum[i] = vec3(0.0), counted[i] = uvec4(0u);
   }
 
-  uint subset = sub.x + n * sub.y, stride = n * n, count = counts[0];
-  uint subset_count = subset < count ? (count - subset + stride - 1) / stride : 0u;
+  uint subset = SLC_COUNT_SUBSETS + sub.x + n * sub.y, stride = n * n;
+  uint first = counts[subset], subset_count = counts[subset + 1] - first;
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
   for (uint batch = 0; batch < subset_count; batch += BATCH) {
     uint size = min(BATCH, subset_count - batch), words = (size + 31) / 32;
     for (uint w = tid; w < words; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
     barrier();
     for (uint c = tid; c < size; c += THREADS) {
-      VplBounds b = bounds[subset + (batch + c) * stride];
+      VplBounds b = bounds[first + batch + c];
       if (!(b.sphere.w > 0.0)) continue;  // radius 0: the VPL reaches nothing
       bvec2 hit = tile_test(b, frame.view, rays, depth_a, depth_b, has_b);
       if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
@@ -116,13 +116,13 @@ void main() {
       bool in_b = depth[i] > half_z;
       for (uint w = 0; w < words; ++w) {
         uint bits = in_b ? list_b[w] : list_a[w];
-        tested[i] += uint(bitCount(bits));
         for (; bits != 0u; bits &= bits - 1u) {
-          uint j = subset + (batch + w * 32 + findLSB(bits)) * stride;
-          Contribution c = surface_contribution(surface[i], vpls[j], frame.culling.y);
+          uint j = first + batch + w * 32 + findLSB(bits);
+          Vpl v = vpls[j];
+          Contribution c = surface_contribution(surface[i], v, frame.culling.y);
           bool ok;
           sum[i] += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
-          accepted[i] += uint(ok);
+          if (STATS == 1) counted[i] = count_vpl(counted[i], v, ok);
         }
       }
     }
@@ -132,6 +132,6 @@ void main() {
   for (uint i = 0; i < PIXELS; ++i) {
     if (index[i] == NO_PIXEL) continue;
     shading[index[i]] = vec4(sum[i] * float(stride), 1.0);
-    if (STATS == 1) stats[index[i]] = uvec2(tested[i], accepted[i]);
+    if (STATS == 1) stats[index[i]] = counted[i];
   }
 }

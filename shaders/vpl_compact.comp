@@ -1,37 +1,50 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Packs the VPL candidates in slot order (one group: a chunk per thread, a scan of the
-// chunk counts), so VPL indices, and with them xi_j, do not depend on thread timing.
+// Packs the VPL candidates in slot order, so VPL indices, and with them xi_j, do not depend on
+// thread timing: one thread per slot, a group scans its SLC_COMPACT_THREADS slots in shared
+// memory. COUNT (SCATTER = 0) writes each group's count of VPLs for vpl_compact_scan.comp, which
+// turns them into offsets; SCATTER = 1 writes the VPLs there and the first VPL of each subset
+// (slots are subset-major, vpl_generate.comp).
 #include "common.glsl"
 layout(local_size_x = SLC_COMPACT_THREADS) in;
+layout(constant_id = 0) const uint SCATTER = 0;
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Candidates { Vpl candidates[]; };
 layout(binding = 2) writeonly buffer Vpls { Vpl vpls[]; };
-layout(binding = 3) buffer Counts { uint counts[]; };  // [0] VPLs, [1] diffuse, [2] glossy
+layout(binding = 3) buffer Counts { uint counts[]; };
+layout(binding = 4) buffer Groups { uint groups[]; };  // per group: its VPL count, then its first VPL
 
-shared uint offsets[SLC_COMPACT_THREADS];
+shared uint scan[SLC_COMPACT_THREADS];
+shared uint glossy;
 
 bool valid(Vpl v) { return max3(v.flux.rgb) > 0.0; }
 
 void main() {
-  uint slots = frame.vpl.x;
-  uint chunk = (slots + SLC_COMPACT_THREADS - 1) / SLC_COMPACT_THREADS;
-  uint begin = min(gl_LocalInvocationID.x * chunk, slots), end = min(begin + chunk, slots);
-  uint mine = 0, glossy = 0;
-  for (uint i = begin; i < end; ++i)
-    if (valid(candidates[i])) { ++mine; glossy += uint(candidates[i].pos.w == SLC_KIND_GLOSSY); }
-  offsets[gl_LocalInvocationID.x] = mine;
+  uint slot = gl_GlobalInvocationID.x, tid = gl_LocalInvocationID.x, slots = frame.vpl.x;
+  Vpl v;
+  bool made = false;
+  if (slot < slots) v = candidates[slot], made = valid(v);
+  if (tid == 0u) glossy = 0u;
+  scan[tid] = uint(made);
   barrier();
-  if (gl_LocalInvocationID.x == 0) {
-    uint sum = 0;
-    for (uint t = 0; t < SLC_COMPACT_THREADS; ++t) { uint c = offsets[t]; offsets[t] = sum; sum += c; }
-    counts[0] = sum;
+  for (uint step = 1u; step < SLC_COMPACT_THREADS; step *= 2u) {  // inclusive scan (Hillis-Steele)
+    uint add = tid >= step ? scan[tid - step] : 0u;
+    barrier();
+    scan[tid] += add;
+    barrier();
   }
-  barrier();
-  uint out_index = offsets[gl_LocalInvocationID.x];
-  for (uint i = begin; i < end; ++i)
-    if (valid(candidates[i])) vpls[out_index++] = candidates[i];
-  atomicAdd(counts[1], mine - glossy);
-  atomicAdd(counts[2], glossy);
+  if (SCATTER == 0u) {
+    if (made && v.pos.w == SLC_KIND_GLOSSY) atomicAdd(glossy, 1u);
+    barrier();
+    if (tid == SLC_COMPACT_THREADS - 1u) {
+      groups[gl_WorkGroupID.x] = scan[tid];
+      atomicAdd(counts[2], glossy);
+    }
+    return;
+  }
+  uint index = groups[gl_WorkGroupID.x] + scan[tid] - uint(made);
+  if (made) vpls[index] = v;
+  uint per_subset = slots / (frame.screen.z * frame.screen.z);
+  if (slot < slots && slot % per_subset == 0u) counts[SLC_COUNT_SUBSETS + slot / per_subset] = index;
 }

@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// One RSM texel -> up to two VPL candidates (diffuse, glossy) at slots LOBES * t + lobe.
-// A lobe with no energy leaves its slot zero; vpl_compact.comp packs the rest in order.
+// One RSM texel -> up to two VPL candidates (diffuse, glossy) at slots LOBES texel_slot(t) + lobe
+// (subset-major). A lobe with no energy leaves its slot zero; vpl_compact.comp packs the rest in order.
 #include "common.glsl"
 layout(local_size_x = SLC_GROUP_2D, local_size_y = SLC_GROUP_2D) in;
 layout(constant_id = 0) const uint DIFFUSE_ON = 1;
@@ -16,11 +16,12 @@ layout(binding = 4) writeonly buffer Candidates { Vpl candidates[]; };
 layout(binding = 5) buffer Counts { uint counts[]; };  // [3]: texels that made no VPL
 
 void main() {
-  uint n = frame.screen.w;
+  uint n = frame.screen.w, subsets = frame.screen.z * frame.screen.z, padded = (n + subsets - 1u) / subsets * subsets;
   uvec2 t = gl_GlobalInvocationID.xy;
-  if (t.x >= n || t.y >= n) return;
-  uint slot = LOBES * (t.y * n + t.x);
+  if (t.x >= padded || t.y >= n) return;
+  uint slot = LOBES * texel_slot(t, n, frame.screen.z, frame.vpl.w);
   for (uint l = 0; l < LOBES; ++l) candidates[slot + l] = Vpl(vec4(0), vec4(0), vec4(0), vec4(0), vec4(0));
+  if (t.x >= n) return;  // past the RSM's edge, in its row's last run: the slots stay empty
 
   vec4 pos = imageLoad(rsm_pos, ivec2(t));
   vec4 nrm = imageLoad(rsm_normal, ivec2(t));

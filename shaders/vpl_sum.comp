@@ -14,7 +14,7 @@ layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
 layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
 layout(binding = 5) readonly buffer Counts { uint counts[]; };
 layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
-layout(binding = 7) writeonly buffer Stats { uvec2 stats[]; };  // (VPLs tested, VPLs accepted)
+layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted (common.glsl)
 
 void main() {
   uvec2 sp = gl_GlobalInvocationID.xy;
@@ -22,24 +22,21 @@ void main() {
   uint index = sp.y * frame.shading.x + sp.x;
   GSample g = samples[index];
   vec3 sum = vec3(0.0);
-  uint tested = 0, accepted = 0;
+  uvec4 counted = uvec4(0);
   if (g.pos_depth.w > 0.0) {
     Surface s = make_surface(g, materials[uint(g.normal_mat.w)], frame.eye.xyz);
-    uint n = frame.screen.z, count = counts[0];
+    uint n = frame.screen.z, subset = SLC_COUNT_SUBSETS + subset_of(sp, frame.shading, n);
     bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
-    for (uint j = subset_of(sp, frame.shading, n); j < count; j += n * n) {
-      Contribution c = surface_contribution(s, vpls[j], frame.culling.y);
-      if (EXACT == 1) {
-        sum += c.c;
-      } else {
-        bool ok;
-        sum += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
-        accepted += uint(ok);
-      }
-      ++tested;
+    for (uint j = counts[subset], end = counts[subset + 1]; j < end; ++j) {
+      Vpl v = vpls[j];
+      Contribution c = surface_contribution(s, v, frame.culling.y);
+      bool ok = true;
+      if (EXACT == 1) sum += c.c;
+      else sum += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
+      if (STATS == 1) counted = count_vpl(counted, v, ok);
     }
     sum *= float(n * n);
   }
   shading[index] = vec4(sum, 1.0);
-  if (STATS == 1) stats[index] = uvec2(tested, EXACT == 1 ? tested : accepted);
+  if (STATS == 1) stats[index] = counted;
 }

@@ -100,14 +100,23 @@ void check_assignment(const std::string& conservative) {
   f.vpl = glm::uvec4(layout.vpl_slots, 1, 0, 0);
 
   size_t pixels = size_t(layout.shading_width) * layout.shading_height;
-  uint32_t counts[16] = {layout.vpl_slots};
+  // Subset-major storage (config.h): subset s holds VPLs [first(s), first(s + 1)).
+  std::vector<uint32_t> counts(SLC_COUNT_SUBSETS + n * n + 1, 0);
+  counts[0] = layout.vpl_slots;
+  auto first = [&](uint32_t s) { return uint32_t(uint64_t(s) * layout.vpl_slots / (n * n)); };
+  auto subset_of = [&](size_t j) {
+    uint32_t s = 0;
+    while (first(s + 1) <= j) ++s;
+    return s;
+  };
+  for (uint32_t s = 0; s <= n * n; ++s) counts[SLC_COUNT_SUBSETS + s] = first(s);
   gpu::Material material{};
   Buffer frame = host_buffer(d, &f, sizeof f), samples = host_buffer(d, nullptr, pixels * sizeof(gpu::GSample));
   Buffer materials = host_buffer(d, &material, sizeof material);
   Buffer vpls = host_buffer(d, nullptr, bounds.size() * sizeof(gpu::Vpl));
   Buffer bounds_buf = host_buffer(d, bounds.data(), bounds.size() * sizeof(gpu::VplBounds));
-  Buffer count_buf = host_buffer(d, counts, sizeof counts);
-  Buffer shading = host_buffer(d, nullptr, pixels * 16), stats = host_buffer(d, nullptr, pixels * 8);
+  Buffer count_buf = host_buffer(d, counts.data(), counts.size() * sizeof(uint32_t));
+  Buffer shading = host_buffer(d, nullptr, pixels * 16), stats = host_buffer(d, nullptr, pixels * 16);
 
   uint32_t before = *d.validation_messages;
   std::unique_ptr<Backend> backend = create_clustered(d, layout, options);
@@ -132,7 +141,7 @@ void check_assignment(const std::string& conservative) {
       if (i) {
         EXPECT_LT(lists[c][i - 1], lists[c][i]) << "list of cluster " << c << " is not sorted";
       }
-      EXPECT_EQ(lists[c][i] % (n * n), c / (grid.tiles_x * grid.tiles_y * grid.slices)) << "VPL in another subset";
+      EXPECT_EQ(subset_of(lists[c][i]), c / (grid.tiles_x * grid.tiles_y * grid.slices)) << "VPL in another subset";
     }
   }
   EXPECT_TRUE(std::none_of(has.back().begin(), has.back().end(), [](bool b) { return b; }));
@@ -148,7 +157,7 @@ void check_assignment(const std::string& conservative) {
   };
   const int s = 5;
   for (size_t j = 0; j + 1 < bounds.size(); ++j) {
-    uint32_t subset = uint32_t(j) % (n * n);
+    uint32_t subset = subset_of(j);
     // Froxel samples: cell centres of an s^3 grid over the tile's screen footprint and the slice.
     for (uint32_t ty = 0; ty < grid.tiles_y; ++ty)
       for (uint32_t tx = 0; tx < grid.tiles_x; ++tx)
@@ -223,13 +232,14 @@ TEST_P(ClusteredImage, EqualsUnculled) {
   EXPECT_TRUE(test::all_finite(clustered.indirect));
   double err = test::relative_rmse(clustered.indirect, unculled.indirect);
   EXPECT_LT(err, 1e-5);
-  ASSERT_EQ(clustered.counts.size(), unculled.counts.size());
+  ASSERT_EQ(clustered.counts.all.size(), unculled.counts.all.size());
   size_t differ = 0;
-  for (size_t i = 2; i < clustered.counts.size(); i += 4) differ += clustered.counts[i] != unculled.counts[i];
+  for (size_t i = 2; i < clustered.counts.all.size(); i += 4) differ += clustered.counts.all[i] != unculled.counts.all[i];
   EXPECT_EQ(differ, 0u) << "pixels whose accepted count differs from unculled";
-  EXPECT_LT(clustered.vpls_per_pixel, unculled.vpls_per_pixel);
+  EXPECT_LT(clustered.stats.all.vpls_per_pixel, unculled.stats.all.vpls_per_pixel);
   std::printf("[ %s N=%d %s ] rel rmse %.3g, VPLs/pixel %.1f (unculled %.1f), %s\n", c.scene.c_str(), c.interleave,
-              c.sphere_bounds ? "sphere" : "ellipsoid", err, clustered.vpls_per_pixel, unculled.vpls_per_pixel,
+              c.sphere_bounds ? "sphere" : "ellipsoid", err, clustered.stats.all.vpls_per_pixel,
+              unculled.stats.all.vpls_per_pixel,
               clustered.report.dump().c_str());
 }
 

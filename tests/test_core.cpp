@@ -48,7 +48,7 @@ struct Session {
     const uint32_t* s = static_cast<const uint32_t*>(f.stats.data);
     uint64_t tested = 0, accepted = 0;
     for (size_t i = 0; i < size_t(f.layout.shading_width) * f.layout.shading_height; ++i)
-      tested += s[2 * i], accepted += s[2 * i + 1];
+      tested += s[4 * i] + s[4 * i + 2], accepted += s[4 * i + 1] + s[4 * i + 3];  // both lobes
     return tested ? 1.0 - double(accepted) / double(tested) : 0.0;
   }
 };
@@ -198,8 +198,8 @@ TEST(Core, SameSeedSameImage) {
     slc::Rendered b = slc::test::render_checked(scene, settings, backend);
     ASSERT_EQ(a.indirect.size(), b.indirect.size());
     EXPECT_EQ(memcmp(a.indirect.data(), b.indirect.data(), a.indirect.size() * sizeof(float)), 0) << backend;
-    ASSERT_EQ(a.counts.size(), b.counts.size());
-    EXPECT_EQ(memcmp(a.counts.data(), b.counts.data(), a.counts.size() * sizeof(float)), 0) << backend;
+    ASSERT_EQ(a.counts.all.size(), b.counts.all.size());
+    EXPECT_EQ(memcmp(a.counts.all.data(), b.counts.all.data(), a.counts.all.size() * sizeof(float)), 0) << backend;
     EXPECT_EQ(a.vpls.vpls, b.vpls.vpls);
     EXPECT_EQ(a.vpls.diffuse, b.vpls.diffuse);
     EXPECT_EQ(a.vpls.glossy, b.vpls.glossy);

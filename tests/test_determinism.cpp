@@ -23,10 +23,11 @@ TEST_P(EveryBackend, SameSeedGivesBitIdenticalFrames) {
   Rendered a = render_checked(scene, s, GetParam(), options), b = render_checked(scene, s, GetParam(), options);
   EXPECT_TRUE(bit_identical(a.indirect, b.indirect));
   EXPECT_TRUE(bit_identical(a.final_image, b.final_image));
-  EXPECT_TRUE(bit_identical(a.counts, b.counts));
+  EXPECT_TRUE(bit_identical(a.counts.diffuse, b.counts.diffuse));
+  EXPECT_TRUE(bit_identical(a.counts.glossy, b.counts.glossy));
   EXPECT_EQ(a.vpls.vpls, b.vpls.vpls);
-  EXPECT_EQ(a.vpls_per_pixel, b.vpls_per_pixel);
-  EXPECT_EQ(a.fp_vpls_per_pixel, b.fp_vpls_per_pixel);
+  EXPECT_EQ(a.stats.all.vpls_per_pixel, b.stats.all.vpls_per_pixel);
+  EXPECT_EQ(a.stats.all.fp_vpls_per_pixel, b.stats.all.fp_vpls_per_pixel);
 
   if (GetParam() == "reference") return;  // the exact sum does not depend on xi
   s.seed = 8;

@@ -9,6 +9,9 @@
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <set>
+#include <tuple>
 
 using namespace slc;
 using namespace slc::test;
@@ -138,3 +141,91 @@ INSTANTIATE_TEST_SUITE_P(
                       CliCase{"--rsm 20000 --resolution 16x16", "--rsm: 20000"},
                       CliCase{"--rsm 4000 --resolution 16x16", "maxStorageBufferRange"},
                       CliCase{"--effects sparkle --resolution 16x16 --rsm 4", "--effects: sparkle"}));
+
+// Every option, plan field and scene value is checked before any device work: with a device
+// that does not exist, the bad value is what the run reports, at the scene's full default size
+// (whose exact reference would take minutes), in `run` and in `sweep` alike.
+struct EarlyCase {
+  std::string args, plan, message;  // PLAN: a sweep plan's text; empty: `run ARGS`
+};
+class BadValueBeforeDevice : public ::testing::TestWithParam<EarlyCase> {};
+
+TEST_P(BadValueBeforeDevice, IsReportedBeforeAnyDeviceWork) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / fmt::format("slc_early_{}_{}", getpid(), GetParam().message.size());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string out = (dir / "out" / "r.json").string(), log = (dir / "log.txt").string(), cmd;
+  if (GetParam().plan.empty()) {
+    cmd = fmt::format("\"{}\" run {} --device nosuchgpu --out {} > {} 2>&1", SLC_BIN, GetParam().args, out, log);
+  } else {
+    std::ofstream((dir / "plan.json").string()) << GetParam().plan;
+    cmd = fmt::format("\"{}\" sweep {} --device nosuchgpu --out {} > {} 2>&1", SLC_BIN, (dir / "plan.json").string(), out, log);
+  }
+  int status = std::system(cmd.c_str());
+  std::ifstream file(log);
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(status, 0) << cmd;
+  EXPECT_NE(text.find(GetParam().message), std::string::npos) << "output: " << text;
+  EXPECT_EQ(text.find("nosuchgpu"), std::string::npos) << "the device was looked for first: " << text;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "output was left behind";
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cli, BadValueBeforeDevice,
+    ::testing::Values(
+        EarlyCase{"--scene cornell-box --backend nosuch", "", "--backend: nosuch"},
+        EarlyCase{"--scene cornell-box --error-bound -1", "", "--error-bound: -1"},
+        EarlyCase{"--scene cornell-box --error-bound nan", "", "--error-bound: nan"},
+        EarlyCase{"--scene cornell-box --dmin 0", "", "--dmin: 0"},
+        EarlyCase{"--backend tiled --tile 0", "", "--tile: 0"},
+        EarlyCase{"--backend all --cluster-tile 0", "", "--cluster-tile: 0"},
+        EarlyCase{"--backend clustered --conservative maybe", "", "--conservative: maybe"},
+        EarlyCase{"--seeds 0", "", "--seeds: 0"},
+        EarlyCase{"--frames 0", "", "--frames: 0"},
+        EarlyCase{"--scene cornell-box --scene " SLC_SOURCE_DIR "/tests/data/scenes/nan.json", "", "nan.json"},
+        EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "error_bounds": [0.01, -1]})", "-1"},
+        EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "tile": 1000})", "--tile: 1000"},
+        EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["nosuch"]})", "nosuch"},
+        EarlyCase{"", R"({"scenes": ["cornell-box", ")" SLC_SOURCE_DIR R"(/tests/data/scenes/nan.json"]})", "nan.json"},
+        EarlyCase{"", R"({"scenes": ["glossy-ring"], "alphas": [0.1, 2]})", "--alpha: 2"}));
+
+// Interleaved sampling assigns subsets per RSM texel with a stratified pattern: both lobes of a
+// texel share a subset, VPLs are stored subset-major, and on a floor where every texel makes a
+// diffuse and a glossy VPL each subset holds each lobe's count within a few percent of the mean.
+TEST(Frontend, SubsetsHoldBothLobesInEqualShares) {
+  Scene scene = load_scene("two-lobe-floor");
+  FrameSettings s = small_frame(scene, 64, 64, 128, 8);
+  Frontend f = frame_with(scene, s, "unculled");
+  std::vector<gpu::Vpl> vpls = read_vpls(f);
+  std::vector<uint32_t> firsts = read_subset_firsts(f);
+  VplCounts counts = read_counts(f);
+  destroy_frontend(f);
+  const uint32_t subsets = 64;
+  ASSERT_EQ(firsts.size(), subsets + 1);
+  EXPECT_EQ(firsts.front(), 0u);
+  EXPECT_EQ(firsts.back(), counts.vpls);
+  EXPECT_TRUE(std::is_sorted(firsts.begin(), firsts.end()));
+  ASSERT_GT(counts.glossy, 8000u) << "the floor must make many two-lobe texels";
+  std::vector<double> lobe_count[2] = {std::vector<double>(subsets), std::vector<double>(subsets)};
+  size_t unpaired = 0;
+  for (uint32_t k = 0; k < subsets; ++k) {
+    std::set<std::tuple<float, float, float>> diffuse_at;
+    for (uint32_t j = firsts[k]; j < firsts[k + 1]; ++j) {
+      bool glossy = vpls[j].pos.w == SLC_KIND_GLOSSY;
+      lobe_count[glossy][k] += 1;
+      if (!glossy) diffuse_at.insert({vpls[j].pos.x, vpls[j].pos.y, vpls[j].pos.z});
+    }
+    for (uint32_t j = firsts[k]; j < firsts[k + 1]; ++j)  // a floor texel's glossy VPL has its diffuse twin here
+      unpaired += vpls[j].pos.w == SLC_KIND_GLOSSY && !diffuse_at.count({vpls[j].pos.x, vpls[j].pos.y, vpls[j].pos.z});
+  }
+  EXPECT_EQ(unpaired, 0u) << "glossy VPLs whose texel's diffuse VPL is in another subset";
+  for (int lobe = 0; lobe < 2; ++lobe) {
+    double mean = std::accumulate(lobe_count[lobe].begin(), lobe_count[lobe].end(), 0.0) / subsets;
+    auto [lo, hi] = std::minmax_element(lobe_count[lobe].begin(), lobe_count[lobe].end());
+    EXPECT_GT(*lo, 0.95 * mean) << (lobe ? "glossy" : "diffuse") << ": a subset with too few VPLs of the lobe";
+    EXPECT_LT(*hi, 1.05 * mean) << (lobe ? "glossy" : "diffuse") << ": a subset with too many VPLs of the lobe";
+    std::printf("[ %s ] per subset: mean %.1f, min %.0f, max %.0f\n", lobe ? "glossy" : "diffuse", mean, *lo, *hi);
+  }
+}

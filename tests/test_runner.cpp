@@ -3,6 +3,7 @@
 #include "error.h"
 #include "gpu.h"
 #include "metrics.h"
+#include "reference_cache.h"
 #include "slc_math.h"
 #include "sweep.h"
 
@@ -10,6 +11,8 @@
 #include <fmt/core.h>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <unistd.h>
 
 using namespace slc;
@@ -40,7 +43,7 @@ TEST(Metrics, KnownAnswers) {
   EXPECT_NEAR(e.max_abs, 0.1, 1e-6);
 }
 
-TEST(Metrics, StatsFrameEqualsCpuRecount) {
+TEST(Metrics, StatsFrameEqualsCpuRecountPerLobe) {
   Scene scene = load_scene("glossy-ring");
   FrameSettings s = small_frame(scene, 48, 32, 16, 4);
   Device& d = device();
@@ -49,36 +52,43 @@ TEST(Metrics, StatsFrameEqualsCpuRecount) {
   GpuTimer timer = create_timer(d, 64);
   render_frame(d, f, *backend, timer, true);
   std::vector<gpu::Vpl> vpls = read_vpls(f);
+  std::vector<uint32_t> firsts = read_subset_firsts(f);
   std::vector<gpu::GSample> samples = read_samples(f);
   const uint32_t* stats = static_cast<const uint32_t*>(f.stats.data);
   uint32_t n = f.layout.interleave;
-  uint64_t gpu_tested = 0, gpu_accepted = 0, cpu_tested = 0, cpu_accepted = 0, near_boundary = 0;
+  // Per lobe (diffuse, glossy): what the GPU counted and the CPU recount of the same frame.
+  uint64_t gpu_tested[2] = {}, gpu_accepted[2] = {}, cpu_tested[2] = {}, cpu_accepted[2] = {}, near_boundary = 0;
   for (uint32_t y = 0; y < f.layout.shading_height; ++y)
     for (uint32_t x = 0; x < f.layout.shading_width; ++x) {
       size_t i = size_t(y) * f.layout.shading_width + x;
-      gpu_tested += stats[2 * i], gpu_accepted += stats[2 * i + 1];
+      for (int lobe = 0; lobe < 2; ++lobe)
+        gpu_tested[lobe] += stats[4 * i + 2 * lobe], gpu_accepted[lobe] += stats[4 * i + 2 * lobe + 1];
       const gpu::GSample& g = samples[i];
       if (!(g.pos_depth.w > 0)) continue;
       const Material& m = scene.materials[size_t(g.normal_mat.w)];
       glm::vec3 p(g.pos_depth), nz(g.normal_mat), eye(f.data.eye);
       uint32_t subset = x / f.layout.sub_width + n * (y / f.layout.sub_height);
-      for (uint32_t j = subset; j < vpls.size(); j += n * n) {
+      for (uint32_t j = firsts[subset]; j < firsts[subset + 1]; ++j) {
         auto c = vpl_contribution(unpack_vpl<float>(vpls[j]), p, nz, glm::normalize(eye - p), m.diffuse, m.f0,
                                   std::max(m.alpha, float(SLC_ALPHA_MIN)), s.dmin);
         float xi = vpl_xi(s.seed, j);
-        ++cpu_tested;
-        cpu_accepted += rr_accept(xi, s.delta, c.d2, c.ibar);
+        int lobe = vpls[j].pos.w == SLC_KIND_GLOSSY;
+        ++cpu_tested[lobe];
+        cpu_accepted[lobe] += rr_accept(xi, s.delta, c.d2, c.ibar);
         near_boundary += std::abs(xi * s.delta * c.d2 - c.ibar) <= 1e-4f * c.ibar;
       }
     }
   destroy_timer(d, timer);
   backend.reset();
   destroy_frontend(f);
-  EXPECT_EQ(gpu_tested, cpu_tested);
-  EXPECT_GT(cpu_accepted, 0u);
-  EXPECT_LT(cpu_accepted, cpu_tested) << "the frame must exercise rejection";
-  // GPU and CPU float may disagree only where the test is a coin flip at the boundary.
-  EXPECT_LE(std::llabs(int64_t(gpu_accepted) - int64_t(cpu_accepted)), int64_t(near_boundary));
+  for (int lobe = 0; lobe < 2; ++lobe) {
+    SCOPED_TRACE(lobe ? "glossy" : "diffuse");
+    EXPECT_EQ(gpu_tested[lobe], cpu_tested[lobe]);
+    EXPECT_GT(cpu_accepted[lobe], 0u);
+    EXPECT_LT(cpu_accepted[lobe], cpu_tested[lobe]) << "the frame must exercise rejection";
+    // GPU and CPU float may disagree only where the test is a coin flip at the boundary.
+    EXPECT_LE(std::llabs(int64_t(gpu_accepted[lobe]) - int64_t(cpu_accepted[lobe])), int64_t(near_boundary));
+  }
 }
 
 // Timings, dates and image folders aside, the records must agree.
@@ -124,27 +134,128 @@ TEST(Sweep, AFailedConfigurationIsRecordedAndTheSweepGoesOn) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string plan = (dir / "plan.json").string();
-  // The second scene is broken. The big frame's first G-buffer image takes 3/4 of the device's
-  // memory, so the second one fails: the first must be given back (or the side is beyond the
-  // device's image limit, which fails too).
+  // Values are checked before the sweep starts (a bad one fails it at once); what fails here is
+  // the device: the big frame's first G-buffer image takes 3/4 of its memory, so the second one
+  // fails and the first must be given back (or the side is beyond the device's image limit).
   int side = int(std::sqrt(0.75 * double(device().info.device_local_bytes) / 16.0));
-  std::ofstream(plan) << R"({"scenes": ["cornell-box", ")" << SLC_SOURCE_DIR << R"(/tests/data/scenes/nan.json"],
-    "backends": ["unculled"], "resolutions": ["32x24", ")" << side << "x" << side << R"("], "rsm": [8],
+  std::ofstream(plan) << R"({"scenes": ["cornell-box"], "backends": ["unculled"],
+    "resolutions": ["32x24", ")" << side << "x" << side << R"(", "24x16"], "rsm": [8],
     "frames": 1, "warmup": 0, "errors": false})";
   SweepOptions options{plan, (dir / "r.json").string(), "", ""};
   std::vector<uint64_t> heaps(std::begin(device().heap_used), std::end(device().heap_used));
-  EXPECT_EQ(sweep(device(), options), 3);
+  EXPECT_EQ(sweep(device(), options), 1);
   EXPECT_EQ(heaps, std::vector<uint64_t>(std::begin(device().heap_used), std::end(device().heap_used)))
       << "a failed configuration leaked device memory";
   std::ifstream file(options.out);
   nlohmann::json r = nlohmann::json::parse(file);
-  ASSERT_EQ(r["runs"].size(), 4u);
+  ASSERT_EQ(r["runs"].size(), 3u);
   EXPECT_EQ(r["runs"][0]["status"], "ok");
   EXPECT_FALSE(r["runs"][0].contains("error"));
-  for (int i = 1; i < 4; ++i) {
-    EXPECT_EQ(r["runs"][i]["status"], "failed");
-    EXPECT_FALSE(r["runs"][i]["error_message"].get<std::string>().empty());
+  EXPECT_EQ(r["runs"][1]["status"], "failed");
+  EXPECT_FALSE(r["runs"][1]["error_message"].get<std::string>().empty());
+  EXPECT_EQ(r["runs"][2]["status"], "ok") << "the sweep goes on after a failure";
+  fs::remove_all(dir);
+}
+
+// The first material with a diffuse (DIFFUSE) or a glossy lobe.
+static Material& material_with(Scene& scene, bool diffuse) {
+  for (Material& m : scene.materials)
+    if (glm::length(diffuse ? m.diffuse : m.f0) > 0) return m;
+  throw Error("test scene without that lobe");
+}
+
+// The reference cache key changes with every input of the exact sum, and only with those.
+TEST(ReferenceCache, KeyCoversEveryInputOfTheExactSum) {
+  Device& d = device();
+  Scene base = load_scene("glossy-ring");
+  FrameSettings s = small_frame(base, 64, 40, 16, 4);
+  Effects e = scene_effects(base);
+  std::string key = reference_key(d, base, s, e);
+  EXPECT_EQ(reference_key(d, load_scene("glossy-ring"), s, e), key) << "an unchanged input must reuse the reference";
+  FrameSettings same = s;
+  same.seed = 9, same.delta *= 3, same.fixed_range = true, same.sphere_bounds = true;
+  EXPECT_EQ(reference_key(d, base, same, e), key) << "the exact sum depends on neither xi, delta nor the bounds";
+
+  std::vector<std::pair<std::string, std::function<void(Scene&, FrameSettings&, Effects&)>>> changes = {
+      {"light intensity", [](Scene& c, FrameSettings&, Effects&) { c.light.intensity *= 2.0f; }},
+      {"light cutoff", [](Scene& c, FrameSettings&, Effects&) { c.light.cutoff_deg -= 1; }},
+      {"light beam", [](Scene& c, FrameSettings&, Effects&) { c.light.beam_deg -= 1; }},
+      {"light position", [](Scene& c, FrameSettings&, Effects&) { c.light.position.x += 0.01f; }},
+      {"light direction", [](Scene& c, FrameSettings&, Effects&) {
+         c.light.direction = glm::normalize(c.light.direction + glm::vec3(0.01f, 0, 0));
+       }},
+      {"camera fov", [](Scene& c, FrameSettings&, Effects&) { c.camera.fov_deg += 1; }},
+      {"camera up", [](Scene& c, FrameSettings&, Effects&) { c.camera.up = glm::normalize(glm::vec3(0.1f, 1, 0)); }},
+      {"camera near", [](Scene& c, FrameSettings&, Effects&) { c.camera.near *= 2; }},
+      {"camera far", [](Scene& c, FrameSettings&, Effects&) { c.camera.far *= 2; }},
+      {"camera origin", [](Scene& c, FrameSettings&, Effects&) { c.camera.origin.z += 0.01f; }},
+      {"camera target", [](Scene& c, FrameSettings&, Effects&) { c.camera.target.y += 0.01f; }},
+      {"material diffuse", [](Scene& c, FrameSettings&, Effects&) { material_with(c, true).diffuse *= 0.5f; }},
+      {"material specular", [](Scene& c, FrameSettings&, Effects&) { material_with(c, false).f0 *= 0.5f; }},
+      {"material alpha", [](Scene& c, FrameSettings&, Effects&) { material_with(c, false).alpha *= 0.5f; }},
+      {"a vertex", [](Scene& c, FrameSettings&, Effects&) { c.vertices[7].pos.y += 1e-4f; }},
+      {"a normal", [](Scene& c, FrameSettings&, Effects&) { c.vertices[7].normal.x += 1e-4f; }},
+      {"a triangle's material", [](Scene& c, FrameSettings&, Effects&) { c.vertices[0].material = 1 - c.vertices[0].material; }},
+      {"scene bounds", [](Scene& c, FrameSettings&, Effects&) { c.bounds_max.x += 1; }},
+      {"resolution", [](Scene&, FrameSettings& f, Effects&) { f.width += 1; }},
+      {"RSM", [](Scene&, FrameSettings& f, Effects&) { f.rsm += 1; }},
+      {"interleave", [](Scene&, FrameSettings& f, Effects&) { f.interleave = 1; }},
+      {"dmin", [](Scene&, FrameSettings& f, Effects&) { f.dmin *= 2; }},
+      {"effects", [](Scene&, FrameSettings&, Effects& x) { x.direct = !x.direct; }},
+  };
+  std::set<std::string> keys{key};
+  for (auto& [what, change] : changes) {
+    Scene c = base;
+    FrameSettings f = s;
+    Effects x = e;
+    change(c, f, x);
+    std::string changed = reference_key(d, c, f, x);
+    EXPECT_NE(changed, key) << what << " does not change the key";
+    keys.insert(changed);
   }
+  EXPECT_EQ(keys.size(), changes.size() + 1) << "two changes gave the same key";
+  EXPECT_NE(key.find("executable"), std::string::npos) << "the key must hold the code that renders the reference";
+  EXPECT_NE(key.find(d.info.driver), std::string::npos) << "the key must hold the driver";
+}
+
+// The failure that the cache key once had: a sweep, the scene file edited (light doubled), the same
+// sweep again. The second must be measured against a new reference; a third, unchanged, reuses it.
+TEST(ReferenceCache, AnEditedSceneGetsANewReference) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / fmt::format("slc_cache_{}", getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(std::string(SLC_SOURCE_DIR) + "/scenes/cornell-empty.json");
+  nlohmann::json scene = nlohmann::json::parse(in);
+  std::string scene_path = (dir / "room.json").string(), plan = (dir / "plan.json").string();
+  std::ofstream(scene_path) << scene.dump(2);
+  std::ofstream(plan) << R"({"scenes": [")" << scene_path << R"("], "backends": ["unculled"],
+    "resolutions": ["32x32"], "rsm": [16], "frames": 1, "warmup": 0})";
+  auto bias = [&](const std::string& out) {
+    std::string cmd = fmt::format("\"{}\" sweep {} --out {} > {}.log 2>&1", SLC_BIN, plan, (dir / out).string(),
+                                  (dir / out).string());
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream file(dir / out);
+    return nlohmann::json::parse(file)["runs"][0]["error"]["indirect"]["mean_rel_bias"].get<double>();
+  };
+  auto cached = [&] {
+    std::vector<std::pair<std::string, fs::file_time_type>> keys;
+    for (auto& entry : fs::directory_iterator(dir / "cache"))
+      if (entry.path().extension() == ".key") keys.push_back({entry.path().string(), entry.last_write_time()});
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  };
+  double first = bias("first.json");
+  ASSERT_EQ(cached().size(), 2u) << "the exact and the interleaved reference";
+  scene["light"]["intensity_rgb"] = {20, 20, 20};
+  std::ofstream(scene_path, std::ios::trunc) << scene.dump(2);
+  double second = bias("second.json");
+  // Against the old light's reference the bias would be 2 (1 + first) - 1 = 1 + 2 first.
+  EXPECT_NEAR(second, first, 0.1) << "the error was taken against the reference of the old light";
+  auto after = cached();
+  EXPECT_EQ(after.size(), 4u) << "the edited scene must get its own references";
+  EXPECT_EQ(bias("third.json"), second);
+  EXPECT_EQ(cached(), after) << "an unchanged configuration must reuse its cached reference";
   fs::remove_all(dir);
 }
 

@@ -22,15 +22,18 @@ void expect_same_as_unculled(const Scene& scene, const FrameSettings& s, const s
   Rendered splat = render_checked(scene, s, "splatting");
   Rendered unculled = render_checked(scene, s, "unculled");
   ASSERT_TRUE(all_finite(splat.indirect));
-  EXPECT_GT(splat.covered_pixels, 0u);
+  EXPECT_GT(splat.stats.covered_pixels, 0u);
   EXPECT_LT(relative_rmse(splat.indirect, unculled.indirect), 1e-5);
-  ASSERT_EQ(splat.counts.size(), unculled.counts.size());
   size_t mismatched = 0, over_tested = 0;
   double accepted = 0;
-  for (size_t p = 0; p < splat.counts.size(); p += 4) {
-    mismatched += splat.counts[p + 2] != unculled.counts[p + 2];
-    over_tested += splat.counts[p] < splat.counts[p + 2] || splat.counts[p] > unculled.counts[p];
-    accepted += unculled.counts[p + 2];
+  for (auto lobe : {&CountImages::diffuse, &CountImages::glossy}) {  // each lobe on its own
+    const std::vector<float>&a = splat.counts.*lobe, &b = unculled.counts.*lobe;
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t p = 0; p < a.size(); p += 4) {
+      mismatched += a[p + 2] != b[p + 2];
+      over_tested += a[p] < a[p + 2] || a[p] > b[p];
+      accepted += b[p + 2];
+    }
   }
   EXPECT_EQ(mismatched, 0u) << "pixels whose accepted count differs from unculled";
   EXPECT_EQ(over_tested, 0u) << "pixels with tested < accepted or more tests than VPLs";

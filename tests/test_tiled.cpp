@@ -23,7 +23,8 @@ struct Frame {
   FrameLayout layout;
   gpu::FrameData data;
   std::vector<glm::vec4> shading;
-  std::vector<glm::uvec2> stats;  // (tested, accepted)
+  std::vector<glm::uvec2> stats;  // (tested, accepted), both lobes together
+  std::vector<uint32_t> firsts;   // subset s: VPLs [firsts[s], firsts[s + 1])
   std::vector<float> indirect;
   std::vector<gpu::GSample> samples;
   std::vector<gpu::VplBounds> bounds;
@@ -47,8 +48,10 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   out.layout = f.layout;
   out.data = f.data;
   out.shading = read_shading(f);
-  const glm::uvec2* stats = static_cast<const glm::uvec2*>(f.stats.data);
-  out.stats.assign(stats, stats + out.shading.size());
+  const glm::uvec4* stats = static_cast<const glm::uvec4*>(f.stats.data);
+  for (size_t i = 0; i < out.shading.size(); ++i)
+    out.stats.push_back(glm::uvec2(stats[i].x + stats[i].z, stats[i].y + stats[i].w));
+  out.firsts = read_subset_firsts(f);
   const float* indirect = static_cast<const float*>(f.indirect.data);
   out.indirect.assign(indirect, indirect + size_t(s.width) * s.height * 4);
   out.samples = read_samples(f);
@@ -197,7 +200,8 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
                                          glm::uvec2(f.screen), glm::vec2(f.proj));
           TileRays rays = tile_rays(f.view, glm::vec3(f.eye), slopes);
           uint32_t in_a = 0, in_b = 0;
-          for (size_t j = sub.x + n * sub.y; j < t.bounds.size(); j += n * n) {
+          uint32_t subset = sub.x + n * sub.y;
+          for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
             if (!(t.bounds[j].sphere.w > 0)) continue;
             glm::bvec2 hit = tile_test(t.bounds[j], f.view, rays, depth_a, depth_b, has_b);
             in_a += hit.x, in_b += hit.y;

@@ -52,19 +52,15 @@ struct Clustered : Backend {
   bool warned = false;
 
   Clustered(Device& d, const FrameLayout& l, const BackendOptions& o) : device(d), layout(l) {
-    if (o.cluster_tile < 1) throw Error(fmt::format("--cluster-tile: {}: must be >= 1", o.cluster_tile));
-    if (o.cluster_slices < 1 || o.cluster_slices > 1024)
-      throw Error(fmt::format("--cluster-slices: {}: must be in 1..1024", o.cluster_slices));
+    check_clustered_options(o);
     if (o.conservative == "ext") {
       if (!device.conservative_raster)
         throw Error(fmt::format("--conservative ext: device {} has no VK_EXT_conservative_rasterization "
                                 "(use emulated or auto)", device.info.name));
     } else if (o.conservative == "emulated") {
       emulated = true;
-    } else if (o.conservative == "auto") {
-      emulated = !device.conservative_raster;
     } else {
-      throw Error(fmt::format("--conservative: {}: must be ext, emulated or auto", o.conservative));
+      emulated = !device.conservative_raster;  // auto
     }
     if (emulated && !device.info.geometry_shader)
       throw Error(fmt::format("clustered: device {} has neither VK_EXT_conservative_rasterization nor geometry "
@@ -223,6 +219,14 @@ ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& o) {
   uint32_t t = std::max(o.cluster_tile, 1u);
   return {(layout.sub_width + t - 1) / t, (layout.sub_height + t - 1) / t, o.cluster_slices,
           layout.interleave * layout.interleave};
+}
+
+void check_clustered_options(const BackendOptions& o) {
+  if (o.cluster_tile < 1) throw Error(fmt::format("--cluster-tile: {}: must be >= 1", o.cluster_tile));
+  if (o.cluster_slices < 1 || o.cluster_slices > 1024)
+    throw Error(fmt::format("--cluster-slices: {}: must be in 1..1024", o.cluster_slices));
+  if (o.conservative != "ext" && o.conservative != "emulated" && o.conservative != "auto")
+    throw Error(fmt::format("--conservative: {}: must be ext, emulated or auto", o.conservative));
 }
 
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options) {

@@ -7,6 +7,8 @@ namespace slc {
 // resolution give each tile its nearest and farthest slice; per-cluster linked lists, sorted by
 // VPL index; each pixel walks its cluster's list. Throws slc::Error on bad options or a device
 // that cannot run it (conservative = ext without VK_EXT_conservative_rasterization, ...).
+// Throws slc::Error on a bad clustered option: before any work, and again when the backend is made.
+void check_clustered_options(const BackendOptions& options);
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options);
 
 // Froxel grid: per sub-image of the interleave pattern, tiles_x x tiles_y tiles x slices.

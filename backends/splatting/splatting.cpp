@@ -68,7 +68,7 @@ struct Splatting : Backend {
     state.additive_blend = true;
     state.vertex_stride = sizeof(glm::vec4);
     state.vertex_attributes = 1;
-    std::vector<VkDescriptorType> bindings(6, kBuf);
+    std::vector<VkDescriptorType> bindings(7, kBuf);
     splat = create_graphics_pipeline(device, state, bindings, sizeof(uint32_t), {0});
     splat_stats = create_graphics_pipeline(device, state, bindings, sizeof(uint32_t), {1});
   }
@@ -99,7 +99,7 @@ struct Splatting : Backend {
     info.pColorAttachments = &color;
     vkCmdBeginRendering(cmd, &info);
     const Pipeline& p = stats ? splat_stats : splat;
-    bind(device, cmd, p, {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.stats});
+    bind(device, cmd, p, {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.stats, in.counts});
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &mesh.buffer, &offset);
     for (uint32_t by = 0; by < n; ++by)

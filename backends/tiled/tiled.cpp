@@ -19,7 +19,7 @@ struct Tiled : Backend {
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
       : device(d), layout(l), tile(o.tile) {
-    if (tile < 1 || tile > kMaxTile) throw Error(fmt::format("--tile: {}: must be in [1, {}]", tile, kMaxTile));
+    check_tiled_options(o);
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
     uint32_t max_threads = std::min(props.limits.maxComputeWorkGroupInvocations, props.limits.maxComputeWorkGroupSize[0]);
@@ -50,6 +50,10 @@ struct Tiled : Backend {
   nlohmann::json report() override { return {{"tile", tile}, {"threads", threads}, {"batch", batch}}; }
 };
 } // namespace
+
+void check_tiled_options(const BackendOptions& o) {
+  if (o.tile < 1 || o.tile > kMaxTile) throw Error(fmt::format("--tile: {}: must be in [1, {}]", o.tile, kMaxTile));
+}
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                       uint32_t batch) {

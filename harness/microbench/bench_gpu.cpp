@@ -55,24 +55,6 @@ struct SceneSetup {
   Effects effects;
 };
 
-// Mean tested VPLs per covered pixel of one stats frame, as slc::render computes it.
-double vpls_per_pixel(const Frontend& f) {
-  const FrameSettings& s = f.settings;
-  size_t pixels = size_t(s.width) * s.height;
-  const float* indirect = static_cast<const float*>(f.indirect.data);
-  const uint32_t* stats = static_cast<const uint32_t*>(f.stats.data);
-  uint32_t n = f.layout.interleave;
-  uint64_t tested = 0, covered = 0;
-  for (uint32_t y = 0; y < uint32_t(s.height); ++y)
-    for (uint32_t x = 0; x < uint32_t(s.width); ++x) {
-      size_t p = size_t(y) * s.width + x;
-      if (p >= pixels || !(indirect[p * 4 + 3] > 0)) continue;
-      size_t i = size_t((y % n) * f.layout.sub_height + y / n) * f.layout.shading_width + (x % n) * f.layout.sub_width + x / n;
-      tested += stats[2 * i], ++covered;
-    }
-  return covered ? double(tested) / double(covered) : 0.0;
-}
-
 void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::string& backend_name) {
   Device& device = *g_device;
   Frontend f = create_frontend(device, setup->scene, setup->settings, setup->effects);
@@ -97,10 +79,11 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
       state.counters["pass_ms:" + name] = benchmark::Counter(ms, benchmark::Counter::kAvgIterations);
     VplCounts counts = read_counts(f);
     state.counters["vpls"] = double(counts.vpls);
-    if (backend->has_stats()) {
-      render_frame(device, f, *backend, timer, true);
-      state.counters["vpls_per_pixel"] = vpls_per_pixel(f);
-    }
+    render_frame(device, f, *backend, timer, true);
+    VplStats stats = count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
+                                f.settings.width, f.settings.height, f.layout);
+    state.counters["vpls_per_pixel"] = stats.all.vpls_per_pixel;
+    state.counters["glossy_vpls_per_pixel"] = stats.glossy.vpls_per_pixel;
     state.counters["backend_mib"] = double(backend->memory_bytes()) / double(1 << 20);
     state.SetLabel(std::to_string(f.settings.width) + "x" + std::to_string(f.settings.height) + " rsm " +
                    std::to_string(f.settings.rsm));

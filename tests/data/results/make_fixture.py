@@ -53,7 +53,8 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
         "parameters": {"width": W, "height": H, "rsm": rsm, "interleave": 8, "error_bound": error_bound,
                        "dmin": 0.01, "seed": 1, "range": rng_kind, "bounds": bounds, "frames": 3, "warmup": 1,
                        "alpha": alpha, "effects": ["direct", "diffuse", "glossy"] if glossy else ["direct", "diffuse"],
-                       "tile": 16, "cluster_tile": 32, "cluster_slices": 16},
+                       "tile": 16, "cluster_tile": 16, "cluster_slices": 16, "node_buffer": 0,
+                       "conservative": "auto", "tile_units": "sub-image pixels"},
         "passes": passes, "times_ms": times, "frame_times_ms": frames,
         "vpls": {"generated": vpls, "diffuse": vpls // 2 if glossy else vpls, "glossy": vpls - vpls // 2 if glossy else 0,
                  "texels_dropped": rsm * rsm - vpls // (2 if glossy else 1), "slots": rsm * rsm * (2 if glossy else 1)},
@@ -65,8 +66,11 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
     if stats:
         a = 0.4 if alpha is None else alpha
         vpp = (40.0 * (0.4 / a) ** 0.5 if bounds == "sphere" else 14.0) * rsm / 32 if culled else float(vpls) * 0.016
-        r["stats"] = {"vpls_per_pixel": vpp, "fp_vpls_per_pixel": vpp * (0.0 if backend == "reference" else 0.6),
-                      "covered_pixels": 180}
+        fp = 0.0 if backend == "reference" else 0.6
+        share = 0.7 if glossy else 0.0  # of the VPLs per pixel, the glossy lobe's
+        lobe = lambda f: {"vpls_per_pixel": vpp * f, "fp_vpls_per_pixel": vpp * f * fp}
+        r["stats"] = {"vpls_per_pixel": vpp, "fp_vpls_per_pixel": vpp * fp, "covered_pixels": 180,
+                      "diffuse": lobe(1 - share), "glossy": lobe(share)}
     if plan:
         r["plan"] = plan
         r["config_id"] = plan["config_id"]

@@ -1,0 +1,45 @@
+// What a run is asked for (command line or sweep plan), resolved against the scene, and checked
+// before any GPU work: a bad value fails in well under a second, with the option and value named.
+#pragma once
+#include "backend.h"
+#include "frontend.h"
+#include "scene.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace slc {
+
+struct RunOptions {
+  std::string scene = "cornell-box", assets;
+  std::vector<std::string> backends{"reference"};
+  // Overrides of the scene's render defaults.
+  std::optional<int> width, height, rsm, interleave;
+  std::optional<float> error_bound, dmin, alpha;
+  uint32_t seed = 1;
+  std::string range = "stochastic", bounds = "ellipsoid", effects;
+  int frames = 5, warmup = 1;
+  int seeds = 1;  // > 1: also the error of the K-seed mean image, K = 1, 2, 4, ... <= seeds
+  BackendOptions backend;
+  std::string images;  // folder for EXR images; empty: none
+  bool errors = true;  // compare against the exact (and the interleaved) reference
+  double time = 0;                  // --time: instant of the first timed frame, seconds
+  std::optional<double> time_step;  // --time-step; default: the scene's frame_step (static scene: 0)
+  bool per_frame_stats = false;     // --per-frame-stats: one stats frame after every timed frame
+};
+
+Scene prepare_scene(const RunOptions& options);
+Scene prepare_scene(Scene loaded, const RunOptions& options);  // LOADED: load_scene of options.scene
+FrameSettings frame_settings(const Scene& scene, const RunOptions& options);
+// --effects if given, else the scene's "effects", else what its materials call for: diffuse
+// and glossy VPLs where a triangle's material has that lobe, direct light always.
+Effects effects_for(const Scene& scene, const RunOptions& options);
+
+// "WxH" with positive integers; FIELD names the option or plan field in the message.
+std::pair<int, int> parse_resolution(const std::string& text, const std::string& field);
+// Every value of O (scene included: it is loaded and checked) that can be checked without a
+// device; throws slc::Error naming the option, plan field or scene field and the value.
+void check_options(const std::vector<RunOptions>& runs);
+
+} // namespace slc

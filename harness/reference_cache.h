@@ -1,0 +1,23 @@
+// The exact reference (no culling, no interleaving unless asked) of a configuration, cached in
+// memory and on disk by a key that holds everything the exact sum depends on.
+#pragma once
+#include "run.h"
+
+#include <string>
+
+namespace slc {
+
+// The key, as text: the bytes the GPU sees (frame constants, vertices, materials), the effects,
+// the device and driver, and the code (this executable and every SPIR-V file) as hashes. Two
+// configurations with the same key render the same reference on the same device.
+std::string reference_key(const Device& device, const Scene& scene, const FrameSettings& settings,
+                          const Effects& effects);
+
+// Folder of the on-disk cache (empty: memory only). A cached file is used only when its key
+// file matches the configuration's key exactly; files are written to temporaries and renamed,
+// so several processes may share the folder.
+void set_reference_cache(const std::string& folder);
+// The exact reference of a configuration; SETTINGS' seed, delta and bound type do not matter.
+const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings settings, const Effects& effects);
+
+} // namespace slc
