@@ -42,15 +42,8 @@ static int integer(const json& plan, const std::string& path, const char* key, i
   return v.get<int>();
 }
 
-std::vector<RunOptions> expand_plan(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw Error(fmt::format("{}: cannot open the plan", path));
-  json plan;
-  try {
-    plan = json::parse(file);
-  } catch (const json::parse_error& e) {
-    throw Error(fmt::format("{}: malformed JSON: {}", path, e.what()));
-  }
+// One product of axes; PATH names it in messages ("plan.json" or "plan.json: parts[2]").
+static std::vector<RunOptions> expand_product(const json& plan, const std::string& path) {
   if (!plan.is_object()) throw Error(fmt::format("{}: a plan is a JSON object", path));
   for (auto& [key, value] : plan.items())
     if (!kPlanKeys.count(key)) throw Error(fmt::format("{}: {}: unknown field", path, key));
@@ -139,6 +132,40 @@ std::vector<RunOptions> expand_plan(const std::string& path) {
                       o.range = range, o.bounds = bound, o.seed = seed;
                       runs.push_back(o);
                     }
+  return runs;
+}
+
+static std::string config_id(const RunOptions& o);
+
+// A plan is one product of axes, or "parts": several, each a plan whose absent fields are the
+// top level's (so shared settings are written once).
+std::vector<RunOptions> expand_plan(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw Error(fmt::format("{}: cannot open the plan", path));
+  json plan;
+  try {
+    plan = json::parse(file);
+  } catch (const json::parse_error& e) {
+    throw Error(fmt::format("{}: malformed JSON: {}", path, e.what()));
+  }
+  if (!plan.is_object() || !plan.contains("parts")) return expand_product(plan, path);
+  const json parts = plan["parts"];
+  if (!parts.is_array() || parts.empty()) throw Error(fmt::format("{}: parts: must be a non-empty array", path));
+  plan.erase("parts");
+  std::vector<RunOptions> runs;
+  std::set<std::string> ids;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    std::string where = fmt::format("{}: parts[{}]", path, i);
+    if (!parts[i].is_object() || parts[i].contains("parts"))
+      throw Error(fmt::format("{}: must be a plan object without parts of its own", where));
+    json merged = plan;
+    merged.update(parts[i]);
+    for (RunOptions& o : expand_product(merged, where)) {
+      if (!ids.insert(config_id(o)).second)  // --resume could not tell the two apart
+        throw Error(fmt::format("{}: {}: a configuration of an earlier part again", where, config_id(o)));
+      runs.push_back(std::move(o));
+    }
+  }
   return runs;
 }
 
