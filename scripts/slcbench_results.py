@@ -126,18 +126,22 @@ def pareto_front(points):
     return hull
 
 
-def at_error(front, target, key="time_ms", log=True):
+def at_error(front, target, key="time_ms", log=True, reach=None):
     """(value of KEY at error TARGET on FRONT, None) by interpolation between the two front
     points around it (log-log when LOG, else linear in KEY against log error); (None, reason)
-    when TARGET lies outside the front: never extrapolated."""
+    when TARGET lies outside what was measured: never extrapolated. Between the front's largest
+    error and REACH (the largest error the method measured at all) the front's cheapest point
+    is what reaches TARGET: its points beyond were slower."""
     if not front:
         return None, "no points with a positive error and time"
     lo, hi = front[0], front[-1]
     if target < lo["error"]:
         return None, f"unreachable: below the lowest error measured, {lo['error']:.3g} at delta {lo['error_bound']:.3g}"
     if target > hi["error"]:
-        return None, (f"not measured: above the highest error measured, {hi['error']:.3g} at delta "
-                      f"{hi['error_bound']:.3g} (no extrapolation)")
+        if reach is not None and target <= reach:
+            return hi[key], None
+        return None, (f"not measured: above the highest error measured, {max(hi['error'], reach or 0):.3g} "
+                      f"(no extrapolation)")
     for a, b in zip(front, front[1:] + front[-1:]):
         if a["error"] <= target <= b["error"]:
             if a[key] is None or b[key] is None:
@@ -151,20 +155,28 @@ def at_error(front, target, key="time_ms", log=True):
     return None, "not on the front"  # pragma: no cover: the loop covers [lo, hi]
 
 
-def nice_targets(errors, most=6):
-    """Round target errors (1, 2, 5 x 10^k, thinned to at most MOST) within [min, max] of ERRORS;
-    the geometric middle when none is round."""
-    errors = [e for e in errors if e and e > 0]
-    if not errors:
+def reach_of(points):
+    return max((p["error"] for p in points if p["error"]), default=None)
+
+
+def choose_targets(fronts, most=6, spacing=1.9):
+    """Round target errors (m x 10^k, m in 1, 1.2, 1.5, 2, 3, 5, 7) for FRONTS: first those that
+    the most fronts reach (bracket), at least a factor SPACING apart, at most MOST, ascending."""
+    spans = [(f[0]["error"], f[-1]["error"]) for f in fronts if f]
+    if not spans:
         return []
-    lo, hi = min(errors), max(errors)
-    for mantissas in ((1, 2, 5), (1, 3), (1,)):
-        out = [m * 10.0 ** k for k in range(math.floor(math.log10(lo)) - 1, math.ceil(math.log10(hi)) + 1)
-               for m in mantissas if lo * (1 - 1e-9) <= m * 10.0 ** k <= hi * (1 + 1e-9)]
-        if len(out) <= most:
-            break
-    out = [float(f"{t:.3g}") for t in out]
-    return out or [float(f"{math.sqrt(lo * hi):.2g}")]
+    lo, hi = min(a for a, _ in spans), max(b for _, b in spans)
+    candidates = [float(f"{m * 10.0 ** k:.3g}") for k in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+                  for m in (1, 1.2, 1.5, 2, 3, 5, 7)]
+    candidates = [t for t in candidates if lo <= t <= hi]
+    if not candidates:  # a span narrower than the grid: its middle
+        return [float(f"{math.sqrt(lo * hi):.3g}")]
+    cover = {t: sum(a <= t <= b for a, b in spans) for t in candidates}
+    picked = []
+    for t in sorted(candidates, key=lambda t: (-cover[t], t)):
+        if len(picked) < most and all(max(t, q) / min(t, q) >= spacing for q in picked):
+            picked.append(t)
+    return sorted(picked)
 
 
 def glossy_stats(run):
@@ -175,6 +187,12 @@ def glossy_stats(run):
     if isinstance(g, dict) and g.get("vpls_per_pixel") is not None:
         return g.get("vpls_per_pixel"), g.get("fp_vpls_per_pixel"), "stats.glossy"
     return get(run, "stats", "vpls_per_pixel"), get(run, "stats", "fp_vpls_per_pixel"), "stats"
+
+
+def accepted(run):
+    """VPLs/pixel that the exact test accepts: the ones that survive the stochastic range."""
+    t, fp = get(run, "stats", "vpls_per_pixel"), get(run, "stats", "fp_vpls_per_pixel")
+    return t - fp if t is not None and fp is not None else None
 
 
 def method_of(run):
@@ -224,6 +242,7 @@ def points_of(runs):
                     "error": median([get(r, "error", "indirect", "rmse") for r in rs]),
                     "time_ms": median([get(r, "times_ms", "backend", "median") for r in rs]),
                     "vpls_per_pixel": median([get(r, "stats", "vpls_per_pixel") for r in rs]),
+                    "accepted_vpls_per_pixel": median([accepted(r) for r in rs]),
                     "glossy_vpls_per_pixel": median([glossy_stats(r)[0] for r in rs]),
                     "mean_rel_bias": median([get(r, "error", "indirect", "mean_rel_bias") for r in rs])})
     return out
@@ -256,15 +275,14 @@ def curves(runs_by_index):
 
 def equal_error(prob, methods, targets=None):
     """The equal-error record of one problem (results/schema.json, analysis.equal_error[])."""
-    errors = [p["error"] for _, pts, front in methods.values() for p in front]
-    targets = list(targets) if targets else nice_targets(errors)
+    targets = list(targets) if targets else choose_targets([front for _, _, front in methods.values()])
     order = sorted(methods, key=lambda lab: method_order(methods[lab][0]))
     recs = []
     for lab in order:
         m, pts, front = methods[lab]
         at = []
         for t in targets:
-            v, why = at_error(front, t)
+            v, why = at_error(front, t, reach=reach_of(pts))
             at.append({"target": t, "time_ms": v, "reason": why})
         recs.append({"label": lab, "method": m, "points": pts,
                      "front": [pts.index(p) for p in front], "at_targets": at})
@@ -310,13 +328,13 @@ def finding_bounds(runs_by_index, notes):
     for prob, per_alpha in groups.values():
         if not any({"sphere", "ellipsoid"} <= set(b) for b in per_alpha.values()):
             continue
-        rows = []
+        rows, own = [], set()
         for alpha in sorted(per_alpha, reverse=True):
             row = {"alpha": alpha}
             for bound in ("sphere", "ellipsoid"):
                 rs = per_alpha[alpha].get(bound, [])
                 g = [glossy_stats(r) for _, r in rs]
-                sources.update(s for _, _, s in g)
+                own.update(s for _, _, s in g)
                 row[bound] = {"runs": [i for i, _ in rs],
                               "glossy_vpls_per_pixel": median([v for v, _, _ in g]),
                               "glossy_fp_vpls_per_pixel": median([f for _, f, _ in g]),
@@ -327,10 +345,15 @@ def finding_bounds(runs_by_index, notes):
             k = next((j for j, a in enumerate(PAPER["bounds"]["alphas"]) if abs(a - alpha) < 1e-6), None)
             row["paper"] = None if k is None else {f: PAPER["bounds"][f][k] for f in PAPER["bounds"] if f != "alphas"}
             rows.append(row)
-        out.append({"problem": prob, "rows": rows})
-    if "stats" in sources:
-        notes.append("bounds: some runs have no per-lobe stats (stats.glossy): their VPLs/pixel are sums over both "
-                     "lobes, the glossy ones only where every VPL is glossy (roughness-plane)")
+        sources |= own
+        out.append({"problem": prob, "source": "stats.glossy" if own == {"stats.glossy"} else "stats", "rows": rows})
+    mixed = [f["problem"]["scene"] for f in out if f["source"] == "stats" and "diffuse" in (f["problem"].get("effects") or [])]
+    if mixed:
+        notes.append(f"bounds: no per-lobe stats (stats.glossy) in the runs of {', '.join(sorted(set(mixed)))}, whose "
+                     f"VPLs are diffuse and glossy: their VPLs/pixel are sums over both lobes, not glossy counts")
+    elif "stats" in sources:
+        notes.append("bounds: no per-lobe stats (stats.glossy) in these runs: VPLs/pixel are the sums over lobes, "
+                     "which are the glossy counts here since these scenes make glossy VPLs only")
     return out
 
 
@@ -360,6 +383,7 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
                                "vpls": median([get(r, "vpls", "generated") for r in g_runs]),
                                "time_ms": median([get(r, "times_ms", "backend", "median") for r in g_runs]),
                                "vpls_per_pixel": median([get(r, "stats", "vpls_per_pixel") for r in g_runs]),
+                               "accepted_vpls_per_pixel": median([accepted(r) for r in g_runs]),
                                "glossy_vpls_per_pixel": median([glossy_stats(r)[0] for r in g_runs]),
                                "rmse": median([get(r, "error", "indirect", "rmse") for r in g_runs]),
                                "mean_rel_bias": median([get(r, "error", "indirect", "mean_rel_bias") for r in g_runs])})
@@ -375,23 +399,17 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
                     hit = next((v for v in c[1].values() if method_of_eq(v[0], m)), None)
                 if hit:
                     fronts.append((rng, rsm, hit[1], hit[2]))
-        per_range = {}
-        for rng, rsm, pts, front in fronts:
-            per_range.setdefault(rng, []).append(front)
-        # Targets inside every front (else inside the union): what each RSM reaches.
-        shared = [f for fs in per_range.values() for f in fs if f]
-        lo = max((f[0]["error"] for f in shared), default=None)
-        hi = min((f[-1]["error"] for f in shared), default=None)
-        targets = nice_targets([lo, hi], most=3) if lo and hi and lo <= hi else \
-            nice_targets([p["error"] for f in shared for p in f], most=3)
+        targets = choose_targets([f for _, _, _, f in fronts], most=3)
         eq_rows = []
         for rng, rsm, pts, front in fronts:
             for t in targets:
-                v, why = at_error(front, t)
-                vpp, _ = at_error(front, t, "vpls_per_pixel")
-                bias, _ = at_error(front, t, "mean_rel_bias", log=False)
+                r = reach_of(pts)
+                v, why = at_error(front, t, reach=r)
+                vpp, _ = at_error(front, t, "vpls_per_pixel", reach=r)
+                acc, _ = at_error(front, t, "accepted_vpls_per_pixel", reach=r)
+                bias, _ = at_error(front, t, "mean_rel_bias", log=False, reach=r)
                 eq_rows.append({"range": rng, "rsm": rsm, "target": t, "time_ms": v, "vpls_per_pixel": vpp,
-                                "mean_rel_bias": bias, "reason": why})
+                                "accepted_vpls_per_pixel": acc, "mean_rel_bias": bias, "reason": why})
         out.append({"problem": prob, "at_equal_delta": delta_rows, "targets": targets, "at_equal_error": eq_rows})
     return out
 
