@@ -370,7 +370,11 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
         groups.setdefault(problem_key(prob), (prob, []))[1].append((i, r))
     out = []
     for prob, rs in groups.values():
-        if len({r["parameters"].get("rsm") for _, r in rs}) < 2:
+        sizes = {}
+        for _, r in rs:
+            p = r["parameters"]
+            sizes.setdefault((p.get("range"), p.get("error_bound")), set()).add(p.get("rsm"))
+        if max(len(v) for v in sizes.values()) < 2:  # no range and delta at two sizes
             continue
         delta_rows = []
         cells = {}
@@ -423,7 +427,7 @@ def finding_backends(equal):
     out = []
     for ee in equal:
         labels = {r["label"]: r for r in ee["methods"]}
-        for tiled in [r for r in ee["methods"] if r["method"]["backend"] == "tiled"]:
+        for tiled in [r for r in ee["methods"] if r["method"]["backend"] == "tiled" and len(r["points"]) >= 2]:
             m = tiled["method"]
             others = {b: next((r for r in ee["methods"] if r["method"] == {**m, "backend": b}), None)
                       for b in ("clustered", "splatting")}

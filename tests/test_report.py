@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
-"""Tests of results/schema.json, scripts/report and scripts/perf-check on tests/data/results/.
-  test_report.py [schema|report|browser|perfcheck ...]   (no argument: all)
+"""Tests of results/schema.json, scripts/analyze, scripts/report and scripts/perf-check on
+tests/data/results/.
+  test_report.py [schema|analysis|analyze|findings|report|browser|perfcheck ...]   (no argument: all)
 Exit 0: passed; 1: failed; 77: skipped (browser: no chromium)."""
 import copy
+import html
 import json
+import math
 import os
 import re
 import shutil
@@ -15,15 +18,21 @@ from pathlib import Path
 import jsonschema
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import slcbench_results as results  # noqa: E402
 DATA = ROOT / "tests" / "data" / "results"
 FIXTURE = DATA / "fixture.json"
 SCHEMA = json.loads((ROOT / "results" / "schema.json").read_text())
 PY = sys.executable
 SKIP = 77
-# Figures the fixture calls for: bounds, error, VPL count, per-frame (2 scenes), temporal; and one
-# image grid: the exact reference + (indirect, error, counts) x 5 backends.
-EXPECTED_IMAGES = 6 + 1 + 3 * 5
-SECTIONS = ["device", "times", "bounds", "error", "vplcount", "images", "frames", "temporal"]
+# Figures the fixture calls for: equal error and backends (glossy-ring at RSM 24 and 32: the
+# configurations with curves), bounds, VPL count (cornell-box: tiled, splatting), seeds,
+# per-frame (2 scenes), temporal; and one image grid: the exact reference + (indirect, error,
+# counts) x 5 backends.
+EXPECTED_FIGURES = 2 + 2 + 1 + 2 + 1 + 2 + 1
+EXPECTED_IMAGES = EXPECTED_FIGURES + 1 + 3 * 5
+SECTIONS = ["findings", "device", "equal-error", "bounds", "vplcount", "backends", "seeds", "times", "images",
+            "frames", "temporal"]
 
 
 def fixture():
@@ -34,6 +43,10 @@ def write(folder, name, doc):
     p = Path(folder) / name
     p.write_text(doc if isinstance(doc, str) else json.dumps(doc))
     return p
+
+
+def analyze(*args):
+    return subprocess.run([PY, str(ROOT / "scripts" / "analyze"), *map(str, args)], capture_output=True, text=True)
 
 
 def report(*args):
@@ -106,6 +119,7 @@ def test_report():
         for text in ["53.6", "17.5", "x tiled", "overflow", "llvmpipe", "4b7aec661ecb", "Reinhard"]:
             assert text in page, f"{text!r} not in the page"
         assert "No runs " not in page, "a section of the fixture reported absent data"
+        assert "Missing from these results" not in page, "the findings reported absent data"
         # A second run replaces the report.
         assert report(FIXTURE, "--out", out).returncode == 0
 
@@ -120,6 +134,8 @@ def test_report():
         assert r.returncode == 0, r.stderr
         thin = (Path(tmp) / "thin" / "report.html").read_text()
         assert thin.count("No runs ") >= 6, "sections without data did not say so"
+        for what in ["equal error", "sphere against ellipsoid", "VPL count", "seeds"]:
+            assert re.search(f"Missing from these results:[^<]*{what}", thin), f"the findings did not say {what} is missing"
         d["runs"] = []
         r = report(write(tmp, "empty.json", d), "--out", Path(tmp) / "empty")
         assert r.returncode == 0, r.stderr
@@ -154,6 +170,206 @@ def test_report():
         other.mkdir()
         (other / "keep.txt").write_text("x")
         assert report(FIXTURE, "--out", other).returncode != 0 and (other / "keep.txt").exists()
+
+
+def pt(error, time_ms, delta=None):
+    return {"error": error, "time_ms": time_ms, "error_bound": delta if delta is not None else error}
+
+
+def close(a, b, rel=1e-9):
+    return a is not None and b is not None and abs(a - b) <= rel * max(abs(a), abs(b))
+
+
+def test_analysis():
+    # Known answers: on t = 0.64 / e every interpolated time is exact, in log-log.
+    curve = [pt(e, 0.64 / e) for e in (0.064, 0.016, 0.004)]
+    front = results.pareto_front(curve)
+    assert [p["error"] for p in front] == [0.004, 0.016, 0.064], front
+    for target in (0.004, 0.005, 0.01, 0.03, 0.064):
+        t, why = results.at_error(front, target)
+        assert close(t, 0.64 / target) and why is None, (target, t, why)
+    # Between two points of different slopes: log-log, not linear (t = 10 at 0.1, 1000 at 0.001).
+    t, _ = results.at_error(results.pareto_front([pt(0.1, 10), pt(0.001, 1000)]), 0.01)
+    assert close(t, 100.0), t
+    # Unreachable below the front, not measured above everything: null and a reason, never extrapolated.
+    t, why = results.at_error(front, 0.001)
+    assert t is None and why.startswith("unreachable") and "0.004" in why, why
+    t, why = results.at_error(front, 0.1, reach=0.064)
+    assert t is None and why.startswith("not measured"), why
+    # A non-monotone measurement: delta 2e-3's run was slower than delta 5e-4's (noise). The point
+    # both more accurate and faster wins; the other is dominated and dropped.
+    noisy = [pt(0.05, 10, 8e-3), pt(0.02, 50, 2e-3), pt(0.01, 40, 5e-4), pt(0.004, 160, 1.25e-4)]
+    front = results.pareto_front(noisy)
+    assert [p["error"] for p in front] == [0.004, 0.01, 0.05], front
+    t, _ = results.at_error(front, 0.02, reach=0.05)
+    assert close(t, 40 * (10 / 40) ** (math.log(2) / math.log(5))), t
+    # Between the front's cheapest point and the largest error measured: that point reaches it.
+    front = results.pareto_front([pt(0.01, 10), pt(0.02, 30)])
+    assert [p["error"] for p in front] == [0.01]
+    t, why = results.at_error(front, 0.015, reach=0.02)
+    assert t == 10 and why is None, (t, why)
+    # A point above the chord of its neighbours (log-log) is not on the lower convex hull.
+    hull = results.pareto_front([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 30)])
+    assert [p["error"] for p in hull] == [0.01, 0.1], hull
+    hull = results.pareto_front([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 5)])
+    assert [p["error"] for p in hull] == [0.01, 0.0316, 0.1], hull
+    # Targets: round values that the most fronts reach.
+    targets = results.choose_targets([[pt(0.004, 1), pt(0.064, 1)], [pt(0.001, 1), pt(0.016, 1)]])
+    assert targets[:2] == [0.001, 0.002] and 0.005 in targets and 0.01 in targets, targets
+    assert all(b / a >= 1.9 for a, b in zip(targets, targets[1:])), targets
+    # Speed-ups at equal error, from whole results: methods that differ in one field.
+    ee = next(e for e in results.analyze(fixture())["equal_error"] if e["problem"]["rsm"] == 24)
+    assert ee["targets"][0] == 0.001, ee["targets"]
+    s = results.speedup(ee, 0.005, "tiled ellipsoid stochastic N8", "clustered ellipsoid stochastic N8")
+    assert close(s, 21.0), s
+    assert results.speedup(ee, 0.001, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1") is None
+    s = results.speedup(ee, 0.005, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")
+    assert close(s, 400 * 0.5 ** (math.log(0.005 / 0.004) / math.log(4)) / 128), s
+    tiled8 = next(m for m in ee["methods"] if m["label"] == "tiled ellipsoid stochastic N8")
+    miss = next(x for x in tiled8["at_targets"] if x["target"] == 0.001)
+    assert miss["time_ms"] is None and miss["reason"].startswith("unreachable"), miss
+
+
+def test_analyze():
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write(tmp, "r.json", fixture())
+        r = analyze(path)
+        assert r.returncode == 0, r.stderr
+        doc = json.loads(path.read_text())
+        errors = list(jsonschema.Draft202012Validator(SCHEMA).iter_errors(doc))
+        assert not errors, f"analysis invalid: {errors[0].message} at {list(errors[0].absolute_path)}"
+        assert doc["runs"] == fixture()["runs"], "analyze changed the runs"
+        assert doc["analysis"]["device"].startswith("llvmpipe"), doc["analysis"]["device"]
+        first = path.read_text()
+        assert analyze(path).returncode == 0 and path.read_text() == first, "a second analysis is not a replacement"
+        r = analyze(path, "--targets", "0.01,0.002")
+        assert r.returncode == 0, r.stderr
+        ee = next(e for e in json.loads(path.read_text())["analysis"]["equal_error"] if e["problem"]["rsm"] == 24)
+        assert ee["targets"] == [0.002, 0.01], ee["targets"]
+        assert [p.name for p in Path(tmp).iterdir()] == ["r.json"], "a temporary file was left"
+        # Bad input: one message naming the file, exit 1, the file untouched.
+        before = path.read_bytes()
+        r = analyze(path, "--targets", "fast")
+        assert r.returncode == 1 and "--targets" in r.stderr and path.read_bytes() == before, r.stderr
+        bad = fixture()
+        bad["runs"][3]["times_ms"]["backend"]["median"] = "fast"
+        bad_path = write(tmp, "bad.json", bad)
+        before = bad_path.read_bytes()
+        r = analyze(bad_path)
+        assert r.returncode == 1 and "bad.json" in r.stderr and "runs[3].times_ms.backend.median" in r.stderr, r.stderr
+        assert bad_path.read_bytes() == before, "a bad file was rewritten"
+        r = analyze(Path(tmp) / "absent.json")
+        assert r.returncode == 1 and "absent.json" in r.stderr, r.stderr
+
+
+def sentences(page):
+    """The findings' paragraphs of a report page."""
+    body = page.split('id="findings"', 1)[1].split("<h2", 1)[0]
+    return [html.unescape(p) for p in re.findall(r"<p>(.*?)</p>", body, re.S)]
+
+
+def fig(v, digits=3):
+    return f"{v:.{digits}g}"
+
+
+def test_findings():
+    """Every number of the first screen, recomputed here from the fixture's runs."""
+    runs = fixture()["runs"]
+    stored = DATA / ".analyzed.json"
+    try:
+        stored.write_text(json.dumps(fixture()))
+        assert analyze(stored).returncode == 0
+        pages = []
+        for path in (FIXTURE, stored):  # computed by the report, and read from the file
+            with tempfile.TemporaryDirectory() as tmp:
+                r = report(path, "--out", Path(tmp) / "rep")
+                assert r.returncode == 0, r.stderr
+                pages.append((Path(tmp) / "rep" / "report.html").read_text())
+    finally:
+        stored.unlink(missing_ok=True)
+    assert "no analysis section in the file" in pages[0] and "no analysis section" not in pages[1]
+    assert sentences(pages[0]) == sentences(pages[1]), "the stored analysis and the computed one disagree"
+    text = sentences(pages[1])
+    assert text[0].startswith("Measured on llvmpipe (LLVM 15.0.6, 256 bits)") and "4b7aec661ecb" in text[0], text[0]
+
+    def sel(**kw):
+        return [r for r in runs if r.get("status") == "ok" and all(
+            (r.get(k) if k in ("scene", "backend") else r["parameters"].get(k)) == v for k, v in kw.items())]
+
+    def time_at(rs, target):  # log-log between the two runs around TARGET (these curves are monotone)
+        pts = sorted((r["error"]["indirect"]["rmse"], r["times_ms"]["backend"]["median"]) for r in rs)
+        for (e0, t0), (e1, t1) in zip(pts, pts[1:]):
+            if e0 <= target <= e1:
+                f = math.log(target / e0) / math.log(e1 / e0)
+                return t0 * (t1 / t0) ** f
+        return None
+
+    # Equal error, glossy-ring at RSM 24.
+    eq = next(s for s in text if s.startswith("Equal error, glossy-ring (16x12, RSM 24)"))
+    m = re.search(r"at RMSE ([\d.]+) tiled \(tiled ellipsoid stochastic N8\) needs ([\d.]+) ms, ([\d.]+)x less than "
+                  r"splatting, ([\d.]+)x less than clustered, ([\d.]+)x less than the unculled estimate", eq)
+    assert m, eq
+    target = float(m.group(1))
+    curve = {b: sel(scene="glossy-ring", rsm=24, backend=b, interleave=8, range="stochastic")
+             for b in ("tiled", "splatting", "clustered", "unculled")}
+    tiled = time_at(curve["tiled"], target)
+    assert m.group(2) == fig(tiled), (m.group(2), tiled)
+    for group, b in ((3, "splatting"), (4, "clustered"), (5, "unculled")):
+        assert m.group(group) == fig(time_at(curve[b], target) / tiled, 2), (b, m.group(group))
+    assert (target, m.group(2), m.group(3), m.group(4)) == (0.005, "128", "2.4", "21"), m.groups()
+    assert "Paper (glossy VPLs only): tiled 1.6-2.2x less than clustered, 2.6-8x less than splatting" in eq, eq
+    # Interleave 8's floor, and what interleave 1 reaches below it.
+    floor = next(s for s in text if s.startswith("Interleave 8"))
+    n8 = min(r["error"]["indirect"]["rmse"] for r in curve["tiled"])
+    n1 = sel(scene="glossy-ring", rsm=24, backend="tiled", interleave=1, range="stochastic")
+    best = min(n1, key=lambda r: r["error"]["indirect"]["rmse"])
+    assert f"below RMSE {fig(n8)} on glossy-ring" in floor, floor
+    assert f"reaches RMSE {fig(best['error']['indirect']['rmse'])} in {fig(best['times_ms']['backend']['median'])} ms" \
+        in floor, floor
+    # (a) glossy counts (stats.glossy), not the sums over lobes.
+    bounds = next(s for s in text if s.startswith("Bounds, glossy-ring, tiled, glossy VPLs/pixel"))
+    alphas = [0.4, 0.2, 0.1, 0.05]
+    a_runs = {(a, b): next(r for r in runs if r["parameters"].get("alpha") == a and r["parameters"]["bounds"] == b)
+              for a in alphas for b in ("sphere", "ellipsoid")}
+    sphere = " / ".join(fig(a_runs[(a, "sphere")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
+    ellipsoid = " / ".join(fig(a_runs[(a, "ellipsoid")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
+    assert f"spheres {sphere} against ellipsoids {ellipsoid}" in bounds, (sphere, ellipsoid, bounds)
+    assert "paper: 53.6 / 111.3 / 153.1 / 156.3 against 17.5 / 17.5 / 14.7 / 11.4 VPLs/pixel" in bounds, bounds
+    assert "11.3 / 18.2 / 22.3 / 23.3 against 7.2 / 7.2 / 6.6 / 6.3 ms" in bounds, bounds
+    # (b) VPL count at the one delta: time, counts and bias at the smallest and largest RSM.
+    vc = next(s for s in text if s.startswith("VPL count, cornell-box (16x12), tiled"))
+    for kind in ("stochastic", "fixed"):
+        lo, hi = (sel(scene="cornell-box", backend="tiled", range=kind, rsm=n)[0] for n in (16, 64))
+        want = (f"{kind} ranges test {fig(lo['stats']['vpls_per_pixel'])} -> {fig(hi['stats']['vpls_per_pixel'])} "
+                f"VPLs/pixel")
+        assert want in vc, (want, vc)
+        want = f"in {fig(lo['times_ms']['backend']['median'])} -> {fig(hi['times_ms']['backend']['median'])} ms"
+        assert want in vc, (want, vc)
+        bias = [f"{100 * r['error']['indirect']['mean_rel_bias']:+.0f} %" for r in (lo, hi)]
+        assert f"bias {bias[0]} -> {bias[1]}" in vc, (bias, vc)
+        assert f"from {lo['vpls']['generated']} to {hi['vpls']['generated']} VPLs" in vc, vc
+    # (d) seeds: slope -0.5 with stochastic ranges, 0 with the fixed range.
+    for kind, slope in (("stochastic", "-0.5"), ("fixed", "0")):
+        s = next(s for s in text if s.startswith("Seeds,") and f"tiled ellipsoid {kind} N1" in s)
+        seeds = sel(scene="glossy-ring", rsm=20, range=kind)[0]["error"]["seeds"]
+        assert f"goes from {fig(seeds[0]['rmse'])} at K = 1 to {fig(seeds[-1]['rmse'])} at K = 8" in s, s
+        assert f"log-log slope {slope} " in s, s
+    # Without per-lobe stats, the bounds finding says its counts are sums over lobes.
+    d = fixture()
+    for r in d["runs"]:
+        (r.get("stats") or {}).pop("glossy", None)
+    thin = DATA / ".no-lobes.json"
+    try:
+        thin.write_text(json.dumps(d))
+        with tempfile.TemporaryDirectory() as tmp:
+            r = report(thin, "--out", Path(tmp) / "rep")
+            assert r.returncode == 0, r.stderr
+            page = (Path(tmp) / "rep" / "report.html").read_text()
+    finally:
+        thin.unlink(missing_ok=True)
+    lobes = next(s for s in sentences(page) if s.startswith("Bounds, glossy-ring"))
+    assert "all (sums over lobes: no stats.glossy in these results)" in lobes, lobes
+    assert "not the paper&#x27;s glossy counts" in page or "not the paper's glossy counts" in page
 
 
 def find_chromium():
@@ -244,7 +460,8 @@ def test_perfcheck():
         assert r.returncode == 0 and json.loads(target.read_text()) == d0, r.stdout + r.stderr
 
 
-TESTS = {"schema": test_schema, "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck}
+TESTS = {"schema": test_schema, "analysis": test_analysis, "analyze": test_analyze, "findings": test_findings,
+         "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck}
 
 
 def main(names):

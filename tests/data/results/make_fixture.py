@@ -31,7 +31,7 @@ def write_exr(name, rgb):
 
 
 def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipsoid", rng_kind="stochastic",
-        images=None, status="ok", report=None, plan=None, temporal=None, stats=True):
+        images=None, status="ok", report=None, plan=None, temporal=None, stats=True, interleave=8):
     glossy = scene == "glossy-ring"
     vpls = int(rsm * rsm * (1.2 if glossy else 0.61))
     base = SPEED[backend] * vpls / 600 * (0.5 / error_bound) ** (0.3 if backend != "reference" else 0)
@@ -50,7 +50,7 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
                      "max_abs": rmse * 30 * k}
     r = {
         "scene": scene, "scene_path": f"/work/main/scenes/{scene}.json", "backend": backend, "status": status,
-        "parameters": {"width": W, "height": H, "rsm": rsm, "interleave": 8, "error_bound": error_bound,
+        "parameters": {"width": W, "height": H, "rsm": rsm, "interleave": interleave, "error_bound": error_bound,
                        "dmin": 0.01, "seed": 1, "range": rng_kind, "bounds": bounds, "frames": 3, "warmup": 1,
                        "alpha": alpha, "effects": ["direct", "diffuse", "glossy"] if glossy else ["direct", "diffuse"],
                        "tile": 16, "cluster_tile": 32, "cluster_slices": 16},
@@ -101,8 +101,12 @@ def main():
     # glossy-ring: VPLs/pixel, sphere against ellipsoid bounds per roughness (tiled).
     for alpha in [0.4, 0.2, 0.1, 0.05]:
         for bounds in ["sphere", "ellipsoid"]:
-            runs.append(run("glossy-ring", "tiled", alpha=alpha, bounds=bounds,
-                            plan={"config_id": f"alpha-{alpha}-{bounds}", "repeat": 0}))
+            r = run("glossy-ring", "tiled", alpha=alpha, bounds=bounds,
+                    plan={"config_id": f"alpha-{alpha}-{bounds}", "repeat": 0})
+            st = r["stats"]  # per-lobe stats: the glossy VPLs are 3/4 of the tested ones
+            st["glossy"] = {"vpls_per_pixel": st["vpls_per_pixel"] * 0.75, "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * 0.75}
+            st["diffuse"] = {"vpls_per_pixel": st["vpls_per_pixel"] * 0.25, "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * 0.25}
+            runs.append(r)
     # glossy-ring: time against error across error bounds; one clustered run overflows.
     for b in ["tiled", "splatting", "clustered"]:
         for delta in [1e-4, 5e-4, 2e-3]:
@@ -110,6 +114,29 @@ def main():
             runs.append(run("glossy-ring", b, error_bound=delta, status="overflow" if overflow else "ok",
                             report={"overflow_nodes": 1234, "node_buffer": 65536} if overflow else {"node_buffer": 65536},
                             plan={"config_id": f"delta-{delta}", "repeat": 0}))
+    # glossy-ring at RSM 24: time at equal error with known answers. Every method has the same
+    # error at a delta (culled images equal the unculled estimate's); times fall as delta grows,
+    # tiled's like 0.64 / rmse ms: at RMSE 0.005 it needs 128 ms, splatting 2.4x and clustered
+    # 21x that. Interleave 1 goes below interleave 8's floor (0.004); the fixed range levels off.
+    curves = {("tiled", 8, "stochastic"): ([0.064, 0.016, 0.004], [10, 40, 160]),
+              ("splatting", 8, "stochastic"): ([0.064, 0.016, 0.004], [24, 96, 384]),
+              ("clustered", 8, "stochastic"): ([0.064, 0.016, 0.004], [210, 840, 3360]),
+              ("unculled", 8, "stochastic"): ([0.064, 0.016, 0.004], [300, 310, 320]),
+              ("tiled", 8, "fixed"): ([0.07, 0.03, 0.025], [8, 30, 120]),
+              ("tiled", 1, "stochastic"): ([0.016, 0.004, 0.001], [200, 400, 800])}
+    for (b, n, kind), (errors, ms) in curves.items():
+        for delta, e, t in zip([4e-3, 1e-3, 2.5e-4], errors, ms):
+            r = run("glossy-ring", b, rsm=24, error_bound=delta, interleave=n, rng_kind=kind)
+            r["error"]["indirect"]["rmse"] = e
+            r["times_ms"]["backend"] = {"median": float(t), "min": t * 0.9, "max": t * 1.2}
+            runs.append(r)
+    # Seeds: the K-seed mean's error falls like K^-1/2 with stochastic ranges, not with the fixed one.
+    for kind in ["stochastic", "fixed"]:
+        r = run("glossy-ring", "tiled", rsm=20, error_bound=2e-3, interleave=1, rng_kind=kind)
+        r["parameters"]["seeds"] = 8
+        r["error"]["seeds"] = [{"k": k, "rmse": 0.02 * (k ** -0.5 if kind == "stochastic" else 1.0),
+                                "rel_mse": 0.01, "mean_rel_bias": 0.0, "max_abs": 0.1} for k in (1, 2, 4, 8)]
+        runs.append(r)
     # A sweep record of a configuration that could not be rendered.
     runs.append({"scene": "glossy-ring", "backend": "clustered", "status": "failed", "config_id": "delta-1e-05",
                  "error_message": "clustered: node buffer of 2147483648 bytes exceeds maxStorageBufferRange"})
