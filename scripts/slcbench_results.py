@@ -136,7 +136,8 @@ def at_error(front, target, key="time_ms", log=True, reach=None):
         return None, "no points with a positive error and time"
     lo, hi = front[0], front[-1]
     if target < lo["error"]:
-        return None, f"unreachable: below the lowest error measured, {lo['error']:.3g} at delta {lo['error_bound']:.3g}"
+        return None, (f"unreachable: below the lowest error measured, {lo['error']:.3g} at delta "
+                      f"{lo['error_bound']:.3g}")
     if target > hi["error"]:
         if reach is not None and target <= reach:
             return hi[key], None
@@ -166,8 +167,8 @@ def choose_targets(fronts, most=6, spacing=1.9):
     if not spans:
         return []
     lo, hi = min(a for a, _ in spans), max(b for _, b in spans)
-    candidates = [float(f"{m * 10.0 ** k:.3g}") for k in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
-                  for m in (1, 1.2, 1.5, 2, 3, 5, 7)]
+    decades = range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+    candidates = [float(f"{m * 10.0 ** k:.3g}") for k in decades for m in (1, 1.2, 1.5, 2, 3, 5, 7)]
     candidates = [t for t in candidates if lo <= t <= hi]
     if not candidates:  # a span narrower than the grid: its middle
         return [float(f"{math.sqrt(lo * hi):.3g}")]
@@ -338,7 +339,8 @@ def finding_bounds(runs_by_index, notes):
                 row[bound] = {"runs": [i for i, _ in rs],
                               "glossy_vpls_per_pixel": median([v for v, _, _ in g]),
                               "glossy_fp_vpls_per_pixel": median([f for _, f, _ in g]),
-                              "time_ms": median([get(r, "times_ms", "backend", "median") for _, r in rs])} if rs else None
+                              "time_ms": median([get(r, "times_ms", "backend", "median") for _, r in rs])
+                              } if rs else None
             s, e = row["sphere"], row["ellipsoid"]
             row["sphere_over_ellipsoid"] = (s["glossy_vpls_per_pixel"] / e["glossy_vpls_per_pixel"]
                                             if s and e and e["glossy_vpls_per_pixel"] else None)
@@ -347,7 +349,8 @@ def finding_bounds(runs_by_index, notes):
             rows.append(row)
         sources |= own
         out.append({"problem": prob, "source": "stats.glossy" if own == {"stats.glossy"} else "stats", "rows": rows})
-    mixed = [f["problem"]["scene"] for f in out if f["source"] == "stats" and "diffuse" in (f["problem"].get("effects") or [])]
+    mixed = [f["problem"]["scene"] for f in out
+             if f["source"] == "stats" and "diffuse" in (f["problem"].get("effects") or [])]
     if mixed:
         notes.append(f"bounds: no per-lobe stats (stats.glossy) in the runs of {', '.join(sorted(set(mixed)))}, whose "
                      f"VPLs are diffuse and glossy: their VPLs/pixel are sums over both lobes, not glossy counts")
@@ -390,12 +393,14 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
                                "accepted_vpls_per_pixel": median([accepted(r) for r in g_runs]),
                                "glossy_vpls_per_pixel": median([glossy_stats(r)[0] for r in g_runs]),
                                "rmse": median([get(r, "error", "indirect", "rmse") for r in g_runs]),
-                               "mean_rel_bias": median([get(r, "error", "indirect", "mean_rel_bias") for r in g_runs])})
+                               "mean_rel_bias": median([get(r, "error", "indirect", "mean_rel_bias")
+                                                        for r in g_runs])})
         # Equal error: each RSM's own front (its own exact reference), at targets all share.
         fronts = []
         for rng in sorted({r["parameters"].get("range") for _, r in rs}, key=str):
             for rsm in sorted({r["parameters"].get("rsm") for _, r in rs}):
-                m = {"backend": prob["backend"], "bounds": prob["bounds"], "range": rng, "interleave": prob["interleave"]}
+                m = {"backend": prob["backend"], "bounds": prob["bounds"], "range": rng,
+                     "interleave": prob["interleave"]}
                 key = problem_key({**{k: v for k, v in prob.items() if k not in METHOD_FIELDS}, "rsm": rsm})
                 c = all_curves.get(key)
                 hit = None
@@ -442,7 +447,8 @@ def finding_backends(equal):
                 rows.append(row)
             glossy_only = "diffuse" not in (ee["problem"].get("effects") or [])
             out.append({"problem": ee["problem"], "method": m, "glossy_only": glossy_only, "rows": rows,
-                        "labels": [tiled["label"]] + [r["label"] for r in others.values() if r and r["label"] in labels]})
+                        "labels": [tiled["label"]] + [r["label"] for r in others.values()
+                                                      if r and r["label"] in labels]})
     return out
 
 

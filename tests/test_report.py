@@ -135,7 +135,7 @@ def test_report():
         thin = (Path(tmp) / "thin" / "report.html").read_text()
         assert thin.count("No runs ") >= 6, "sections without data did not say so"
         for what in ["equal error", "sphere against ellipsoid", "VPL count", "seeds"]:
-            assert re.search(f"Missing from these results:[^<]*{what}", thin), f"the findings did not say {what} is missing"
+            assert re.search(f"Missing from these results:[^<]*{what}", thin), f"the findings miss no {what}"
         d["runs"] = []
         r = report(write(tmp, "empty.json", d), "--out", Path(tmp) / "empty")
         assert r.returncode == 0, r.stderr
@@ -324,8 +324,8 @@ def test_findings():
     n1 = sel(scene="glossy-ring", rsm=24, backend="tiled", interleave=1, range="stochastic")
     best = min(n1, key=lambda r: r["error"]["indirect"]["rmse"])
     assert f"below RMSE {fig(n8)} on glossy-ring" in floor, floor
-    assert f"reaches RMSE {fig(best['error']['indirect']['rmse'])} in {fig(best['times_ms']['backend']['median'])} ms" \
-        in floor, floor
+    best_e, best_t = best["error"]["indirect"]["rmse"], best["times_ms"]["backend"]["median"]
+    assert f"reaches RMSE {fig(best_e)} in {fig(best_t)} ms" in floor, floor
     # (a) glossy counts (stats.glossy), not the sums over lobes.
     bounds = next(s for s in text if s.startswith("Bounds, glossy-ring, tiled, glossy VPLs/pixel"))
     alphas = [0.4, 0.2, 0.1, 0.05]

@@ -104,8 +104,9 @@ def main():
             r = run("glossy-ring", "tiled", alpha=alpha, bounds=bounds,
                     plan={"config_id": f"alpha-{alpha}-{bounds}", "repeat": 0})
             st = r["stats"]  # per-lobe stats: the glossy VPLs are 3/4 of the tested ones
-            st["glossy"] = {"vpls_per_pixel": st["vpls_per_pixel"] * 0.75, "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * 0.75}
-            st["diffuse"] = {"vpls_per_pixel": st["vpls_per_pixel"] * 0.25, "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * 0.25}
+            for lobe, share in (("glossy", 0.75), ("diffuse", 0.25)):
+                st[lobe] = {"vpls_per_pixel": st["vpls_per_pixel"] * share,
+                            "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * share}
             runs.append(r)
     # glossy-ring: time against error across error bounds; one clustered run overflows.
     for b in ["tiled", "splatting", "clustered"]:
