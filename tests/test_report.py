@@ -269,7 +269,8 @@ def sentences(page):
 
 
 def fig(v, digits=3):
-    return f"{v:.{digits}g}"
+    """How the findings print a measured figure."""
+    return f"{v:.0f}" if abs(v) >= 10 ** digits else f"{v:.{digits}g}"
 
 
 def test_findings():
