@@ -1,7 +1,7 @@
 include(GoogleTest)
 # CPU-only tests (label unit: the sanitizer build runs these); every other test_*.cpp needs a
 # Vulkan device (label gpu) and runs under the validation layer.
-set(SLC_UNIT_TESTS test_bounds test_scene)
+set(SLC_UNIT_TESTS test_bounds test_scene test_plans)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -19,7 +19,7 @@ endforeach()
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-foreach(part schema report browser perfcheck)
+foreach(part schema analysis analyze findings report browser perfcheck)
   add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
   set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
