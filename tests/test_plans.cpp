@@ -80,7 +80,7 @@ struct CostModel {
   std::map<std::string, double> evaluated{{"reference", 1}, {"unculled", 1}, {"tiled", 0.3},
                                           {"splatting", 0.3}, {"clustered", 1}};
   std::map<std::string, double> vpl{{"splatting", 3e-5}, {"clustered", 1e-4}};  // per VPL slot (proxies)
-  double reference_renders = 2;  // the frame and a stats frame
+  double reference_renders = 1;  // the frame alone: a reference has no stats frame
   double analyze_and_report = 30;
 };
 
@@ -102,7 +102,7 @@ static Cost plan_cost(const std::string& path, const CostModel& m = {}) {
     double vpls = double(s.rsm) * s.rsm * (int(e.diffuse) + int(e.glossy));  // slots: at most this many
     double n2 = double(s.interleave) * s.interleave;
     const std::string& b = o.backends.at(0);
-    double renders = o.warmup + o.frames + 1 + (o.per_frame_stats ? o.frames : 0) + (o.seeds > 1 ? 2 * o.seeds : 0);
+    double renders = o.warmup + o.frames + 1 + (o.per_frame_stats ? o.frames : 0) + (o.seeds > 1 ? o.seeds : 0);
     double vpl_cost = m.vpl.count(b) ? m.vpl.at(b) : 0;
     c.seconds += m.run + renders * (m.frame + pixels * vpls / n2 * m.evaluated.at(b) * m.pixel_vpl + vpls * vpl_cost);
     ++c.runs;
