@@ -65,7 +65,8 @@ add_subdirectory(harness/microbench)
 # The scene loader under libFuzzer (clang only): a bounded run is a test.
 option(SLC_FUZZ "Build the libFuzzer target for the scene loader (needs clang)" OFF)
 if(SLC_FUZZ)
-  add_executable(fuzz_scene tests/fuzz/fuzz_scene.cpp harness/scene.cpp)
+  add_executable(fuzz_scene tests/fuzz/fuzz_scene.cpp harness/scene.cpp harness/scene_json.cpp harness/primitives.cpp
+    harness/mesh_import.cpp harness/animation.cpp)
   target_include_directories(fuzz_scene PRIVATE harness shaders)
   target_compile_definitions(fuzz_scene PRIVATE SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
