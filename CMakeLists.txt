@@ -46,8 +46,13 @@ add_custom_target(shaders ALL DEPENDS ${SPIRV_FILES})
 file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS harness/*.cpp)
 list(REMOVE_ITEM HARNESS_SOURCES ${CMAKE_SOURCE_DIR}/harness/main.cpp)
 file(GLOB BACKEND_SOURCES CONFIGURE_DEPENDS backends/*.cpp backends/*/*.cpp)
-add_library(slc STATIC ${HARNESS_SOURCES} ${BACKEND_SOURCES})
-add_dependencies(slc shaders)
+# The commit the build is made from (and "-dirty" with changes), checked at every build.
+set(SLC_BUILD_COMMIT ${CMAKE_BINARY_DIR}/build_commit.cpp)
+add_custom_target(build_commit BYPRODUCTS ${SLC_BUILD_COMMIT}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${SLC_BUILD_COMMIT}
+    -P ${CMAKE_SOURCE_DIR}/cmake/build_commit.cmake)
+add_library(slc STATIC ${HARNESS_SOURCES} ${BACKEND_SOURCES} ${SLC_BUILD_COMMIT})
+add_dependencies(slc shaders build_commit)
 target_include_directories(slc PUBLIC harness backends shaders)
 target_compile_definitions(slc PUBLIC
   SLC_SPIRV_DIR="${SPIRV_DIR}" SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -2,6 +2,7 @@
 #include "error.h"
 
 #include <cmath>
+#include <array>
 #include <cstring>
 #include <numeric>
 #include <fmt/core.h>
@@ -17,15 +18,13 @@ struct RasterPush {
   glm::vec4 eye, forward;
 };
 
-static Buffer upload(Device& device, const void* data, VkDeviceSize size) {
-  Buffer staging = create_buffer(device, size, true);
-  memcpy(staging.data, data, size);
-  Buffer buffer = create_buffer(device, size);
-  VkCommandBuffer cmd = begin_commands(device);
-  copy_buffer(cmd, staging, buffer, size);
-  submit_and_wait(device);
-  destroy_buffer(device, staging);
-  return buffer;
+// Every buffer and image of the front end, for teardown and memory accounting alike.
+template <class F> static auto buffers(F& f) {  // F: Frontend or const Frontend
+  return std::array{&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
+                    &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging};
+}
+template <class F> static auto images(F& f) {
+  return std::array{&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth};
 }
 
 static float scene_extent(const Scene& scene) {
@@ -77,8 +76,8 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     for (auto& m : scene.materials)
       materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
     f.vertex_count = uint32_t(scene.vertices.size());
-    f.vertices = upload(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
-    f.materials = upload(device, materials.data(), materials.size() * sizeof(gpu::Material));
+    f.vertices = upload_buffer(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
+    f.materials = upload_buffer(device, materials.data(), materials.size() * sizeof(gpu::Material));
 
     VkDeviceSize slots = f.layout.vpl_slots, shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
     f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
@@ -136,11 +135,8 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
 
 void destroy_frontend(Frontend& f) {
   Device& d = *f.device;
-  for (Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth})
-    destroy_image(d, *i);
-  for (Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
-                    &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
-    destroy_buffer(d, *b);
+  for (Image* i : images(f)) destroy_image(d, *i);
+  for (Buffer* b : buffers(f)) destroy_buffer(d, *b);
   for (Pipeline* p : {&f.raster, &f.generate, &f.compact_count, &f.compact_scan, &f.compact_scatter, &f.vpl_bounds,
                       &f.interleave, &f.resolve, &f.direct_light})
     destroy_pipeline(d, *p);
@@ -370,12 +366,9 @@ std::vector<glm::vec4> read_shading(const Frontend& f) {
 
 uint64_t frontend_memory_bytes(const Frontend& f) {
   uint64_t bytes = 0;
-  for (const Buffer* b : {&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
-                          &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging})
-    bytes += b->size;
-  for (const Image* i : {&f.gbuf_pos, &f.gbuf_normal, &f.rsm_pos, &f.rsm_normal})
-    bytes += uint64_t(i->width) * i->height * 16;
-  for (const Image* i : {&f.gbuf_depth, &f.rsm_depth}) bytes += uint64_t(i->width) * i->height * 4;
+  for (const Buffer* b : buffers(f)) bytes += b->size;
+  for (const Image* i : images(f))
+    bytes += uint64_t(i->width) * i->height * (i == &f.gbuf_depth || i == &f.rsm_depth ? 4 : 16);
   return bytes;
 }
 

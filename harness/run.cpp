@@ -134,16 +134,8 @@ json device_json(const Device& d) {
           {"device_local_bytes", i.device_local_bytes}};
 }
 
-static std::string git_commit() {
-  std::string out;
-  if (FILE* p = popen("git -C \"" SLC_SOURCE_DIR "\" rev-parse HEAD 2>/dev/null", "r")) {
-    char line[128] = {};
-    if (fgets(line, sizeof line, p)) out = line;
-    pclose(p);
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? "unknown" : out;
-}
+extern const char* const kBuildCommit;  // build_commit.cpp, generated at build time
+
 
 json results_header(const Device& device) {
   char stamp[32];
@@ -155,7 +147,7 @@ json results_header(const Device& device) {
   const char* build = "Debug";
 #endif
   return {{"schema_version", 1},
-          {"tool", {{"name", "slcbench"}, {"git_commit", git_commit()}, {"build_type", build}}},
+          {"tool", {{"name", "slcbench"}, {"git_commit", kBuildCommit}, {"build_type", build}}},
           {"created", stamp},
           {"device", device_json(device)},
           {"runs", json::array()}};

@@ -72,7 +72,6 @@ static DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   info.shared_memory = limits.maxComputeSharedMemorySize;
   info.subgroup_size = subgroup.subgroupSize;
   info.max_image_dimension = limits.maxImageDimension2D;
-  info.max_viewports = limits.maxViewports;
   info.max_storage_buffer_range = limits.maxStorageBufferRange;
   for (uint32_t i = 0; i < memory.memoryHeapCount; ++i)
     if (memory.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
@@ -190,7 +189,6 @@ Device create_device(const std::string& selector, bool validation) {
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
   features.features.geometryShader = supported.features.geometryShader;
   features.features.fragmentStoresAndAtomics = supported.features.fragmentStoresAndAtomics;
-  features.features.multiViewport = supported.features.multiViewport;
 
   std::vector<const char*> extensions{VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
   if (device.info.conservative_raster) extensions.push_back(VK_EXT_CONSERVATIVE_RASTERIZATION_EXTENSION_NAME);
@@ -569,6 +567,24 @@ void pass_barrier(VkCommandBuffer cmd) {
 
 void fill_buffer(VkCommandBuffer cmd, const Buffer& buffer, uint32_t value) {
   vkCmdFillBuffer(cmd, buffer.buffer, 0, VK_WHOLE_SIZE, value);
+}
+
+Buffer upload_buffer(Device& device, const void* data, VkDeviceSize size) {
+  Buffer staging = create_buffer(device, size, true);
+  memcpy(staging.data, data, size);
+  Buffer buffer{};
+  try {
+    buffer = create_buffer(device, size);
+    VkCommandBuffer cmd = begin_commands(device);
+    copy_buffer(cmd, staging, buffer, size);
+    submit_and_wait(device);
+  } catch (...) {
+    destroy_buffer(device, buffer);
+    destroy_buffer(device, staging);
+    throw;
+  }
+  destroy_buffer(device, staging);
+  return buffer;
 }
 
 void copy_buffer(VkCommandBuffer cmd, const Buffer& from, const Buffer& to, VkDeviceSize size) {

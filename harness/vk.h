@@ -22,7 +22,7 @@ struct DeviceInfo {
   uint32_t api_version = 0;
   bool timestamps = false, geometry_shader = false, conservative_raster = false;
   bool push_descriptor = false, fragment_atomics = false;
-  uint32_t shared_memory = 0, subgroup_size = 0, max_image_dimension = 0, max_viewports = 0;
+  uint32_t shared_memory = 0, subgroup_size = 0, max_image_dimension = 0;
   uint64_t max_storage_buffer_range = 0, device_local_bytes = 0;
   float timestamp_period = 1;  // ns per tick
 };
@@ -63,6 +63,8 @@ struct Buffer {
 };
 // Storage buffer (plus transfer, indirect and vertex use); HOST makes it mapped and coherent.
 Buffer create_buffer(Device& device, VkDeviceSize size, bool host = false);
+// A device-local buffer holding SIZE bytes of DATA, copied through a staging buffer (waits).
+Buffer upload_buffer(Device& device, const void* data, VkDeviceSize size);
 void destroy_buffer(Device& device, Buffer& buffer);
 
 struct Image {
