@@ -1,7 +1,8 @@
-// slcbench: devices | run. Every error ends in one message and a non-zero exit, with no
-// partial output left behind.
+// slcbench: devices | run | sweep | merge. Every error ends in one message and a non-zero exit,
+// with no partial output left behind.
 #include "error.h"
 #include "images.h"
+#include "merge.h"
 #include "run.h"
 #include "sweep.h"
 #include "vk.h"
@@ -90,6 +91,14 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--device", device, "device index or name substring");
   sweep_cmd->add_flag("--resume", sw.resume, "keep the runs already in --out and do the rest");
   sweep_cmd->add_flag("--validation", validation, "enable the Khronos validation layer");
+  std::string shard;
+  sweep_cmd->add_option("--shard", shard, "K/N: only the K-th of N parts of the plan (merge them with slcbench merge)");
+
+  MergeOptions mo;
+  auto* merge_cmd = app.add_subcommand("merge", "one results file from the shards of a sweep (slcbench sweep --shard)");
+  merge_cmd->add_option("out", mo.out, "merged results JSON")->required();
+  merge_cmd->add_option("inputs", mo.inputs, "results JSON of the shards")->required();
+  merge_cmd->add_option("--assets", mo.assets, "folder with the scene assets (else SLC_ASSETS)");
 
   try {
     app.parse(argc, argv);
@@ -102,7 +111,13 @@ int main(int argc, char** argv) {
       print_devices();
       return 0;
     }
+    if (app.got_subcommand("merge")) {
+      size_t missing = merge(mo);
+      if (missing) fmt::print(stderr, "slcbench: {} configurations missing (listed in {})\n", missing, mo.out);
+      return missing ? 2 : 0;
+    }
     if (app.got_subcommand("sweep")) {
+      if (!shard.empty()) sw.shard = parse_shard(shard);
       std::vector<RunOptions> runs = expand_plan(sw.plan);
       for (RunOptions& r : runs) r.assets = sw.assets;
       check_options(runs);  // a bad plan or scene value fails before any device work

@@ -3,11 +3,15 @@
 #include "images.h"
 #include "reference_cache.h"
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fmt/core.h>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <set>
 
 namespace slc {
@@ -132,20 +136,23 @@ static std::vector<RunOptions> expand_product(const json& plan, const std::strin
   return runs;
 }
 
-static std::string config_id(const RunOptions& o);
-
-// A plan is one product of axes, or "parts": several, each a plan whose absent fields are the
-// top level's (so shared settings are written once).
-std::vector<RunOptions> expand_plan(const std::string& path) {
+json read_plan(const std::string& path) {
   std::ifstream file(path);
   if (!file) throw Error(fmt::format("{}: cannot open the plan", path));
-  json plan;
   try {
-    plan = json::parse(file);
+    return json::parse(file);
   } catch (const json::parse_error& e) {
     throw Error(fmt::format("{}: malformed JSON: {}", path, e.what()));
   }
-  if (!plan.is_object() || !plan.contains("parts")) return expand_product(plan, path);
+}
+
+std::vector<RunOptions> expand_plan(const std::string& path) { return expand_plan(read_plan(path), path); }
+
+// A plan is one product of axes, or "parts": several, each a plan whose absent fields are the
+// top level's (so shared settings are written once).
+std::vector<RunOptions> expand_plan(const json& definition, const std::string& path) {
+  if (!definition.is_object() || !definition.contains("parts")) return expand_product(definition, path);
+  json plan = definition;
   const json parts = plan["parts"];
   if (!parts.is_array() || parts.empty()) throw Error(fmt::format("{}: parts: must be a non-empty array", path));
   plan.erase("parts");
@@ -166,45 +173,128 @@ std::vector<RunOptions> expand_plan(const std::string& path) {
   return runs;
 }
 
-// What identifies a run across an interrupted sweep and its resumption.
-static std::string config_id(const RunOptions& o) {
+std::string config_id(const RunOptions& o) {
   auto opt = [](const auto& v) { return v ? fmt::format("{}", *v) : std::string("default"); };
   return fmt::format("{}|{}|{}x{}|rsm{}|n{}|alpha{}|delta{}|{}|{}|seed{}", o.scene, o.backends[0], opt(o.width),
                      opt(o.height), opt(o.rsm), opt(o.interleave), opt(o.alpha), opt(o.error_bound), o.range, o.bounds,
                      o.seed);
 }
 
+std::string plan_hash(const json& plan) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char c : plan.dump()) h = (h ^ c) * 1099511628211ull;
+  return fmt::format("{:016x}", h);
+}
+
+Shard parse_shard(const std::string& text) {
+  Shard s;
+  size_t slash = text.find('/');
+  auto number = [&](size_t begin, size_t end, int& out) {
+    auto [ptr, ec] = std::from_chars(text.data() + begin, text.data() + end, out);
+    return ec == std::errc() && ptr == text.data() + end && begin < end;
+  };
+  if (slash == std::string::npos || !number(0, slash, s.index) || !number(slash + 1, text.size(), s.count) ||
+      s.count < 1 || s.index < 1 || s.index > s.count)
+    throw Error(fmt::format("--shard: {}: expected K/N with 1 <= K <= N, e.g. 2/8", text));
+  return s;
+}
+
+// Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
+// dmin, effects, alpha and instant) form one group, so no two shards render the same reference.
+// A group's cost is its runs' pixels x VPL slots; groups go, costliest first, to the least loaded
+// shard (longest-processing-time first): integers and ties broken by key and index, so the same
+// plan and N give the same shards on every machine.
+std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
+  struct Group {
+    std::string key;
+    uint64_t cost = 0;
+    std::vector<size_t> runs;
+  };
+  std::vector<Group> groups;
+  std::map<std::string, size_t> index;
+  std::map<std::string, std::optional<Scene>> scenes;  // none: the scene does not load (its runs will fail)
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const RunOptions& o = runs[i];
+    std::string scene_key = o.scene + "|" + (o.alpha ? fmt::format("{}", *o.alpha) : "scene");
+    if (!scenes.count(scene_key)) {
+      try {
+        scenes[scene_key] = prepare_scene(o);
+      } catch (const Error&) {
+        scenes[scene_key] = std::nullopt;
+      }
+    }
+    std::string key;
+    uint64_t cost = 1;
+    if (const auto& scene = scenes[scene_key]) {
+      FrameSettings s = frame_settings(*scene, o);
+      Effects e = effects_for(*scene, o);
+      key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin,
+                        e.direct, e.diffuse, e.glossy, o.alpha ? fmt::format("{}", *o.alpha) : "scene", o.time);
+      cost = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
+             std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy));
+    } else {
+      key = "unloadable|" + scene_key;
+    }
+    auto [it, added] = index.emplace(key, groups.size());
+    if (added) groups.push_back({key});
+    groups[it->second].cost += cost;
+    groups[it->second].runs.push_back(i);
+  }
+  std::vector<size_t> order(groups.size());
+  for (size_t g = 0; g < order.size(); ++g) order[g] = g;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return groups[a].cost != groups[b].cost ? groups[a].cost > groups[b].cost : groups[a].key < groups[b].key;
+  });
+  std::vector<uint64_t> load(size_t(count), 0);
+  std::vector<int> shard(runs.size(), 0);
+  for (size_t g : order) {
+    int least = int(std::min_element(load.begin(), load.end()) - load.begin());
+    load[size_t(least)] += groups[g].cost;
+    for (size_t i : groups[g].runs) shard[i] = least;
+  }
+  return shard;
+}
+
+json shard_json(const Shard& s) { return {{"index", s.index}, {"count", s.count}}; }
+
 int sweep(Device& device, const SweepOptions& s) {
-  std::vector<RunOptions> runs = expand_plan(s.plan);
+  json definition = read_plan(s.plan);
+  std::vector<RunOptions> runs = expand_plan(definition, s.plan);
+  for (auto& o : runs) o.assets = s.assets;
+  std::vector<int> shard_of = s.shard.count > 1 ? assign_shards(runs, s.shard.count) : std::vector<int>(runs.size(), 0);
   json results = results_header(device);
-  std::ifstream plan_file(s.plan);
-  results["plan"] = {{"path", s.plan}, {"definition", json::parse(plan_file)}};
+  results["plan"] = {{"path", s.plan}, {"definition", definition}, {"hash", plan_hash(definition)}};
+  results["shard"] = shard_json(s.shard);
   std::set<std::string> done;
   if (s.resume && std::filesystem::exists(s.out)) {
     std::ifstream file(s.out);
+    json previous;
     try {
-      json previous = json::parse(file);
-      for (auto& r : previous.at("runs")) {
-        done.insert(r.at("config_id").get<std::string>());
-        results["runs"].push_back(r);
-      }
+      previous = json::parse(file);
+      for (auto& r : previous.at("runs")) done.insert(r.at("config_id").get<std::string>());
     } catch (const json::exception& e) {
       throw Error(fmt::format("{}: --resume: not a results file of a sweep: {}", s.out, e.what()));
     }
+    // Another plan's or another shard's runs must not be mixed into this one.
+    json was = {previous.value(json::json_pointer("/plan/hash"), json()), previous.value("shard", json())};
+    if (was != json{results["plan"]["hash"], results["shard"]})
+      throw Error(fmt::format("{}: --resume: plan.hash {}, shard {}: written by another plan or shard than {} "
+                              "(plan.hash {}, shard {})", s.out, was[0].dump(), was[1].dump(), s.plan,
+                              results["plan"]["hash"].dump(), results["shard"].dump()));
+    results["runs"] = previous["runs"];
   }
   set_reference_cache(std::filesystem::path(s.out).parent_path().string() + "/cache");
   int failed = 0;
   auto start = std::chrono::steady_clock::now();
   size_t ran = 0, todo = 0;
-  for (auto& o : runs) todo += !done.count(config_id(o));
+  for (size_t i = 0; i < runs.size(); ++i) todo += shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]));
   for (size_t i = 0; i < runs.size(); ++i) {
     RunOptions o = runs[i];
     std::string id = config_id(o);
-    if (done.count(id)) continue;
+    if (shard_of[i] != s.shard.index - 1 || done.count(id)) continue;
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     double eta = ran ? elapsed / double(ran) * double(todo - ran) : 0;
-    fmt::print(stderr, "[{}/{}] {}  elapsed {:.0f}s  ETA {:.0f}s\n", i + 1, runs.size(), id, elapsed, eta);
-    o.assets = s.assets;
+    fmt::print(stderr, "[{}/{}] {}  elapsed {:.0f}s  ETA {:.0f}s\n", ran + 1, todo, id, elapsed, eta);
     o.images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
     json record;
     try {
@@ -219,7 +309,7 @@ int sweep(Device& device, const SweepOptions& s) {
     write_file_atomic(s.out, results.dump(2) + "\n");
     ++ran;
   }
-  if (runs.empty() || todo == 0) write_file_atomic(s.out, results.dump(2) + "\n");
+  if (todo == 0) write_file_atomic(s.out, results.dump(2) + "\n");
   return failed;
 }
 

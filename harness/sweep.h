@@ -1,19 +1,39 @@
 // slcbench sweep: the product of a plan's axes, one record per (configuration, backend),
 // rewritten atomically after each run so an interrupted sweep loses at most the run in flight.
+// A sweep can run one shard of its plan (--shard K/N) and `slcbench merge` joins the shards.
 #pragma once
 #include "run.h"
 
 namespace slc {
 
+struct Shard {
+  int index = 1, count = 1;  // the INDEX-th of COUNT parts, 1-based; 1/1: the whole plan
+};
+
 struct SweepOptions {
   std::string plan, out, images, assets;
   bool resume = false;
+  Shard shard;
 };
 
-// Expands PLAN (a JSON file, scripts/plans/README.md) into runs. Throws slc::Error naming
-// the file, field and value on a bad plan.
+nlohmann::json read_plan(const std::string& path);
+// Expands a plan (a JSON file, scripts/plans/README.md) into runs, in the order a sweep renders
+// them. Throws slc::Error naming the file (PATH), the field and the value on a bad plan.
 std::vector<RunOptions> expand_plan(const std::string& path);
-// Runs the plan; returns the number of runs that failed.
+std::vector<RunOptions> expand_plan(const nlohmann::json& plan, const std::string& path);
+// A run's identity in its plan: the results' config_id, what --resume and merge match.
+std::string config_id(const RunOptions& run);
+// FNV-1a (hex) of the plan's compact JSON: results record it, --resume and merge compare it.
+std::string plan_hash(const nlohmann::json& plan);
+
+// "K/N" with integers 1 <= K <= N; else slc::Error naming --shard and the text.
+Shard parse_shard(const std::string& text);
+nlohmann::json shard_json(const Shard& shard);
+// The shard (0-based, < COUNT) of every run: deterministic, balanced by estimated cost
+// (pixels x VPL slots), and the runs that share an exact reference in one shard.
+std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count);
+
+// Runs the plan (the runs of options.shard); returns the number of runs that failed.
 int sweep(Device& device, const SweepOptions& options);
 
 } // namespace slc
