@@ -1,7 +1,8 @@
 // Metrics on images with known answers; the stats frame against a CPU recount; a sweep that
-// is interrupted and resumed gives the file an uninterrupted one gives.
+// is interrupted and resumed, or run as shards and merged, gives the file an uninterrupted one gives.
 #include "error.h"
 #include "gpu.h"
+#include "merge.h"
 #include "metrics.h"
 #include "reference_cache.h"
 #include "slc_math.h"
@@ -125,6 +126,44 @@ TEST(Sweep, InterruptedAndResumedEqualsUninterrupted) {
   nlohmann::json b = nlohmann::json::parse(resumed_file);
   EXPECT_EQ(strip(a)["runs"], strip(b)["runs"]);
   EXPECT_FALSE(fs::exists(resumed.out + ".tmp"));
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ShardsMergedEqualTheWholeSweepAndResumeOnlyTheirOwnFile) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / fmt::format("slc_shardsweep_{}", getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string plan = (dir / "plan.json").string();
+  std::ofstream(plan) << R"({"scenes": ["cornell-box", "glossy-ring"], "backends": ["reference", "tiled"],
+    "resolutions": ["32x24"], "rsm": [8], "interleave": [2], "frames": 1, "warmup": 0})";
+  SweepOptions whole{plan, (dir / "whole.json").string(), "", ""};
+  EXPECT_EQ(sweep(device(), whole), 0);
+  std::vector<std::string> parts;
+  for (int k = 1; k <= 3; ++k) {  // two references over three shards: one shard is empty
+    SweepOptions part{plan, (dir / fmt::format("part{}.json", k)).string(), "", "", false, Shard{k, 3}};
+    EXPECT_EQ(sweep(device(), part), 0);
+    parts.push_back(part.out);
+  }
+  std::string merged = (dir / "merged.json").string();
+  EXPECT_EQ(merge({merged, "", parts}), 0u);
+  std::ifstream whole_file(whole.out), merged_file(merged);
+  nlohmann::json a = nlohmann::json::parse(whole_file), b = nlohmann::json::parse(merged_file);
+  ASSERT_EQ(a["runs"].size(), 4u);
+  for (auto& r : b["runs"]) {
+    EXPECT_EQ(r["device"], a["device"]);
+    r.erase("device");
+  }
+  EXPECT_EQ(strip(a)["runs"], strip(b)["runs"]);
+
+  // --resume keeps a file's runs only when the same plan and shard wrote it.
+  SweepOptions other{plan, parts[0], "", "", true, Shard{2, 3}};
+  try {
+    sweep(device(), other);
+    ADD_FAILURE() << "resumed shard 2/3 from shard 1/3's file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("written by another plan or shard"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 
