@@ -35,3 +35,8 @@ add_test(NAME results_report COMMAND ${SLC_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/r
 set_tests_properties(results_clean PROPERTIES FIXTURES_SETUP slc_results_clean)
 set_tests_properties(results_slcbench PROPERTIES FIXTURES_SETUP slc_results FIXTURES_REQUIRED slc_results_clean TIMEOUT 600)
 set_tests_properties(results_schema results_report PROPERTIES FIXTURES_REQUIRED slc_results TIMEOUT 300)
+# scripts/sweep-slurm on a single-node Slurm cluster that the test starts and stops (root;
+# skipped only where slurm-wlm or munge is not installed).
+add_test(NAME slurm_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:slcbench>
+  ${CMAKE_SOURCE_DIR}/scripts/plans/quick.json ${SLC_PYTHON})
+set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
