@@ -22,14 +22,16 @@ static json read_shard(const std::string& path) {
   } catch (const json::parse_error& e) {
     throw Error(fmt::format("{}: malformed JSON: {}", path, e.what()));
   }
-  for (const char* field : {"/tool", "/device", "/runs", "/plan/definition", "/plan/hash", "/shard/index", "/shard/count"})
+  for (const char* field :
+       {"/tool", "/device", "/runs", "/plan/definition", "/plan/hash", "/shard/index", "/shard/count"})
     if (!r.is_object() || !r.contains(json::json_pointer(field))) {
       std::string name = field + 1;
       std::replace(name.begin(), name.end(), '/', '.');
       throw Error(fmt::format("{}: {}: missing: not the results of a slcbench sweep", path, name));
     }
   if (plan_hash(r["plan"]["definition"]) != r["plan"]["hash"])
-    throw Error(fmt::format("{}: plan.hash: {}: does not match plan.definition (edited?)", path, r["plan"]["hash"].dump()));
+    throw Error(fmt::format("{}: plan.hash: {}: does not match plan.definition (edited?)", path,
+                            r["plan"]["hash"].dump()));
   return r;
 }
 

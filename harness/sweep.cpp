@@ -202,8 +202,8 @@ Shard parse_shard(const std::string& text) {
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
 // dmin, effects, alpha and instant) form one group, so no two shards render the same reference.
 // A group's cost is its runs' pixels x VPL slots; groups go, costliest first, to the least loaded
-// shard (longest-processing-time first): integers and ties broken by key and index, so the same
-// plan and N give the same shards on every machine.
+// shard (longest-processing-time first). Integer costs, ties broken by key: the same plan and N
+// give the same shards on every machine.
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
   struct Group {
     std::string key;
@@ -215,25 +215,23 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
   std::map<std::string, std::optional<Scene>> scenes;  // none: the scene does not load (its runs will fail)
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunOptions& o = runs[i];
-    std::string scene_key = o.scene + "|" + (o.alpha ? fmt::format("{}", *o.alpha) : "scene");
-    if (!scenes.count(scene_key)) {
+    if (!scenes.count(o.scene)) {  // an alpha override changes neither the settings nor the lobes
       try {
-        scenes[scene_key] = prepare_scene(o);
+        scenes[o.scene] = load_scene(o.scene, o.assets);
       } catch (const Error&) {
-        scenes[scene_key] = std::nullopt;
+        scenes[o.scene] = std::nullopt;
       }
     }
-    std::string key;
+    std::string alpha = o.alpha ? fmt::format("{}", *o.alpha) : "scene";
+    std::string key = "unloadable|" + o.scene + "|" + alpha;
     uint64_t cost = 1;
-    if (const auto& scene = scenes[scene_key]) {
+    if (const auto& scene = scenes[o.scene]) {
       FrameSettings s = frame_settings(*scene, o);
       Effects e = effects_for(*scene, o);
       key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin,
-                        e.direct, e.diffuse, e.glossy, o.alpha ? fmt::format("{}", *o.alpha) : "scene", o.time);
+                        e.direct, e.diffuse, e.glossy, alpha, o.time);
       cost = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
              std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy));
-    } else {
-      key = "unloadable|" + scene_key;
     }
     auto [it, added] = index.emplace(key, groups.size());
     if (added) groups.push_back({key});

@@ -12,7 +12,7 @@ slcbench=$(realpath "$1") plan=$(realpath "$2") python=$3
 root=$(cd "$(dirname "$0")/.." && pwd)
 export PATH=$PATH:/usr/sbin
 for tool in slurmctld slurmd sbatch squeue scancel sinfo munged mungekey; do
-  command -v "$tool" >/dev/null || { echo "test_slurm: $tool not installed (scripts/setup: slurm-wlm, munge): skipped"; exit 77; }
+  command -v "$tool" >/dev/null || { echo "test_slurm: $tool not installed (slurm-wlm, munge): skipped"; exit 77; }
 done
 [ "$(id -u)" -eq 0 ] || { echo "test_slurm: slurmd needs root" >&2; exit 1; }
 
@@ -108,7 +108,7 @@ task=$(squeue -h -t RUNNING -o '%i' | grep '_1$' || true)
 scancel "$task"
 for ((i = 0; i < 100 && $(squeue -h -o '%i' | grep -c "^$task\$") > 0; i++)); do sleep 0.2; done
 cp "$shard" "$tmp/cancelled.json"
-[ ! -f "$out/shards/1-of-3.status" ] || fail "shard 1 finished before it was cancelled (status $(cat "$out/shards/1-of-3.status"))"
+[ ! -f "$out/shards/1-of-3.status" ] || fail "shard 1 ended before it was cancelled: $(cat "$out/shards/1-of-3.status")"
 rc=0
 wait "$sweeper" || rc=$?
 sweeper=""
