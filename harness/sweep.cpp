@@ -199,9 +199,14 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
+// Warmup, timed, stats and bias-seed frames (run_all).
+static uint64_t frames_rendered(const RunOptions& o) {
+  return uint64_t(o.warmup + o.frames + 1 + (o.seeds > 1 ? o.seeds : 0));
+}
+
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
 // dmin, effects, alpha and instant) form one group, so no two shards render the same reference.
-// A group's cost is its runs' pixels x VPL slots; groups go, costliest first, to the least loaded
+// A group's cost is its runs' pixels x VPL slots x frames; groups go, costliest first, to the least loaded
 // shard (longest-processing-time first). Integer costs, ties broken by key: the same plan and N
 // give the same shards on every machine.
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
@@ -231,7 +236,7 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
       key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin,
                         e.direct, e.diffuse, e.glossy, alpha, o.time);
       cost = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
-             std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy));
+             std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy)) * frames_rendered(o);
     }
     auto [it, added] = index.emplace(key, groups.size());
     if (added) groups.push_back({key});

@@ -1,6 +1,6 @@
 // Sharded plans and merged results without a device: --shard K/N parsing, the partition
-// (deterministic, balanced by pixels x VPL slots, one shard per exact reference) and merge's
-// checks (same plan and build, no duplicate, missing configurations listed).
+// (deterministic, balanced by pixels x VPL slots x frames, one shard per exact reference) and
+// merge's checks (same plan and build, no duplicate, missing configurations listed).
 #include "error.h"
 #include "merge.h"
 #include "sweep.h"
@@ -19,10 +19,11 @@ namespace fs = std::filesystem;
 
 static std::vector<RunOptions> expand(const std::string& text) { return expand_plan(json::parse(text), "plan.json"); }
 
-// Pixels x VPL slots of one run, from the plan's explicit resolution and RSM.
+// Pixels x VPL slots x frames (warmup, timed, stats) of one run, from the plan's resolution and RSM.
 static uint64_t cost(const RunOptions& o) {
   Effects e = effects_for(load_scene(o.scene), o);
-  return uint64_t(*o.width) * uint64_t(*o.height) * uint64_t(*o.rsm) * uint64_t(*o.rsm) * (e.diffuse + e.glossy);
+  return uint64_t(*o.width) * uint64_t(*o.height) * uint64_t(*o.rsm) * uint64_t(*o.rsm) * (e.diffuse + e.glossy) *
+         uint64_t(o.warmup + o.frames + 1);
 }
 
 static const char* kManyGroups = R"({"scenes": ["cornell-box", "glossy-ring"], "backends": ["unculled", "tiled"],

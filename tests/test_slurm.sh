@@ -100,7 +100,7 @@ out=$tmp/slurm
 "$root/scripts/sweep-slurm" "$plan" --out "$out" --shards 3 --retries 1 --slcbench "$slcbench" \
   -- --device llvmpipe >"$tmp/sweep-slurm.log" 2>&1 &
 sweeper=$!
-runs() { "$python" -c 'import json, sys; print(len(json.load(open(sys.argv[1]))["runs"]))' "$1" 2>/dev/null || echo 0; }
+runs() { local n; n=$(grep -c '"config_id":' "$1" 2>/dev/null); echo "${n:-0}"; }  # records in a results file
 shard=$out/shards/1-of-3.json
 for ((i = 0; i < 600 && $(runs "$shard") < 1; i++)); do sleep 0.2; done
 task=$(squeue -h -t RUNNING -o '%i' | grep '_1$' || true)
