@@ -20,7 +20,7 @@ tmp=$(mktemp -d /tmp/slc-slurm.XXXXXX)
 daemons=() sweeper=""
 cleanup() {
   set +e
-  [ -n "$sweeper" ] && kill "$sweeper" 2>/dev/null
+  [ -n "$sweeper" ] && kill "$sweeper" 2>/dev/null && wait "$sweeper"  # it cancels its job
   if [ -f "$tmp/slurm.conf" ] && ((${#daemons[@]} == 3)); then
     scancel --quiet --user root  # jobs of this private cluster only (SLURM_CONF)
     for ((i = 0; i < 60 && $(squeue -h 2>/dev/null | wc -l) > 0; i++)); do sleep 0.5; done
