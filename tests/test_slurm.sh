@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/sweep-slurm on a real Slurm: a single-node cluster on this machine (Debian's slurmctld
-# and slurmd, munged with a fresh key, slurm.conf generated in a temporary folder, no systemd)
-# runs PLAN as 3 shards on lavapipe. The merged file must equal a single-machine sweep in every
+# and slurmd, munged with a fresh key, slurm.conf generated in a temporary folder, no systemd,
+# one stand-in GPU) runs PLAN as 3 shards on lavapipe. The merged file must equal a single-machine sweep in every
 # count and error (times, images and devices aside), and a task cancelled in the middle of its
 # shard must be resubmitted and go on from its resume point (its finished runs kept as they were).
 #   tests/test_slurm.sh SLCBENCH PLAN PYTHON
@@ -80,9 +80,13 @@ MpiDefault=none
 AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
-NodeName=$node NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
+GresTypes=gpu
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$(nproc) Gres=gpu:1 State=UNKNOWN
 PartitionName=slc Nodes=$node Default=YES MaxTime=INFINITE State=UP
 EOF
+# One stand-in GPU (a gres backed by /dev/null), so that sweep-slurm takes a GPU cluster's path
+# (--gres gpu:1 per task); slcbench measures on lavapipe all the same.
+echo "NodeName=$node Name=gpu File=/dev/null" >"$tmp/gres.conf"
 export SLURM_CONF=$tmp/slurm.conf
 for ((i = 0; i < 50; i++)); do [ -S "$tmp/munge.socket" ] && break; sleep 0.1; done
 slurmctld -D -i >"$tmp/slurmctld.out" 2>&1 &
@@ -115,6 +119,7 @@ sweeper=""
 cat "$tmp/sweep-slurm.log"
 ((rc == 0)) || fail "sweep-slurm exited $rc"
 grep -q "resubmitting shard(s) 1 " "$tmp/sweep-slurm.log" || fail "the cancelled shard was not resubmitted"
+grep -q "shard(s) 1,2,3 of 3, --gres gpu:1" "$tmp/sweep-slurm.log" || fail "the tasks did not ask for a GPU each"
 t2=$(date +%s)
 
 "$python" - "$tmp/single/results.json" "$out/results.json" "$tmp/cancelled.json" "$shard" <<'EOF'
