@@ -3,6 +3,7 @@
 #include "images.h"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fmt/core.h>
 #include <fstream>
@@ -72,6 +73,8 @@ std::string reference_key(const Device& device, const Scene& scene, const FrameS
 }
 
 static std::string reference_cache_folder;
+static ReferenceTime spent;
+ReferenceTime reference_time() { return spent; }
 void set_reference_cache(const std::string& folder) { reference_cache_folder = folder; }
 
 static std::string read_text(const std::string& path) {
@@ -105,7 +108,13 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
     r.indirect = read_exr(stem + "_indirect.exr", w, h);
     r.final_image = read_exr(stem + "_final.exr", w, h);
   } else {
+    auto start = std::chrono::steady_clock::now();
     r = render(device, scene, s, effects, "reference", {}, 1, 0, {}, false);
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    spent.rendered += 1, spent.seconds += seconds;
+    spent.work += double(s.width) * s.height * double(vpl_slots(s, effects)) / (s.interleave * s.interleave);
+    fmt::print(stderr, "  reference {} {}x{} rsm {} interleave {}: {:.1f} s\n", scene.name, s.width, s.height, s.rsm,
+               s.interleave, seconds);
     if (!stem.empty()) {
       write_exr(stem + "_indirect.exr", s.width, s.height, r.indirect);
       write_exr(stem + "_final.exr", s.width, s.height, r.final_image);

@@ -17,6 +17,14 @@ std::string reference_key(const Device& device, const Scene& scene, const FrameS
 // file matches the configuration's key exactly; files are written to temporaries and renamed,
 // so several processes may share the folder.
 void set_reference_cache(const std::string& folder);
+// What rendering references has cost so far in this process (cached ones cost nothing): WORK is
+// their pixels x VPL slots, for an estimate of the ones still to come.
+struct ReferenceTime {
+  int rendered = 0;
+  double seconds = 0, work = 0;
+};
+ReferenceTime reference_time();
+
 // The exact reference of a configuration; SETTINGS' seed, delta and bound type do not matter.
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings settings, const Effects& effects);
 

@@ -258,6 +258,37 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
   return shard;
 }
 
+// The exact references a run renders (the exact one, and the interleaved one when N > 1), by a
+// signature of what they depend on in the plan; the key of reference_cache.h needs the device.
+static std::vector<std::string> reference_signatures(const RunOptions& o) {
+  if (!o.errors) return {};
+  auto opt = [](const auto& v) { return v ? fmt::format("{}", *v) : std::string("scene"); };
+  std::string base = fmt::format("{}|{}x{}|rsm{}|dmin{}|alpha{}|{}|t{}", o.scene, opt(o.width), opt(o.height),
+                                 opt(o.rsm), opt(o.dmin), opt(o.alpha), o.effects, o.time);
+  std::vector<std::string> out{base + "|n1"};
+  if (o.interleave.value_or(2) != 1) out.push_back(base + "|n" + opt(o.interleave));
+  return out;
+}
+
+// Pixels x VPL slots (/ N^2 when interleaved) of every reference the runs MINE need.
+static std::map<std::string, double> pending_references(const std::vector<RunOptions>& runs,
+                                                        const std::vector<size_t>& mine) {
+  std::map<std::string, double> work;
+  std::map<std::string, Scene> scenes;
+  for (size_t i : mine) {
+    const RunOptions& o = runs[i];
+    std::vector<std::string> keys = reference_signatures(o);
+    if (keys.empty()) continue;
+    if (!scenes.count(o.scene)) scenes.emplace(o.scene, load_scene(o.scene, o.assets));  // checked before the sweep
+    const Scene& scene = scenes.at(o.scene);
+    FrameSettings f = frame_settings(scene, o);
+    double slots = double(vpl_slots(f, effects_for(scene, o))), pixels = double(f.width) * f.height;
+    work[keys[0]] = pixels * slots;
+    if (keys.size() > 1) work[keys[1]] = pixels * slots / (f.interleave * f.interleave);
+  }
+  return work;
+}
+
 json shard_json(const Shard& s) { return {{"index", s.index}, {"count", s.count}}; }
 
 int sweep(Device& device, const SweepOptions& s) {
@@ -290,14 +321,23 @@ int sweep(Device& device, const SweepOptions& s) {
   int failed = 0;
   auto start = std::chrono::steady_clock::now();
   size_t ran = 0, todo = 0;
-  for (size_t i = 0; i < runs.size(); ++i) todo += shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]));
-  for (size_t i = 0; i < runs.size(); ++i) {
+  std::vector<size_t> mine;
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
+  std::map<std::string, double> pending = pending_references(runs, mine);  // signature -> pixels x slots
+  for (size_t i : mine) {
     RunOptions o = runs[i];
     std::string id = config_id(o);
-    if (shard_of[i] != s.shard.index - 1 || done.count(id)) continue;
+    // ETA: the runs' own time per run, plus the references still to render at the rate of those
+    // rendered so far (none rendered yet: cached, or not known yet).
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    double eta = ran ? elapsed / double(ran) * double(todo - ran) : 0;
-    fmt::print(stderr, "[{}/{}] {}  elapsed {:.0f}s  ETA {:.0f}s\n", ran + 1, todo, id, elapsed, eta);
+    ReferenceTime refs = reference_time();
+    double own = ran ? (elapsed - refs.seconds) / double(ran) * double(todo - ran) : 0, left = 0;
+    for (auto& [key, work] : pending) left += work;
+    double eta = own + (refs.work > 0 ? left * refs.seconds / refs.work : 0);
+    fmt::print(stderr, "[{}/{}] {}  elapsed {:.0f}s  ETA {:.0f}s{}\n", ran + 1, todo, id, elapsed, eta,
+               refs.work > 0 || pending.empty() ? "" : " + references");
+    for (auto& key : reference_signatures(o)) pending.erase(key);
     o.images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
     json record;
     try {
