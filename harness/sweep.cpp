@@ -206,9 +206,10 @@ static uint64_t frames_rendered(const RunOptions& o) {
 
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
 // dmin, effects, alpha and instant) form one group, so no two shards render the same reference.
-// A group's cost is its runs' pixels x VPL slots x frames; groups go, costliest first, to the least loaded
-// shard (longest-processing-time first). Integer costs, ties broken by key: the same plan and N
-// give the same shards on every machine.
+// A group's cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames
+// / interleave^2 (a pixel sees one subset), and its exact reference once. Groups go, costliest
+// first, to the least loaded shard (longest-processing-time first). Integer costs, ties broken by
+// key: the same plan and N give the same shards on every machine.
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
   struct Group {
     std::string key;
@@ -229,17 +230,19 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
     }
     std::string alpha = o.alpha ? fmt::format("{}", *o.alpha) : "scene";
     std::string key = "unloadable|" + o.scene + "|" + alpha;
-    uint64_t cost = 1;
+    uint64_t cost = 1, reference = 0;
     if (const auto& scene = scenes[o.scene]) {
       FrameSettings s = frame_settings(*scene, o);
       Effects e = effects_for(*scene, o);
       key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin,
                         e.direct, e.diffuse, e.glossy, alpha, o.time);
-      cost = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
-             std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy)) * frames_rendered(o);
+      uint64_t pairs = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
+                       std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy));
+      cost = std::max<uint64_t>(1, pairs * frames_rendered(o) / uint64_t(s.interleave * s.interleave));
+      reference = o.errors ? pairs : 0;
     }
     auto [it, added] = index.emplace(key, groups.size());
-    if (added) groups.push_back({key});
+    if (added) groups.push_back({key, reference});
     groups[it->second].cost += cost;
     groups[it->second].runs.push_back(i);
   }

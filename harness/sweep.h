@@ -29,8 +29,9 @@ std::string plan_hash(const nlohmann::json& plan);
 // "K/N" with integers 1 <= K <= N; else slc::Error naming --shard and the text.
 Shard parse_shard(const std::string& text);
 nlohmann::json shard_json(const Shard& shard);
-// The shard (0-based, < COUNT) of every run: deterministic, balanced by estimated cost
-// (pixels x VPL slots x frames rendered), and the runs that share an exact reference in one shard.
+// The shard (0-based, < COUNT) of every run: deterministic, balanced by estimated cost (pixels x
+// VPL slots x frames / interleave^2, and each exact reference once), and the runs that share an
+// exact reference in one shard.
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count);
 
 // Runs the plan (the runs of options.shard); returns the number of runs that failed.

@@ -19,16 +19,20 @@ namespace fs = std::filesystem;
 
 static std::vector<RunOptions> expand(const std::string& text) { return expand_plan(json::parse(text), "plan.json"); }
 
-// Pixels x VPL slots x frames (warmup, timed, stats) of one run, from the plan's resolution and RSM.
-static uint64_t cost(const RunOptions& o) {
+// Pixels x VPL slots of one run's frame, from the plan's resolution and RSM.
+static uint64_t pairs(const RunOptions& o) {
   Effects e = effects_for(load_scene(o.scene), o);
-  return uint64_t(*o.width) * uint64_t(*o.height) * uint64_t(*o.rsm) * uint64_t(*o.rsm) * (e.diffuse + e.glossy) *
-         uint64_t(o.warmup + o.frames + 1);
+  return uint64_t(*o.width) * uint64_t(*o.height) * uint64_t(*o.rsm) * uint64_t(*o.rsm) * (e.diffuse + e.glossy);
+}
+// The pairs a run evaluates in its warmup, timed and stats frames, each pixel seeing one subset.
+static uint64_t cost(const RunOptions& o) {
+  int n = *o.interleave;
+  return pairs(o) * uint64_t(o.warmup + o.frames + 1) / uint64_t(n * n);
 }
 
 static const char* kManyGroups = R"({"scenes": ["cornell-box", "glossy-ring"], "backends": ["unculled", "tiled"],
   "resolutions": ["64x48", "160x90", "320x180"], "rsm": [16, 32, 48], "bounds": ["ellipsoid", "sphere"],
-  "error_bounds": [1e-3, 1e-4]})";
+  "error_bounds": [1e-3, 1e-4], "interleave": [1, 4]})";
 
 TEST(Shard, ParsesKOfNAndRefusesAnythingElse) {
   Shard s = parse_shard("2/8");
@@ -85,14 +89,20 @@ TEST(Shard, RunsThatShareAnExactReferenceShareAShard) {
 
 TEST(Shard, LoadsDifferByAtMostTheCostliestReferenceGroup) {
   std::vector<RunOptions> runs = expand(kManyGroups);
-  std::map<std::string, uint64_t> group_cost;
-  for (auto& o : runs) group_cost[fmt::format("{}|{}x{}|{}", o.scene, *o.width, *o.height, *o.rsm)] += cost(o);
+  std::map<std::string, uint64_t> group_cost;  // its runs' and its exact reference's
+  std::map<std::string, size_t> first_run;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const RunOptions& o = runs[i];
+    std::string key = fmt::format("{}|{}x{}|{}", o.scene, *o.width, *o.height, *o.rsm);
+    if (first_run.emplace(key, i).second) group_cost[key] += pairs(o);
+    group_cost[key] += cost(o);
+  }
   uint64_t costliest = 0, total = 0;
   for (auto& [key, c] : group_cost) costliest = std::max(costliest, c), total += c;
   for (int n : {2, 3, 4, 6}) {
     std::vector<uint64_t> load(size_t(n), 0);
     std::vector<int> shard = assign_shards(runs, n);
-    for (size_t i = 0; i < runs.size(); ++i) load[size_t(shard[i])] += cost(runs[i]);
+    for (auto& [key, c] : group_cost) load[size_t(shard[first_run[key]])] += c;
     auto [least, most] = std::minmax_element(load.begin(), load.end());
     EXPECT_LE(*most - *least, costliest) << n << " shards";
     EXPECT_LE(*most, total / uint64_t(n) + costliest) << n << " shards";
