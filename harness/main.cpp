@@ -1,6 +1,7 @@
 // slcbench: devices | run | sweep | merge. Every error ends in one message and a non-zero exit,
 // with no partial output left behind.
 #include "error.h"
+#include "record.h"
 #include "images.h"
 #include "merge.h"
 #include "run.h"

@@ -1,6 +1,6 @@
 #include "options.h"
 #include "error.h"
-#include "run.h"
+#include "render.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,180 +1,15 @@
 #include "run.h"
 #include "error.h"
-#include "reference_cache.h"
 #include "images.h"
-#include "metrics.h"
-#include "slc_math.h"
+#include "record.h"
+#include "reference_cache.h"
 
-#include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <ctime>
 #include <fmt/core.h>
 
 namespace slc {
 
 using nlohmann::json;
-
-static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
-  const float* p = static_cast<const float*>(b.data);
-  return std::vector<float>(p, p + pixels * 4);
-}
-
-void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer, bool stats) {
-  VkCommandBuffer cmd = begin_commands(device);
-  timer_reset(cmd, timer);
-  record_front(cmd, f, timer);
-  if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
-  backend.record(cmd, frame_inputs(f), timer, stats);
-  record_resolve(cmd, f, timer);
-  submit_and_wait(device);
-}
-
-uint32_t frame_seed(uint32_t seed, int k) {
-  return k == 0 ? seed : pcg_hash(pcg_hash(seed) ^ pcg_hash(uint32_t(k) + 0x9e3779b9u));
-}
-
-void check_frames(int frames, int warmup, double time, double step) {
-  if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
-  if (warmup < 0) throw Error(fmt::format("--warmup: {}: must be >= 0", warmup));
-  if (!std::isfinite(time)) throw Error(fmt::format("--time: {}: must be finite", time));
-  if (!(step >= 0) || !std::isfinite(step)) throw Error(fmt::format("--time-step: {}: must be >= 0 and finite", step));
-}
-
-Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                const std::string& backend_name, const BackendOptions& options, int frames, int warmup,
-                const Timeline& timeline, bool stats) {
-  check_frames(frames, warmup, timeline.time, timeline.step);
-  bool animated = scene.animation.has_value(), moving = animates_meshes(scene);
-  auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
-  Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, effects);
-  Rendered r;
-  GpuTimer timer;
-  try {
-    std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
-    timer = create_timer(device, 64);
-    size_t pixels = size_t(settings.width) * settings.height;
-    auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
-    // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
-    auto prepare = [&](int k) {
-      uint32_t seed = frame_seed(settings.seed, k);
-      if (!animated) return set_frame(f, scene, seed);
-      Scene posed = scene_at(scene, instant(k));
-      set_frame(f, posed, seed);
-      if (moving) set_vertices(f, posed.vertices);
-    };
-    // Per-pixel counts of the stats frame just rendered; IMAGES: the count images too.
-    auto count = [&](CountImages* images) {
-      return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
-                        settings.width, settings.height, f.layout, images);
-    };
-    for (int i = 0; i < warmup + frames; ++i) {
-      int k = std::max(i - warmup, 0);
-      prepare(k);
-      frame(false);
-      if (i < warmup) continue;
-      std::map<std::string, double> times;
-      r.passes.clear();
-      for (auto& [name, ms] : timer_read(device, timer)) {
-        if (!times.count(name)) r.passes.push_back(name);
-        times[name] += ms;
-      }
-      r.frame_times.push_back(times);
-      FrameRecord rec{instant(k), frame_seed(settings.seed, k), read_counts(f)};
-      if (k == 0) {
-        r.direct = read_rgba(f.direct, pixels);
-        r.indirect = read_rgba(f.indirect, pixels);
-        r.final_image = read_rgba(f.final_image, pixels);
-        r.vpls = rec.vpls;
-      }
-      if (timeline.on_frame) timeline.on_frame(k, f);
-      if (timeline.per_frame_stats) {
-        frame(true);
-        rec.stats = count(nullptr);
-      }
-      r.frames.push_back(rec);
-    }
-    r.pipelines = f.pipelines;
-    r.report = backend->report();
-    if (stats) {  // the stats frame renders frame 0 again: its counts match its image
-      prepare(0);
-      frame(true);
-      r.stats = count(&r.counts);
-      r.report = backend->report();
-    }
-    r.backend_memory = backend->memory_bytes();
-    r.frontend_memory = frontend_memory_bytes(f);
-    destroy_timer(device, timer);
-  } catch (...) {
-    destroy_timer(device, timer);
-    destroy_frontend(f);
-    throw;
-  }
-  destroy_frontend(f);
-  return r;
-}
-
-json device_json(const Device& d) {
-  const DeviceInfo& i = d.info;
-  return {{"name", i.name},
-          {"type", i.type},
-          {"driver", i.driver},
-          {"api_version", fmt::format("{}.{}.{}", VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version),
-                                      VK_API_VERSION_PATCH(i.api_version))},
-          {"index", i.index},
-          {"timestamps", i.timestamps},
-          {"geometry_shader", i.geometry_shader},
-          {"conservative_rasterization", i.conservative_raster},
-          {"shared_memory_bytes", i.shared_memory},
-          {"subgroup_size", i.subgroup_size},
-          {"max_storage_buffer_range", i.max_storage_buffer_range},
-          {"device_local_bytes", i.device_local_bytes}};
-}
-
-extern const char* const kBuildCommit;  // build_commit.cpp, generated at build time
-
-
-json results_header(const Device& device) {
-  char stamp[32];
-  std::time_t now = std::time(nullptr);
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-#ifdef NDEBUG
-  const char* build = "Release";
-#else
-  const char* build = "Debug";
-#endif
-  return {{"schema_version", 1},
-          {"tool", {{"name", "slcbench"}, {"git_commit", kBuildCommit}, {"build_type", build}}},
-          {"created", stamp},
-          {"device", device_json(device)},
-          {"runs", json::array()}};
-}
-
-static json error_json(const ImageError& e) {
-  return {{"rmse", e.rmse}, {"rel_mse", e.rel_mse}, {"mean_rel_bias", e.mean_rel_bias}, {"max_abs", e.max_abs}};
-}
-
-// VPLs per pixel of both lobes together, and of each lobe (0 where the run has none).
-static json stats_json(const VplStats& s) {
-  auto lobe = [](const LobeStats& l) {
-    return json{{"vpls_per_pixel", l.vpls_per_pixel}, {"fp_vpls_per_pixel", l.fp_vpls_per_pixel}};
-  };
-  json out = lobe(s.all);
-  out["covered_pixels"] = s.covered_pixels;
-  out["diffuse"] = lobe(s.diffuse);
-  out["glossy"] = lobe(s.glossy);
-  return out;
-}
-
-static json time_stats(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
-}
 
 // Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...
 static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects, const std::string& backend,
@@ -195,7 +30,6 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
   return out;
 }
 
-static const std::vector<std::string> kFrontPasses{"upload", "gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
 
 void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
@@ -248,74 +82,11 @@ std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<Pendi
         running_rmse.push_back(number(image_error(mean, ref->indirect).rmse));
       };
     Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
-    json run;
-    run["scene"] = scene.name;
-    run["scene_path"] = scene.path;
-    run["backend"] = name;
-    run["status"] = r.report.value("status", std::string("ok"));
-    std::vector<std::string> effect_names;
-    if (effects.direct) effect_names.push_back("direct");
-    if (effects.diffuse) effect_names.push_back("diffuse");
-    if (effects.glossy) effect_names.push_back("glossy");
-    run["parameters"] = {{"width", settings.width}, {"height", settings.height}, {"rsm", settings.rsm},
-                         {"interleave", settings.interleave}, {"error_bound", settings.delta},
-                         {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
-                         {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
-                         {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
-                         {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
-                         {"cluster_slices", o.backend.cluster_slices}, {"node_buffer", o.backend.node_buffer},
-                         {"conservative", o.backend.conservative}, {"tile_units", "sub-image pixels"},
-                         {"time", o.time}, {"time_step", step},
-                         {"per_frame_stats", o.per_frame_stats}};
-    if (scene.animation) {
-      json targets = json::array();
-      for (const Track& t : scene.animation->tracks) targets.push_back(t.name);
-      run["animation"] = {{"duration", scene.animation->duration}, {"frame_step", scene.animation->frame_step},
-                          {"targets", targets}};
-    }
-    run["passes"] = r.passes;
-    run["pipelines"] = r.pipelines;
-    json times = json::object();
-    std::vector<double> frame_total, backend_total;
-    for (auto& pass : r.passes) {
-      std::vector<double> v;
-      for (auto& t : r.frame_times) v.push_back(t.at(pass));
-      times[pass] = time_stats(v);
-    }
-    for (auto& t : r.frame_times) {
-      double all = 0, own = 0;
-      for (auto& [pass, ms] : t) {
-        all += ms;
-        if (std::find(kFrontPasses.begin(), kFrontPasses.end(), pass) == kFrontPasses.end()) own += ms;
-      }
-      frame_total.push_back(all), backend_total.push_back(own);
-    }
-    times["frame"] = time_stats(frame_total);
-    times["backend"] = time_stats(backend_total);
-    run["times_ms"] = times;
-    run["frame_times_ms"] = frame_total;
-    json frames = json::array();
-    for (size_t k = 0; k < r.frames.size(); ++k) {
-      const FrameRecord& fr = r.frames[k];
-      json t(r.frame_times[k]);
-      t["frame"] = frame_total[k], t["backend"] = backend_total[k];
-      json rec = {{"time", fr.time}, {"seed", fr.seed}, {"times_ms", t},
-                  {"vpls", {{"generated", fr.vpls.vpls}, {"diffuse", fr.vpls.diffuse}, {"glossy", fr.vpls.glossy},
-                            {"texels_dropped", fr.vpls.texels_dropped}}}};
-      if (fr.stats) rec["stats"] = stats_json(*fr.stats);
-      frames.push_back(rec);
-    }
-    run["frames"] = frames;
+    json run = run_record(scene, settings, effects, o, step, name, r);
     if (!flicker.empty()) {
       run["temporal"] = {{"flicker", flicker}};
       if (ref) run["temporal"]["running_mean_rmse"] = running_rmse;
     }
-    run["vpls"] = {{"generated", r.vpls.vpls}, {"diffuse", r.vpls.diffuse}, {"glossy", r.vpls.glossy},
-                   {"texels_dropped", r.vpls.texels_dropped}, {"slots", effects.diffuse || effects.glossy ? vpl_slots(settings, effects) : 0}};
-    run["stats"] = stats_json(r.stats);
-    run["memory_bytes"] = {{"frontend", r.frontend_memory}, {"backend", r.backend_memory}};
-    run["backend_report"] = r.report;
-
     std::string stem = o.images.empty() ? "" : o.images + "/" + scene.name + "_" + name;
     json paths = json::object();
     auto add = [&](const std::string& kind, const std::vector<float>& image) {

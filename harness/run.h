@@ -1,69 +1,15 @@
-// One configuration rendered by one or more backends on the same frames: timings, counts,
-// error against the exact reference, images and the results record.
+// The orchestrator: one configuration rendered by one or more backends on the same frames, with
+// the error against the exact reference, the images and one results record per backend.
 #pragma once
-#include "backend.h"
-#include "frontend.h"
-#include "metrics.h"
 #include "options.h"
-#include "scene.h"
-#include "vk.h"
+#include "render.h"
 
-#include <functional>
-#include <map>
-#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 namespace slc {
 
-// The instants a render covers: timed frame k is at time + k * step with seed
-// frame_seed(seed, k); warmup frames render frame 0. Frame 0 is the run's record frame: its
-// images, VPL counts and stats frame are what Rendered (and the results record) hold.
-struct Timeline {
-  double time = 0, step = 0;
-  bool per_frame_stats = false;
-  // Called after each timed frame k with its images in the front end's host-visible buffers.
-  std::function<void(int k, const Frontend& frontend)> on_frame;
-};
-
-// Seed of xi in timed frame K: SEED itself for frame 0, a PCG-hash mix of (SEED, K) after it.
-uint32_t frame_seed(uint32_t seed, int k);
-
-struct FrameRecord {  // one timed frame
-  double time = 0;
-  uint32_t seed = 0;
-  VplCounts vpls;
-  std::optional<VplStats> stats;  // Timeline::per_frame_stats only
-};
-
-// Rendered output of one backend on one configuration (screen layout, RGBA, A = coverage).
-struct Rendered {
-  std::vector<float> direct, indirect, final_image;
-  CountImages counts;  // of the stats frame
-  std::vector<std::map<std::string, double>> frame_times;  // per timed frame: pass -> ms
-  std::vector<FrameRecord> frames;                         // per timed frame, same order
-  std::vector<std::string> passes;     // timed passes, in order
-  std::vector<std::string> pipelines;  // created by the front end (Frontend::pipelines)
-  VplCounts vpls;
-  VplStats stats;
-  uint64_t backend_memory = 0, frontend_memory = 0;
-  nlohmann::json report;
-};
-
-// Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.
-void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer& timer, bool stats);
-
-// Throws slc::Error naming the option of a bad frame count or instant.
-void check_frames(int frames, int warmup, double time, double step);
-
-// Renders WARMUP + FRAMES timed frames along TIMELINE and, with STATS, one stats frame of frame 0. An animated scene is posed anew every frame (scene_at).
-Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                const std::string& backend, const BackendOptions& options, int frames, int warmup,
-                const Timeline& timeline = {}, bool stats = true);
-
-nlohmann::json device_json(const Device& device);
-nlohmann::json results_header(const Device& device);
 // Runs every backend of OPTIONS on the same configuration; one record per backend.
 // Images are written when every backend has rendered; with PENDING they are appended there
 // instead, for the caller to write once all of its work has succeeded.

@@ -1,5 +1,6 @@
 #include "sweep.h"
 #include "error.h"
+#include "record.h"
 #include "images.h"
 #include "reference_cache.h"
 

@@ -1,0 +1,140 @@
+#include "record.h"
+
+#include <algorithm>
+#include <ctime>
+#include <fmt/core.h>
+
+namespace slc {
+
+using nlohmann::json;
+
+json device_json(const Device& d) {
+  const DeviceInfo& i = d.info;
+  return {{"name", i.name},
+          {"type", i.type},
+          {"driver", i.driver},
+          {"api_version", fmt::format("{}.{}.{}", VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version),
+                                      VK_API_VERSION_PATCH(i.api_version))},
+          {"index", i.index},
+          {"timestamps", i.timestamps},
+          {"geometry_shader", i.geometry_shader},
+          {"conservative_rasterization", i.conservative_raster},
+          {"shared_memory_bytes", i.shared_memory},
+          {"subgroup_size", i.subgroup_size},
+          {"max_storage_buffer_range", i.max_storage_buffer_range},
+          {"device_local_bytes", i.device_local_bytes}};
+}
+
+extern const char* const kBuildCommit;  // build_commit.cpp, generated at build time
+
+
+json results_header(const Device& device) {
+  char stamp[32];
+  std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+#ifdef NDEBUG
+  const char* build = "Release";
+#else
+  const char* build = "Debug";
+#endif
+  return {{"schema_version", 1},
+          {"tool", {{"name", "slcbench"}, {"git_commit", kBuildCommit}, {"build_type", build}}},
+          {"created", stamp},
+          {"device", device_json(device)},
+          {"runs", json::array()}};
+}
+
+json error_json(const ImageError& e) {
+  return {{"rmse", e.rmse}, {"rel_mse", e.rel_mse}, {"mean_rel_bias", e.mean_rel_bias}, {"max_abs", e.max_abs}};
+}
+
+// VPLs per pixel of both lobes together, and of each lobe (0 where the run has none).
+static json stats_json(const VplStats& s) {
+  auto lobe = [](const LobeStats& l) {
+    return json{{"vpls_per_pixel", l.vpls_per_pixel}, {"fp_vpls_per_pixel", l.fp_vpls_per_pixel}};
+  };
+  json out = lobe(s.all);
+  out["covered_pixels"] = s.covered_pixels;
+  out["diffuse"] = lobe(s.diffuse);
+  out["glossy"] = lobe(s.glossy);
+  return out;
+}
+
+static json time_stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
+}
+
+static const std::vector<std::string> kFrontPasses{"upload", "gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
+
+json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& o,
+                double step, const std::string& name, const Rendered& r) {
+  json run;
+  run["scene"] = scene.name;
+  run["scene_path"] = scene.path;
+  run["backend"] = name;
+  run["status"] = r.report.value("status", std::string("ok"));
+  std::vector<std::string> effect_names;
+  if (effects.direct) effect_names.push_back("direct");
+  if (effects.diffuse) effect_names.push_back("diffuse");
+  if (effects.glossy) effect_names.push_back("glossy");
+  run["parameters"] = {{"width", settings.width}, {"height", settings.height}, {"rsm", settings.rsm},
+                       {"interleave", settings.interleave}, {"error_bound", settings.delta},
+                       {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
+                       {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
+                       {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
+                       {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
+                       {"cluster_slices", o.backend.cluster_slices}, {"node_buffer", o.backend.node_buffer},
+                       {"conservative", o.backend.conservative}, {"tile_units", "sub-image pixels"},
+                       {"time", o.time}, {"time_step", step},
+                       {"per_frame_stats", o.per_frame_stats}};
+  if (scene.animation) {
+    json targets = json::array();
+    for (const Track& t : scene.animation->tracks) targets.push_back(t.name);
+    run["animation"] = {{"duration", scene.animation->duration}, {"frame_step", scene.animation->frame_step},
+                        {"targets", targets}};
+  }
+  run["passes"] = r.passes;
+  run["pipelines"] = r.pipelines;
+  json times = json::object();
+  std::vector<double> frame_total, backend_total;
+  for (auto& pass : r.passes) {
+    std::vector<double> v;
+    for (auto& t : r.frame_times) v.push_back(t.at(pass));
+    times[pass] = time_stats(v);
+  }
+  for (auto& t : r.frame_times) {
+    double all = 0, own = 0;
+    for (auto& [pass, ms] : t) {
+      all += ms;
+      if (std::find(kFrontPasses.begin(), kFrontPasses.end(), pass) == kFrontPasses.end()) own += ms;
+    }
+    frame_total.push_back(all), backend_total.push_back(own);
+  }
+  times["frame"] = time_stats(frame_total);
+  times["backend"] = time_stats(backend_total);
+  run["times_ms"] = times;
+  run["frame_times_ms"] = frame_total;
+  json frames = json::array();
+  for (size_t k = 0; k < r.frames.size(); ++k) {
+    const FrameRecord& fr = r.frames[k];
+    json t(r.frame_times[k]);
+    t["frame"] = frame_total[k], t["backend"] = backend_total[k];
+    json rec = {{"time", fr.time}, {"seed", fr.seed}, {"times_ms", t},
+                {"vpls", {{"generated", fr.vpls.vpls}, {"diffuse", fr.vpls.diffuse}, {"glossy", fr.vpls.glossy},
+                          {"texels_dropped", fr.vpls.texels_dropped}}}};
+    if (fr.stats) rec["stats"] = stats_json(*fr.stats);
+    frames.push_back(rec);
+  }
+  run["frames"] = frames;
+  run["vpls"] = {{"generated", r.vpls.vpls}, {"diffuse", r.vpls.diffuse}, {"glossy", r.vpls.glossy},
+                 {"texels_dropped", r.vpls.texels_dropped}, {"slots", effects.diffuse || effects.glossy ? vpl_slots(settings, effects) : 0}};
+  run["stats"] = stats_json(r.stats);
+  run["memory_bytes"] = {{"frontend", r.frontend_memory}, {"backend", r.backend_memory}};
+  run["backend_report"] = r.report;
+  return run;
+}
+
+} // namespace slc

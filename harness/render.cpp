@@ -1,0 +1,110 @@
+#include "render.h"
+#include "error.h"
+#include "slc_math.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/core.h>
+
+namespace slc {
+
+static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
+  const float* p = static_cast<const float*>(b.data);
+  return std::vector<float>(p, p + pixels * 4);
+}
+
+void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer, bool stats) {
+  VkCommandBuffer cmd = begin_commands(device);
+  timer_reset(cmd, timer);
+  record_front(cmd, f, timer);
+  if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
+  backend.record(cmd, frame_inputs(f), timer, stats);
+  record_resolve(cmd, f, timer);
+  submit_and_wait(device);
+}
+
+uint32_t frame_seed(uint32_t seed, int k) {
+  return k == 0 ? seed : pcg_hash(pcg_hash(seed) ^ pcg_hash(uint32_t(k) + 0x9e3779b9u));
+}
+
+void check_frames(int frames, int warmup, double time, double step) {
+  if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
+  if (warmup < 0) throw Error(fmt::format("--warmup: {}: must be >= 0", warmup));
+  if (!std::isfinite(time)) throw Error(fmt::format("--time: {}: must be finite", time));
+  if (!(step >= 0) || !std::isfinite(step)) throw Error(fmt::format("--time-step: {}: must be >= 0 and finite", step));
+}
+
+Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
+                const std::string& backend_name, const BackendOptions& options, int frames, int warmup,
+                const Timeline& timeline, bool stats) {
+  check_frames(frames, warmup, timeline.time, timeline.step);
+  bool animated = scene.animation.has_value(), moving = animates_meshes(scene);
+  auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
+  Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, effects);
+  Rendered r;
+  GpuTimer timer;
+  try {
+    std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
+    timer = create_timer(device, 64);
+    size_t pixels = size_t(settings.width) * settings.height;
+    auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
+    // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
+    auto prepare = [&](int k) {
+      uint32_t seed = frame_seed(settings.seed, k);
+      if (!animated) return set_frame(f, scene, seed);
+      Scene posed = scene_at(scene, instant(k));
+      set_frame(f, posed, seed);
+      if (moving) set_vertices(f, posed.vertices);
+    };
+    // Per-pixel counts of the stats frame just rendered; IMAGES: the count images too.
+    auto count = [&](CountImages* images) {
+      return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
+                        settings.width, settings.height, f.layout, images);
+    };
+    for (int i = 0; i < warmup + frames; ++i) {
+      int k = std::max(i - warmup, 0);
+      prepare(k);
+      frame(false);
+      if (i < warmup) continue;
+      std::map<std::string, double> times;
+      r.passes.clear();
+      for (auto& [name, ms] : timer_read(device, timer)) {
+        if (!times.count(name)) r.passes.push_back(name);
+        times[name] += ms;
+      }
+      r.frame_times.push_back(times);
+      FrameRecord rec{instant(k), frame_seed(settings.seed, k), read_counts(f)};
+      if (k == 0) {
+        r.direct = read_rgba(f.direct, pixels);
+        r.indirect = read_rgba(f.indirect, pixels);
+        r.final_image = read_rgba(f.final_image, pixels);
+        r.vpls = rec.vpls;
+      }
+      if (timeline.on_frame) timeline.on_frame(k, f);
+      if (timeline.per_frame_stats) {
+        frame(true);
+        rec.stats = count(nullptr);
+      }
+      r.frames.push_back(rec);
+    }
+    r.pipelines = f.pipelines;
+    r.report = backend->report();
+    if (stats) {  // the stats frame renders frame 0 again: its counts match its image
+      prepare(0);
+      frame(true);
+      r.stats = count(&r.counts);
+      r.report = backend->report();
+    }
+    r.backend_memory = backend->memory_bytes();
+    r.frontend_memory = frontend_memory_bytes(f);
+    destroy_timer(device, timer);
+  } catch (...) {
+    destroy_timer(device, timer);
+    destroy_frontend(f);
+    throw;
+  }
+  destroy_frontend(f);
+  return r;
+}
+
+} // namespace slc
