@@ -12,8 +12,9 @@ struct FrameInputs {
   const Buffer& frame;      // gpu::FrameData
   const Buffer& samples;    // gpu::GSample per shading pixel
   const Buffer& materials;  // gpu::Material
-  const Buffer& vpls;       // gpu::Vpl, packed subset-major
+  const Buffer& vpls;       // gpu::Vpl, packed subset-major; flux.w holds xi
   const Buffer& bounds;     // gpu::VplBounds per VPL
+  const Buffer& spheres;    // vec4 per VPL: view-space bounding sphere, centre xyz, w radius (< 0: a spheroid's)
   const Buffer& counts;     // uint: [0] VPLs; from SLC_COUNT_SUBSETS each subset's first VPL (config.h)
   const Buffer& shading;    // out: vec4 indirect per shading pixel
   const Buffer& stats;      // out in stats frames: uvec4 per shading pixel, VPLs tested and accepted per lobe
@@ -27,10 +28,9 @@ struct FrameLayout {  // sizes fixed for the life of a backend
 
 struct BackendOptions {
   // Tile sides are in shading-layout (sub-image) pixels for both: one covers N x side screen pixels.
-  uint32_t tile = 16;                  // tiled: tile side
+  uint32_t tile = 0;                   // tiled: tile side (0: default_tile, by the interleave)
   uint32_t cluster_tile = 16;          // clustered: froxel tile side (the same footprint as tiled's)
   uint32_t cluster_slices = 16;        // clustered: exponential depth slices
-  uint64_t node_buffer = 0;            // clustered: list nodes (0: sized from the VPL count)
   std::string conservative = "auto";   // clustered: ext | emulated | auto
 };
 

@@ -21,7 +21,7 @@ struct RasterPush {
 // Every buffer and image of the front end, for teardown and memory accounting alike.
 template <class F> static auto buffers(F& f) {  // F: Frontend or const Frontend
   return std::array{&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
-                    &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging};
+                    &f.spheres, &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging};
 }
 template <class F> static auto images(F& f) {
   return std::array{&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth};
@@ -43,6 +43,14 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   check_settings(s);
   if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
   const DeviceInfo& limits = device.info;
+  // The filter's groups: 16 x 16 pixels where their window's apron (depth, normal, light: 28 bytes
+  // a texel) fits in shared memory, else 8 x 8.
+  auto apron_bytes = [&](uint64_t side) { return (side + s.interleave - 1) * (side + s.interleave - 1) * 28; };
+  uint32_t resolve_side = apron_bytes(16) <= limits.shared_memory ? 16 : 8;
+  if (apron_bytes(resolve_side) > limits.shared_memory)
+    throw Error(fmt::format("--interleave: {}: the resolve filter's {} x {} window needs {} bytes of shared memory, "
+                            "device {} has {}", s.interleave, s.interleave, s.interleave, apron_bytes(8), limits.name,
+                            limits.shared_memory));
   if (uint32_t(std::max(s.width, s.height)) > limits.max_image_dimension)
     throw Error(fmt::format("--resolution: {}x{}: over the device's largest image side ({})", s.width, s.height,
                             limits.max_image_dimension));
@@ -84,6 +92,7 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
     f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
     f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
+    f.spheres = create_buffer(device, slots * sizeof(glm::vec4));
     f.counts = create_buffer(device, (SLC_COUNT_SUBSETS + n * n + 1) * sizeof(uint32_t), true);
     if (lobes > 0) f.compact_groups = create_buffer(device, groups(uint32_t(slots), SLC_COMPACT_THREADS) * sizeof(uint32_t));
     f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
@@ -113,12 +122,15 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
       f.compact_count = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {0});
       f.compact_scan = create_compute_pipeline(device, "vpl_compact_scan.comp", {kBuf, kBuf, kBuf}, 0);
       f.compact_scatter = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {1});
-      f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
+      f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0,
+                                             {effects.glossy});
       f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
                                              effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
     }
     f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", {kBuf, kImg, kImg, kBuf}, 0);
-    f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0);
+    f.resolve_side = resolve_side;
+    f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0,
+                                        {resolve_side, uint32_t(s.interleave)});
     f.pipelines.insert(f.pipelines.end(), {"interleave", "resolve"});
     if (effects.direct) {
       f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
@@ -285,7 +297,7 @@ void record_front(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
     pass_barrier(cmd);
 
     timer_begin(cmd, timer, "vpl_bounds");
-    bind(d, cmd, f.vpl_bounds, {f.frame, f.vpls, f.counts, f.bounds});
+    bind(d, cmd, f.vpl_bounds, {f.frame, f.vpls, f.counts, f.bounds, f.spheres});
     vkCmdDispatch(cmd, groups(l.vpl_slots, SLC_GROUP_1D), 1, 1);
     timer_end(cmd, timer);
   }
@@ -308,13 +320,13 @@ void record_resolve(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
   pass_barrier(cmd);
   timer_begin(cmd, timer, "resolve");
   bind(*f.device, cmd, f.resolve, {f.frame, f.samples, f.shading, f.direct, f.indirect, f.final_image});
-  vkCmdDispatch(cmd, groups(f.settings.width, SLC_GROUP_2D), groups(f.settings.height, SLC_GROUP_2D), 1);
+  vkCmdDispatch(cmd, groups(f.settings.width, f.resolve_side), groups(f.settings.height, f.resolve_side), 1);
   timer_end(cmd, timer);
   pass_barrier(cmd);
 }
 
 FrameInputs frame_inputs(const Frontend& f) {
-  return {f.frame, f.samples, f.materials, f.vpls, f.bounds, f.counts, f.shading, f.stats};
+  return {f.frame, f.samples, f.materials, f.vpls, f.bounds, f.spheres, f.counts, f.shading, f.stats};
 }
 
 VplCounts read_counts(const Frontend& f) {
@@ -356,6 +368,10 @@ template <class T> static std::vector<T> read_back(const Frontend& f, const Buff
 std::vector<gpu::Vpl> read_vpls(const Frontend& f) { return read_back<gpu::Vpl>(f, f.vpls, read_counts(f).vpls); }
 std::vector<gpu::VplBounds> read_bounds(const Frontend& f) {
   return read_back<gpu::VplBounds>(f, f.bounds, read_counts(f).vpls);
+}
+
+std::vector<glm::vec4> read_spheres(const Frontend& f) {
+  return read_back<glm::vec4>(f, f.spheres, read_counts(f).vpls);
 }
 std::vector<gpu::GSample> read_samples(const Frontend& f) {
   return read_back<gpu::GSample>(f, f.samples, size_t(f.layout.shading_width) * f.layout.shading_height);

@@ -28,11 +28,12 @@ struct Frontend {
   glm::vec3 camera_forward{0, 0, -1};
   uint32_t vertex_count = 0;
   Image gbuf_pos, gbuf_normal, gbuf_depth, rsm_pos, rsm_normal, rsm_depth;
-  Buffer frame, vertices, materials, candidates, vpls, counts, compact_groups, bounds, samples, shading, stats;
+  Buffer frame, vertices, materials, candidates, vpls, counts, compact_groups, bounds, spheres, samples, shading, stats;
   Buffer direct, indirect, final_image;  // screen layout, host visible
   Buffer vertex_staging;                 // animated meshes only: the next frame's vertices
   bool vertices_pending = false;         // record_front copies vertex_staging into vertices
   Pipeline raster, generate, compact_count, compact_scan, compact_scatter, vpl_bounds, interleave, resolve, direct_light;
+  uint32_t resolve_side = 8;  // the resolve filter's groups: side x side pixels
   // Names of the pipelines created, with their variant: passes of a disabled effect get none.
   std::vector<std::string> pipelines;
 };
@@ -73,6 +74,7 @@ uint32_t subset_generator(uint32_t subsets);
 // Copies of device-local buffers, for tests and oracles (waits for the device).
 std::vector<gpu::Vpl> read_vpls(const Frontend& frontend);
 std::vector<gpu::VplBounds> read_bounds(const Frontend& frontend);
+std::vector<glm::vec4> read_spheres(const Frontend& frontend);
 std::vector<gpu::GSample> read_samples(const Frontend& frontend);
 std::vector<glm::vec4> read_shading(const Frontend& frontend);
 uint64_t frontend_memory_bytes(const Frontend& frontend);

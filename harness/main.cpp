@@ -63,13 +63,14 @@ int main(int argc, char** argv) {
   run->add_option("--interleave", given.interleave, "N: N x N interleaved sampling, 1 turns it off (default: the scene's)");
   run->add_option("--alpha", given.alpha, "override the GGX alpha of every glossy material, in (0, 1]");
   run->add_option("--effects", o.effects, "comma list of direct, diffuse, glossy (default: what the scene's materials call for)");
-  run->add_option("--tile", o.backend.tile, "tiled: tile side in sub-image pixels (N x that in screen pixels)")
+  run->add_option("--tile", o.backend.tile,
+                  "tiled: tile side in sub-image pixels (N x that in screen pixels; 0: by the interleave, 8 at N >= 8, "
+                  "else 16)")
       ->capture_default_str();
   run->add_option("--cluster-tile", o.backend.cluster_tile,
                   "clustered: froxel tile side in sub-image pixels (N x that in screen pixels)")
       ->capture_default_str();
   run->add_option("--cluster-slices", o.backend.cluster_slices, "clustered: depth slices")->capture_default_str();
-  run->add_option("--node-buffer", o.backend.node_buffer, "clustered: list nodes (0: sized from the VPL count)");
   run->add_option("--conservative", o.backend.conservative, "clustered: ext | emulated | auto")->capture_default_str();
   run->add_option("--assets", o.assets, "folder with the scene assets (else SLC_ASSETS)");
   run->add_option("--device", device, "device index or name substring (default: a discrete GPU, else lavapipe)");

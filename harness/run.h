@@ -53,6 +53,9 @@ struct Rendered {
 
 // Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.
 void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer& timer, bool stats);
+// Does timed pass PASS count towards the backend's time: not a front-end pass, nor the copy of a
+// backend's result into the shading buffer.
+bool is_backend_pass(const std::string& pass);
 
 // Throws slc::Error naming the option of a bad frame count or instant.
 void check_frames(int frames, int warmup, double time, double step);

@@ -17,7 +17,7 @@ using nlohmann::json;
 static const std::set<std::string> kPlanKeys{"description", "scenes",      "backends", "error_bounds", "rsm",
                                              "alphas",      "ranges",      "bounds",   "resolutions",  "interleave",
                                              "seeds",       "bias_seeds",  "frames",   "warmup",       "tile",
-                                             "cluster_tile", "cluster_slices", "node_buffer", "errors",
+                                             "cluster_tile", "cluster_slices", "errors",
                                              "time",         "time_step",   "per_frame_stats"};
 
 template <class T> static std::vector<T> axis(const json& plan, const std::string& path, const char* key, std::vector<T> fallback) {
@@ -71,10 +71,9 @@ static std::vector<RunOptions> expand_product(const json& plan, const std::strin
   base.frames = integer(plan, path, "frames", 5, 1);
   base.warmup = integer(plan, path, "warmup", 1, 0);
   base.seeds = integer(plan, path, "bias_seeds", 1, 1);
-  base.backend.tile = uint32_t(integer(plan, path, "tile", 16, 1));
+  base.backend.tile = uint32_t(integer(plan, path, "tile", 0, 0));
   base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 16, 1));
   base.backend.cluster_slices = uint32_t(integer(plan, path, "cluster_slices", 16, 1));
-  base.backend.node_buffer = uint64_t(integer(plan, path, "node_buffer", 0, 0));
   if (plan.contains("errors")) {
     if (!plan["errors"].is_boolean()) throw Error(fmt::format("{}: errors: {}: must be true or false", path, plan["errors"].dump()));
     base.errors = plan["errors"].get<bool>();

@@ -61,7 +61,7 @@ struct Buffer {
   VkDeviceSize allocated = 0;  // of memory, in heap
   uint32_t heap = 0;
 };
-// Storage buffer (plus transfer, indirect and vertex use); HOST makes it mapped and coherent.
+// Storage buffer (plus transfer, indirect, vertex and index use); HOST makes it mapped and coherent.
 Buffer create_buffer(Device& device, VkDeviceSize size, bool host = false);
 // A device-local buffer holding SIZE bytes of DATA, copied through a staging buffer (waits).
 Buffer upload_buffer(Device& device, const void* data, VkDeviceSize size);
@@ -138,6 +138,8 @@ struct GpuTimer {
   std::vector<std::string> names;
   uint32_t capacity = 0;
 };
+// Enough for a frame whose backend works in many batches (clustered at interleave 1).
+constexpr uint32_t kFrameTimedPasses = 4096;
 GpuTimer create_timer(Device& device, uint32_t max_passes);
 void destroy_timer(Device& device, GpuTimer& timer);
 void timer_reset(VkCommandBuffer cmd, GpuTimer& timer);

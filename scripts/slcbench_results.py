@@ -79,8 +79,7 @@ METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
 # Parameters that do not change the problem a method solves: the method's own fields, the
 # error bound (the curve's parameter) and what only changes timing or extra outputs.
 NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "per_frame_stats",
-                                    "time_step", "tile", "cluster_tile", "cluster_slices", "node_buffer",
-                                    "conservative"}
+                                    "time_step", "tile", "cluster_tile", "cluster_slices", "conservative"}
 BACKEND_ORDER = ["tiled", "clustered", "splatting", "unculled", "reference"]
 CULLING = ("tiled", "clustered", "splatting")
 # Tokuyoshi & Harada 2017, tiled culling on a GTX 970, 1920x1080, 65536 VPLs, glossy VPLs.
@@ -470,7 +469,7 @@ def analyze(doc, targets=None):
                      f"{'...' if len(skipped) > 10 else ''})")
     bad = [i for i, r in runs if r.get("status") not in ("ok", None)]
     if bad:
-        notes.append(f"runs not ok (overflow or failed) left out: {bad[:10]}{'...' if len(bad) > 10 else ''}")
+        notes.append(f"runs not ok (failed) left out: {bad[:10]}{'...' if len(bad) > 10 else ''}")
     dev = doc.get("device", {})
     return {"version": ANALYSIS_VERSION,
             "device": f"{dev.get('name', '?')} ({dev.get('driver', '?')})",

@@ -1,10 +1,11 @@
 // Froxel grid of the clustered backend [Ortegren16]: per interleave sub-image, screen tiles of
 // T x T sub-image pixels times exponential depth slices between the camera's near and far planes.
+// A subset's VPLs are culled and shaded in batches of B; each cluster holds one bit mask over the
+// batch (B / 32 words), so its list is ordered by construction and cannot overflow.
 #ifndef SLC_CLUSTER_GLSL
 #define SLC_CLUSTER_GLSL
 #include "common.glsl"
 
-const uint CLUSTER_NONE = 0xffffffffu;  // empty list, untouched tile range
 // Relative widening of every depth bound before it becomes a slice: covers the float error of the
 // plane evaluation and of the shading point's view depth, so slice(bound) brackets slice(point).
 const float CLUSTER_DEPTH_MARGIN = 1e-4;
@@ -12,7 +13,8 @@ const float CLUSTER_DEPTH_MARGIN = 1e-4;
 // Mirrors ClusterPush in backends/clustered/clustered.cpp.
 struct ClusterPush {
   uvec4 grid;      // x tiles_x, y tiles_y (per sub-image), z slices, w tile side in sub-image pixels
-  uvec4 lists;     // x node capacity, y subset (raster draw), z clusters, w proxy triangles
+  uvec4 batch;     // x rank in its subset of the batch's first VPL, y batch size B, z words B / 32, w subsets N^2
+  uvec4 draw;      // x subset (raster draw), y proxy triangles, z 1 on the first batch, w 1 on the last
   vec4 viewport;   // raster draw: the subset's viewport (x, y, width, height) in tile pixels
 };
 

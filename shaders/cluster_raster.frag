@@ -1,7 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// One fragment per (triangle, tile) that the triangle touches. Front faces lower the nearest
-// slice of the VPL's tile, back faces raise the farthest (stored inverted, so both are atomicMin).
+// One fragment per (triangle, tile) that the triangle touches. A front face marks the VPL in the
+// start mask of the cluster of its nearest slice, a back face in the end mask of its farthest;
+// cluster_assign.comp turns the marks into the range between them.
 // The depth bound is the triangle's plane over the whole tile: 1 / depth is linear in screen
 // space, so over the tile it lies between its values at the corners, unless the plane turns
 // edge-on inside the tile; either way the triangle's own depth range also bounds it.
@@ -9,7 +10,8 @@
 layout(constant_id = 0) const uint EMULATED = 0;
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
-layout(binding = 4) buffer Ranges { uvec2 ranges[]; };  // per (VPL, tile): (nearest slice, slices - 1 - farthest)
+layout(binding = 4) buffer Starts { uint starts[]; };  // per cluster: B / 32 words, bit per VPL of the batch
+layout(binding = 5) buffer Ends { uint ends[]; };
 layout(push_constant) uniform Push { ClusterPush pc; };
 layout(location = 0) flat in vec4 f_plane;
 layout(location = 1) flat in vec4 f_info;
@@ -40,12 +42,12 @@ void main() {
     zlo = clamp(tmin, f_info.x, f_info.y);
     zhi = clamp(tmax, f_info.x, f_info.y);
   }
-  uint slices = pc.grid.z;
-  uint index = f_vpl * (pc.grid.x * pc.grid.y) + uint(tile.y) * pc.grid.x + uint(tile.x);
+  uint slices = pc.grid.z, bit = 1u << (f_vpl % 32u);
   if (f_info.z > 0.5) {
-    atomicMin(ranges[index].x, depth_slice(zlo * (1.0 - CLUSTER_DEPTH_MARGIN), frame.proj, slices));
+    uint k = depth_slice(zlo * (1.0 - CLUSTER_DEPTH_MARGIN), frame.proj, slices);
+    atomicOr(starts[cluster_index(pc.draw.x, uvec2(tile), k, pc.grid) * pc.batch.z + f_vpl / 32u], bit);
   } else {
-    uint far_slice = isnan(zhi) ? slices - 1u : depth_slice(zhi * (1.0 + CLUSTER_DEPTH_MARGIN), frame.proj, slices);
-    atomicMin(ranges[index].y, slices - 1u - far_slice);
+    uint k = isnan(zhi) ? slices - 1u : depth_slice(zhi * (1.0 + CLUSTER_DEPTH_MARGIN), frame.proj, slices);
+    atomicOr(ends[cluster_index(pc.draw.x, uvec2(tile), k, pc.grid) * pc.batch.z + f_vpl / 32u], bit);
   }
 }

@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// One instance per VPL of the draw's subset: the proxy polytope (it circumscribes the unit sphere)
+// One instance per VPL of the draw's batch of its subset: the proxy polytope (it circumscribes the unit sphere)
 // mapped onto the VPL's sphere or spheroid. Every vertex computes its whole triangle, so the
 // triangle's view-space plane, depth range and facing reach the fragment shader as flat values
 // with or without a geometry shader.
@@ -9,13 +9,13 @@
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Bounds { VplBounds bounds[]; };
 layout(binding = 2) readonly buffer Counts { uint counts[]; };
-// pc.lists.w triangles: 3 vertices each, then one unit-space plane (n, d) per triangle, d >= 1.
+// pc.draw.y triangles: 3 vertices each, then one unit-space plane (n, d) per triangle, d >= 1.
 layout(binding = 3) readonly buffer Mesh { vec4 mesh[]; };
 layout(push_constant) uniform Push { ClusterPush pc; };
 
 layout(location = 0) flat out vec4 v_plane;  // view space: n.p = d on the triangle (|n| ~ 1), outside n.p > d
 layout(location = 1) flat out vec4 v_info;   // x, y min and max view depth of the triangle, z 1 front-facing, w 1 valid
-layout(location = 2) flat out uint v_vpl;
+layout(location = 2) flat out uint v_vpl;    // rank in the batch: the VPL's bit in the cluster masks
 layout(location = 3) flat out vec4 v_box;    // written by the geometry shader of the emulation; unused here
 
 // Clip space with the far plane at infinity: clip z >= 0 iff view depth >= near, never z > w.
@@ -29,15 +29,14 @@ vec4 to_clip(vec3 p) {
 }
 
 void main() {
-  uint subset = SLC_COUNT_SUBSETS + pc.lists.y;
-  uint j = counts[subset] + uint(gl_InstanceIndex);
+  uint j = counts[SLC_COUNT_SUBSETS + pc.draw.x] + pc.batch.x + uint(gl_InstanceIndex);
   uint tri = uint(gl_VertexIndex) / 3u, corner = uint(gl_VertexIndex) % 3u;
-  v_vpl = j;
+  v_vpl = uint(gl_InstanceIndex);
   v_box = vec4(0.0);
   v_plane = vec4(0.0);
   v_info = vec4(0.0);
   gl_Position = vec4(0.0, 0.0, 2.0, 1.0);  // beyond the far side of the clip volume: culled
-  if (j >= counts[subset + 1]) return;
+  if (j >= counts[SLC_COUNT_SUBSETS + pc.draw.x + 1]) return;
   VplBounds b = bounds[j];
   if (!(b.sphere.w > 0.0)) return;  // reaches nothing
 
@@ -61,7 +60,7 @@ void main() {
     vec3 u = mesh[3u * tri + i].xyz;
     p[i] = c + (e0 * (sa * u.x) + e1 * (sb * u.y) + e2 * (sb * u.z));
   }
-  vec4 pu = mesh[3u * pc.lists.w + tri];
+  vec4 pu = mesh[3u * pc.draw.y + tri];
   vec3 np = e0 * (pu.x * sb / sa) + e1 * pu.y + e2 * pu.z;
   float d = pu.w * sb + dot(np, c);
   // The eye (the origin) sees the outer side iff 0 > d.

@@ -26,7 +26,7 @@ struct Vpl {
   vec4 pos;     // xyz position, w kind (SLC_KIND_*)
   vec4 normal;  // xyz unit normal, w GGX alpha (glossy)
   vec4 wi;      // xyz unit direction towards the primary light, w cos_i
-  vec4 flux;    // rgb: Phi * kd (diffuse) or Phi (glossy), w unused
+  vec4 flux;    // rgb: Phi * kd (diffuse) or Phi (glossy), w xi (written by vpl_bounds.comp)
   vec4 f0;      // rgb specular colour F0 (glossy), w unused
 };
 
@@ -38,6 +38,12 @@ struct VplBounds {
   vec4 m0;      // rows of the stretch into unit-sphere space: p' = M (p - centre)
   vec4 m1;
   vec4 m2;
+  // Spheroids, per frame (tiled culling): the test space T = Q^T M, the stretch followed by the
+  // far-plane rotation Q; xyz of the eye T (eye - centre) and of the camera axes T x, T y, T z.
+  vec4 test_eye;
+  vec4 test_x;
+  vec4 test_y;
+  vec4 test_z;
 };
 
 struct Material {

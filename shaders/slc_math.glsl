@@ -169,6 +169,7 @@ VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool 
   VplBounds o;
   o.sphere = vec4(0.0); o.axis = vec4(0.0); o.shape = vec4(0.0, 0.0, xi, 0.0);
   o.m0 = vec4(0.0); o.m1 = vec4(0.0); o.m2 = vec4(0.0);
+  o.test_eye = vec4(0.0); o.test_x = vec4(0.0); o.test_y = vec4(0.0); o.test_z = vec4(0.0);
   float flux_bar = max3(v.flux);
   if (!(flux_bar > 0.0) || !finite_flux(v.flux)) return o;
   float m = 1.0 + BOUND_MARGIN;

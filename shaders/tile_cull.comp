@@ -25,6 +25,7 @@ layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
 layout(binding = 5) readonly buffer Counts { uint counts[]; };
 layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
 layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: list entries tested, accepted
+layout(binding = 8) readonly buffer Spheres { vec4 spheres[]; };  // view_sphere() per VPL
 
 // Depths are positive, so their float bits order like the floats: uint atomics suffice.
 shared uint depth_min, depth_max, depth_max2, depth_min2;
@@ -83,7 +84,7 @@ void main() {
   // The tile's screen rectangle: sub-image pixel u is screen pixel u N + sub.x.
   uvec2 last = min(origin + TILE, sub_size) - 1;
   vec4 slopes = tile_slopes(origin * n + sub, last * n + sub + 1, frame.screen.xy, frame.proj.xy);
-  TileRays rays = tile_rays(frame.view, frame.eye.xyz, slopes);
+  TileFrustum frustum = tile_frustum(slopes);
 
   Surface surface[PIXELS];
   vec3 sum[PIXELS];
@@ -104,9 +105,11 @@ void main() {
     for (uint w = tid; w < words; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
     barrier();
     for (uint c = tid; c < size; c += THREADS) {
-      VplBounds b = bounds[first + batch + c];
-      if (!(b.sphere.w > 0.0)) continue;  // radius 0: the VPL reaches nothing
-      bvec2 hit = tile_test(b, frame.view, rays, depth_a, depth_b, has_b);
+      uint j = first + batch + c;
+      vec4 sphere = spheres[j];
+      if (sphere.w == 0.0) continue;  // radius 0: the VPL reaches nothing
+      bvec2 hit = sphere_test(sphere, frustum, depth_a, depth_b, has_b);
+      if (sphere.w < 0.0 && (hit.x || hit.y)) hit = spheroid_test(bounds[j], hit, frustum.slopes, depth_a, depth_b);
       if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
       if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
     }
@@ -121,7 +124,7 @@ void main() {
           Vpl v = vpls[j];
           Contribution c = surface_contribution(surface[i], v, frame.culling.y);
           bool ok;
-          sum[i] += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
+          sum[i] += rr_estimate(c, vpls[j].flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
           if (STATS == 1) counted[i] = count_vpl(counted[i], v, ok);
         }
       }

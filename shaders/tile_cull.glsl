@@ -3,7 +3,10 @@
 // tests/test_tiled.cpp holds the C++ version conservative and the two in agreement.
 //
 // A tile's sub-frustum: the screen rectangle of its pixels, as view-space slopes x/depth and
-// y/depth (view space looks down -z, depth = -z), between two view depths.
+// y/depth (view space looks down -z, depth = -z), between two view depths. What depends on the
+// VPL and the camera only is computed once per VPL and frame (vpl_bounds.comp): the view-space
+// bounding sphere and, for a spheroid, the eye and camera axes in its test space, so a tile's
+// corner there costs one multiply-add per axis and term.
 #ifndef SLC_TILE_CULL_GLSL
 #define SLC_TILE_CULL_GLSL
 #include "common.glsl"
@@ -22,51 +25,54 @@ vec4 tile_slopes(uvec2 lo, uvec2 hi, uvec2 screen, vec2 tan_half_fov) {
 // The depth range of a tile's pixels, widened by the margin.
 vec2 tile_depth_range(float lo, float hi) { return vec2(lo * (1.0 - TILE_MARGIN), hi * (1.0 + TILE_MARGIN)); }
 
-// The sub-frustum's four edges in world space: eye + depth * dirs[k], dirs at unit view depth.
-struct TileRays {
-  vec3 eye;
-  vec3 dirs[4];
-  vec4 slopes;
-};
-
 // Row I of the view rotation is world-space camera axis I (x right, y up, z backwards).
 vec3 view_axis(mat4 view, int i) { return vec3(view[0][i], view[1][i], view[2][i]); }
 
-TileRays tile_rays(mat4 view, vec3 eye, vec4 slopes) {
-  vec3 x = view_axis(view, 0), y = view_axis(view, 1), z = view_axis(view, 2);
-  TileRays r;
-  r.eye = eye;
-  r.slopes = slopes;
-  r.dirs[0] = slopes.x * x + slopes.z * y - z;
-  r.dirs[1] = slopes.y * x + slopes.z * y - z;
-  r.dirs[2] = slopes.x * x + slopes.w * y - z;
-  r.dirs[3] = slopes.y * x + slopes.w * y - z;
-  return r;
+// The per-VPL hot record: the bounding sphere in view space, radius negated for a spheroid
+// (whose own test follows a hit), 0 if the VPL reaches nothing.
+vec4 view_sphere(VplBounds b, mat4 view) {
+  vec3 c = (view * vec4(b.sphere.xyz, 1.0)).xyz;
+  return vec4(c, b.axis.w > 0.0 ? -b.sphere.w : b.sphere.w);
+}
+
+// A tile's sub-frustum sides: the slopes and the lengths sqrt(1 + s^2) of the side planes'
+// normals (1, 0, s), once per tile.
+struct TileFrustum {
+  vec4 slopes;
+  vec4 norms;
+};
+
+TileFrustum tile_frustum(vec4 slopes) {
+  TileFrustum t;
+  t.slopes = slopes;
+  t.norms = sqrt(1.0 + slopes * slopes);
+  return t;
 }
 
 // Sphere (view-space centre C, radius R) vs sub-frustum: the four side planes through the eye,
 // near and far, and Arvo's sphere-box test against the sub-frustum's view-space AABB. Each test
 // alone is conservative; together they reject both the box's corners and the planes' wedges.
-bool sphere_vs_frustum(vec3 c, float radius, vec4 slopes, vec2 depth) {
+bool sphere_vs_frustum(vec3 c, float radius, TileFrustum t, vec2 depth) {
   float r = radius * (1.0 + TILE_MARGIN);
   float d = -c.z;
+  vec4 s = t.slopes;
   if (d + r < depth.x || d - r > depth.y) return false;
-  // Side plane x = s depth has the unit normal (1, 0, s) / sqrt(1 + s^2).
-  if (c.x - slopes.x * d < -r * sqrt(1.0 + slopes.x * slopes.x)) return false;
-  if (slopes.y * d - c.x < -r * sqrt(1.0 + slopes.y * slopes.y)) return false;
-  if (c.y - slopes.z * d < -r * sqrt(1.0 + slopes.z * slopes.z)) return false;
-  if (slopes.w * d - c.y < -r * sqrt(1.0 + slopes.w * slopes.w)) return false;
-  vec3 lo = vec3(min(slopes.x * depth.x, slopes.x * depth.y), min(slopes.z * depth.x, slopes.z * depth.y), -depth.y);
-  vec3 hi = vec3(max(slopes.y * depth.x, slopes.y * depth.y), max(slopes.w * depth.x, slopes.w * depth.y), -depth.x);
+  if (c.x - s.x * d < -r * t.norms.x) return false;
+  if (s.y * d - c.x < -r * t.norms.y) return false;
+  if (c.y - s.z * d < -r * t.norms.z) return false;
+  if (s.w * d - c.y < -r * t.norms.w) return false;
+  vec3 lo = vec3(min(s.x * depth.x, s.x * depth.y), min(s.z * depth.x, s.z * depth.y), -depth.y);
+  vec3 hi = vec3(max(s.y * depth.x, s.y * depth.y), max(s.w * depth.x, s.w * depth.y), -depth.x);
   vec3 e = max(lo - c, 0.0) + max(c - hi, 0.0);
   return dot(e, e) <= r * r;
 }
 
-// The test space of a spheroid: the rotation Q (applied as v * Q) that takes the stretched far
-// plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T, so
-// a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every tile's
-// far plane has the normal FORWARD, so Q depends on the VPL only. Any rotation keeps the test
-// conservative (the unit sphere is invariant), so a degenerate normal falls back to Q = I.
+// The far-plane rotation Q of a spheroid's test space (applied as v * Q), taking the stretched
+// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T,
+// so a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every
+// tile's far plane has the normal FORWARD, so Q depends on the VPL and the camera only. Any
+// rotation keeps the test conservative (the unit sphere is invariant), so a degenerate normal
+// falls back to Q = I.
 mat3 far_plane_rotation(VplBounds b, vec3 forward) {
   vec3 n = vec3(b.shape.x * b.shape.x * dot(b.m0.xyz, forward), b.shape.y * b.shape.y * dot(b.m1.xyz, forward),
                 b.shape.y * b.shape.y * dot(b.m2.xyz, forward));
@@ -78,47 +84,76 @@ mat3 far_plane_rotation(VplBounds b, vec3 forward) {
   return mat3(t, s, n);
 }
 
-// The tile's edges in a spheroid's test space: p'' = (M (p - centre)) * Q.
-TileRays stretch_rays(VplBounds b, TileRays r, mat3 q) {
-  mat3 m = transpose(mat3(b.m0.xyz, b.m1.xyz, b.m2.xyz));  // rows m0, m1, m2
-  TileRays o;
-  o.eye = (m * (r.eye - b.sphere.xyz)) * q;
-  for (int k = 0; k < 4; ++k) o.dirs[k] = (m * r.dirs[k]) * q;
-  o.slopes = r.slopes;
+// The eye and camera axes in test space p'' = T (p - centre), T = Q^T M (one matrix for the
+// stretch and the rotation): the sub-frustum's edges there are eye'' + depth (s x'' + t y'' - z'').
+struct TestSpace {
+  vec3 eye, x, y, z;
+};
+
+TestSpace test_space(VplBounds b, mat4 view, vec3 eye, mat3 q) {
+  mat3 t = transpose(q) * transpose(mat3(b.m0.xyz, b.m1.xyz, b.m2.xyz));  // rows m0, m1, m2, then Q^T
+  TestSpace o;
+  o.eye = t * (eye - b.sphere.xyz);
+  o.x = t * view_axis(view, 0);
+  o.y = t * view_axis(view, 1);
+  o.z = t * view_axis(view, 2);
   return o;
 }
 
-// AABB of the eight corners of stretched rays S between view depths DEPTH.
-void frustum_aabb(TileRays s, vec2 depth, out vec3 lo, out vec3 hi) {
-  lo = vec3(3.4e38);
-  hi = vec3(-3.4e38);
-  for (int k = 0; k < 4; ++k) {
-    vec3 near = s.eye + depth.x * s.dirs[k], far = s.eye + depth.y * s.dirs[k];
-    lo = min(lo, min(near, far));
-    hi = max(hi, max(near, far));
-  }
+// B with its test space for the camera (VIEW, EYE), as vpl_bounds.comp stores it.
+VplBounds with_test_space(VplBounds b, mat4 view, vec3 eye) {
+  TestSpace s = test_space(b, view, eye, far_plane_rotation(b, -view_axis(view, 2)));
+  b.test_eye = vec4(s.eye, 0.0), b.test_x = vec4(s.x, 0.0), b.test_y = vec4(s.y, 0.0), b.test_z = vec4(s.z, 0.0);
+  return b;
+}
+
+TestSpace stored_test_space(VplBounds b) {
+  TestSpace s;
+  s.eye = b.test_eye.xyz, s.x = b.test_x.xyz, s.y = b.test_y.xyz, s.z = b.test_z.xyz;
+  return s;
+}
+
+// The extreme edge directions of the sub-frustum in test space, per axis: a corner is
+// eye'' + d (s x'' + t y'' - z'') with s in {x0, x1}, t in {y0, y1} and d > 0, so over the four
+// edges the smallest and largest terms separate. Shared by both Half-Z ranges.
+struct EdgeBounds {
+  vec3 lo, hi;
+};
+
+EdgeBounds edge_bounds(TestSpace s, vec4 slopes) {
+  vec3 x0 = slopes.x * s.x, x1 = slopes.y * s.x, y0 = slopes.z * s.y, y1 = slopes.w * s.y;
+  EdgeBounds e;
+  e.lo = min(x0, x1) + min(y0, y1) - s.z;
+  e.hi = max(x0, x1) + max(y0, y1) - s.z;
+  return e;
+}
+
+// AABB of the eight corners between view depths DEPTH: per axis the extremes over d of d lo and d hi.
+void frustum_aabb(vec3 eye, EdgeBounds e, vec2 depth, out vec3 lo, out vec3 hi) {
+  lo = eye + min(depth.x * e.lo, depth.y * e.lo);
+  hi = eye + max(depth.x * e.hi, depth.y * e.hi);
 }
 
 // Arvo's test of the unit sphere against that AABB.
-bool unit_sphere_vs_frustum(TileRays s, vec2 depth) {
+bool unit_sphere_vs_frustum(vec3 eye, EdgeBounds e, vec2 depth) {
   vec3 lo, hi;
-  frustum_aabb(s, depth, lo, hi);
-  vec3 e = max(lo, 0.0) + max(-hi, 0.0);
+  frustum_aabb(eye, e, depth, lo, hi);
+  vec3 d = max(lo, 0.0) + max(-hi, 0.0);
   float r = 1.0 + TILE_MARGIN;
-  return dot(e, e) <= r * r;
+  return dot(d, d) <= r * r;
 }
 
-// Does volume B meet sub-frustum A (depths DEPTH_A) and, if HAS_B, B (DEPTH_B) of the tile's
-// rays R. The bounding sphere goes first (cheap); a spheroid must then pass its own test.
-bvec2 tile_test(VplBounds b, mat4 view, TileRays r, vec2 depth_a, vec2 depth_b, bool has_b) {
-  vec3 c = (view * vec4(b.sphere.xyz, 1.0)).xyz;
-  bvec2 hit = bvec2(sphere_vs_frustum(c, b.sphere.w, r.slopes, depth_a),
-                    has_b && sphere_vs_frustum(c, b.sphere.w, r.slopes, depth_b));
-  if (b.axis.w > 0.0 && (hit.x || hit.y)) {
-    TileRays s = stretch_rays(b, r, far_plane_rotation(b, -view_axis(view, 2)));
-    hit = bvec2(hit.x && unit_sphere_vs_frustum(s, depth_a), hit.y && unit_sphere_vs_frustum(s, depth_b));
-  }
-  return hit;
+// Does the bounding sphere S (view_sphere) meet sub-frustum A (depths DEPTH_A) and, if HAS_B,
+// B (DEPTH_B) of tile T. A spheroid's hits must then pass its own test (spheroid_test).
+bvec2 sphere_test(vec4 s, TileFrustum t, vec2 depth_a, vec2 depth_b, bool has_b) {
+  float r = abs(s.w);
+  return bvec2(sphere_vs_frustum(s.xyz, r, t, depth_a), has_b && sphere_vs_frustum(s.xyz, r, t, depth_b));
+}
+
+bvec2 spheroid_test(VplBounds b, bvec2 hit, vec4 slopes, vec2 depth_a, vec2 depth_b) {
+  TestSpace s = stored_test_space(b);
+  EdgeBounds e = edge_bounds(s, slopes);
+  return bvec2(hit.x && unit_sphere_vs_frustum(s.eye, e, depth_a), hit.y && unit_sphere_vs_frustum(s.eye, e, depth_b));
 }
 
 #endif

@@ -1,15 +1,18 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Per-VPL culling volume and xi, once per frame, before any backend culls.
-#include "common.glsl"
+// Per-VPL culling volume and xi, once per frame, before any backend culls; xi also goes with the
+// VPL (flux.w), and the tiled backend's per-frame records: the view-space sphere, and a
+// spheroid's test space.
+#include "tile_cull.glsl"
 layout(local_size_x = SLC_GROUP_1D) in;
 // 0: the run has no glossy VPLs; every VPL takes the diffuse path and the spheroid code folds away.
 layout(constant_id = 0) const uint GLOSSY_ON = 1;
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
-layout(binding = 1) readonly buffer Vpls { Vpl vpls[]; };
+layout(binding = 1) buffer Vpls { Vpl vpls[]; };
 layout(binding = 2) readonly buffer Counts { uint counts[]; };
 layout(binding = 3) writeonly buffer Bounds { VplBounds bounds[]; };
+layout(binding = 4) writeonly buffer Spheres { vec4 spheres[]; };
 
 void main() {
   uint j = gl_GlobalInvocationID.x;
@@ -18,6 +21,9 @@ void main() {
   float xi = fixed_range ? 1.0 : vpl_xi(frame.vpl.y, j);
   VplData v = unpack_vpl(vpls[j]);
   if (GLOSSY_ON == 0) v.kind = SLC_KIND_DIFFUSE;
-  bounds[j] = vpl_bounds(v, xi, frame.culling.x, frame.culling.z,
-                         (frame.vpl.z & SLC_FLAG_SPHERE_BOUNDS) != 0);
+  VplBounds b = vpl_bounds(v, xi, frame.culling.x, frame.culling.z, (frame.vpl.z & SLC_FLAG_SPHERE_BOUNDS) != 0);
+  if (b.axis.w > 0.0) b = with_test_space(b, frame.view, frame.eye.xyz);
+  bounds[j] = b;
+  spheres[j] = view_sphere(b, frame.view);
+  vpls[j].flux.w = xi;
 }

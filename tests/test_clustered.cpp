@@ -1,7 +1,7 @@
 // Clustered backend (issue #6): the cluster lists are conservative against the exact volume test
 // (spheres, spheroids down to needles, volumes around and behind the camera), the image and the
-// accepted counts equal the unculled estimate's, the result is deterministic, and an undersized
-// node buffer is reported (and still shades every light).
+// accepted counts equal the unculled estimate's (also over several batches), the result is
+// deterministic, and the memory stays bounded at 1920 x 1080.
 #include "clustered/clustered.h"
 #include "error.h"
 #include "frontend.h"
@@ -11,6 +11,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <cstring>
+#include <fmt/core.h>
 #include <random>
 
 namespace {
@@ -123,25 +124,29 @@ void check_assignment(const std::string& conservative) {
   GpuTimer timer = create_timer(d, 8);
   VkCommandBuffer cmd = begin_commands(d);
   timer_reset(cmd, timer);
-  backend->record(cmd, {frame, samples, materials, vpls, bounds_buf, count_buf, shading, stats}, timer, false);
+  backend->record(cmd, {frame, samples, materials, vpls, bounds_buf, bounds_buf, count_buf, shading, stats}, timer,
+                  false);  // the spheres (of the tiled backend) are not read
   submit_and_wait(d);
   std::vector<std::vector<uint32_t>> lists = read_cluster_lists(d, *backend);
   nlohmann::json report = backend->report();
   EXPECT_EQ(*d.validation_messages, before);
-  EXPECT_EQ(report["status"], "ok");
   EXPECT_EQ(report["conservative"], conservative);
 
   ClusterGrid grid = cluster_grid(layout, options);
   ASSERT_EQ(lists.size(), grid.clusters());
   std::vector<std::vector<bool>> has(bounds.size(), std::vector<bool>(grid.clusters(), false));
   for (size_t c = 0; c < lists.size(); ++c) {
+    uint32_t s = uint32_t(c / (grid.tiles_x * grid.tiles_y * grid.slices));
+    for (uint32_t& rank : lists[c]) {
+      ASSERT_LT(first(s) + rank, first(s + 1)) << "a rank beyond its subset in cluster " << c;
+      rank += first(s);  // the VPL
+    }
     for (size_t i = 0; i < lists[c].size(); ++i) {
       ASSERT_LT(lists[c][i], bounds.size());
       has[lists[c][i]][c] = true;
       if (i) {
         EXPECT_LT(lists[c][i - 1], lists[c][i]) << "list of cluster " << c << " is not sorted";
       }
-      EXPECT_EQ(subset_of(lists[c][i]), c / (grid.tiles_x * grid.tiles_y * grid.slices)) << "VPL in another subset";
     }
   }
   EXPECT_TRUE(std::none_of(has.back().begin(), has.back().end(), [](bool b) { return b; }));
@@ -189,8 +194,8 @@ void check_assignment(const std::string& conservative) {
   }
   EXPECT_EQ(missing, 0u) << "of " << required << " required (VPL, cluster) pairs";
   EXPECT_GT(required, 1000u);
-  std::printf("[ %s ] %zu required (VPL, cluster) pairs, %llu nodes in %llu touched clusters\n", conservative.c_str(),
-              required, (unsigned long long)report["nodes_used"], (unsigned long long)report["clusters_touched"]);
+  std::printf("[ %s ] %zu required (VPL, cluster) pairs, %llu list entries\n", conservative.c_str(), required,
+              (unsigned long long)report["list_entries"]);
 
   destroy_timer(d, timer);
   for (Buffer* b : {&frame, &samples, &materials, &vpls, &bounds_buf, &count_buf, &shading, &stats}) destroy_buffer(d, *b);
@@ -228,7 +233,6 @@ TEST_P(ClusteredImage, EqualsUnculled) {
   options.cluster_tile = c.interleave == 1 ? 16 : 4;
   Rendered unculled = test::render_checked(scene, s, "unculled");
   Rendered clustered = test::render_checked(scene, s, "clustered", options);
-  EXPECT_EQ(clustered.report["status"], "ok");
   EXPECT_TRUE(test::all_finite(clustered.indirect));
   double err = test::relative_rmse(clustered.indirect, unculled.indirect);
   EXPECT_LT(err, 1e-5);
@@ -265,29 +269,75 @@ TEST(Clustered, SameSeedSameImage) {
   EXPECT_EQ(memcmp(a.indirect.data(), b.indirect.data(), a.indirect.size() * sizeof(float)), 0);
 }
 
-TEST(Clustered, UndersizedNodeBufferIsReported) {
-  Scene scene = load_scene("glossy-ring", "");
-  FrameSettings s = test::small_frame(scene, 96, 64, 32, 8);
-  BackendOptions options;
-  options.cluster_tile = 4;
-  options.node_buffer = 16;
-  testing::internal::CaptureStderr();
-  Rendered r = test::render_checked(scene, s, "clustered", options);
-  std::string err = testing::internal::GetCapturedStderr();
-  EXPECT_EQ(r.report["status"], "overflow");
-  EXPECT_GT(r.report["overflow_nodes"].get<uint64_t>(), 0u);
-  EXPECT_EQ(r.report["node_buffer_nodes"], 16);
-  EXPECT_NE(err.find("overflow"), std::string::npos);
-  // The overflowing clusters fall back to their whole subset: no light is lost.
-  Rendered unculled = test::render_checked(scene, s, "unculled");
-  EXPECT_LT(test::relative_rmse(r.indirect, unculled.indirect), 1e-5);
+// One stats frame of the clustered backend with BATCH VPLs per batch (0: the default) or of the
+// unculled loop: the shading layout's sums and (tested, accepted) counts.
+struct StatsFrame {
+  std::vector<glm::vec4> shading;
+  std::vector<glm::uvec4> stats;  // per lobe: tested, accepted
+  nlohmann::json report;
+};
+
+StatsFrame stats_frame(const Scene& scene, const FrameSettings& s, const std::string& backend, uint32_t batch,
+                       const BackendOptions& options) {
+  Device& d = test::device();
+  uint32_t before = *d.validation_messages;
+  Frontend f = create_frontend(d, scene, s, test::scene_effects(scene));
+  StatsFrame out;
+  {
+    auto b = backend == "clustered" ? create_clustered(d, f.layout, options, batch)
+                                    : create_backend(d, backend, f.layout, options);
+    GpuTimer timer = create_timer(d, kFrameTimedPasses);
+    render_frame(d, f, *b, timer, true);
+    destroy_timer(d, timer);
+    out.report = b->report();
+  }
+  out.shading = read_shading(f);
+  const glm::uvec4* stats = static_cast<const glm::uvec4*>(f.stats.data);
+  out.stats.assign(stats, stats + out.shading.size());
+  destroy_frontend(f);
+  EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
+  return out;
 }
 
-TEST(Clustered, NodeBufferBeyondTheDeviceLimitIsAnError) {
-  FrameLayout layout{96, 64, 96, 64, 1, 64};
-  BackendOptions options;
-  options.node_buffer = test::device().info.max_storage_buffer_range;  // 8 bytes a node
-  EXPECT_THROW(create_clustered(test::device(), layout, options), Error);
+// Subsets of ~1000 VPLs (N = 1) or ~110 (N = 3) in batches of 32 or 64: the sums carried from
+// batch to batch give the unculled image bit for bit, and the accepted counts per pixel.
+TEST(Clustered, BatchesEqualUnculled) {
+  Scene scene = load_scene("glossy-ring", "");
+  struct Case {
+    int n;
+    uint32_t batch;
+  };
+  for (Case k : {Case{1, 32}, Case{3, 64}, Case{3, 0}}) {
+    FrameSettings s = test::small_frame(scene, 96, 64, 32, k.n);
+    BackendOptions options;
+    options.cluster_tile = 4;
+    StatsFrame c = stats_frame(scene, s, "clustered", k.batch, options);
+    StatsFrame u = stats_frame(scene, s, "unculled", 0, options);
+    std::string what = fmt::format("N {} batch {} ({})", k.n, k.batch, c.report.dump());
+    if (k.batch) EXPECT_GT(c.report["batches"].get<uint32_t>(), 1u) << what;
+    ASSERT_EQ(c.shading.size(), u.shading.size());
+    EXPECT_EQ(memcmp(c.shading.data(), u.shading.data(), c.shading.size() * sizeof(glm::vec4)), 0) << what;
+    size_t lost = 0, more_tested = 0;
+    uint64_t tested = 0, tested_unculled = 0;
+    for (size_t i = 0; i < c.stats.size(); ++i) {
+      lost += c.stats[i].y != u.stats[i].y || c.stats[i].w != u.stats[i].w;
+      more_tested += c.stats[i].x > u.stats[i].x || c.stats[i].z > u.stats[i].z;
+      tested += c.stats[i].x + c.stats[i].z, tested_unculled += u.stats[i].x + u.stats[i].z;
+    }
+    EXPECT_EQ(lost, 0u) << what << ": pixels whose accepted count differs from unculled";
+    EXPECT_EQ(more_tested, 0u) << what << ": pixels testing more VPLs than the unculled loop";
+    EXPECT_LT(tested, tested_unculled) << what;
+  }
+}
+
+// 1920 x 1080 at RSM 256, the default interleave and grid: the masks stay within the budget.
+TEST(Clustered, MemoryIsBoundedAtFullHd) {
+  FrameLayout layout{1920, 1080, 240, 135, 8, 256 * 256 * 2};
+  std::unique_ptr<Backend> b = create_clustered(test::device(), layout, BackendOptions{});
+  EXPECT_LE(b->memory_bytes(), 16u << 20);
+  FrameLayout plain{1920, 1080, 1920, 1080, 1, 256 * 256 * 2};
+  std::unique_ptr<Backend> p = create_clustered(test::device(), plain, BackendOptions{});
+  EXPECT_LE(p->memory_bytes(), 16u << 20);
 }
 
 } // namespace

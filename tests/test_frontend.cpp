@@ -179,7 +179,7 @@ INSTANTIATE_TEST_SUITE_P(
         EarlyCase{"--scene cornell-box --error-bound -1", "", "--error-bound: -1"},
         EarlyCase{"--scene cornell-box --error-bound nan", "", "--error-bound: nan"},
         EarlyCase{"--scene cornell-box --dmin 0", "", "--dmin: 0"},
-        EarlyCase{"--backend tiled --tile 0", "", "--tile: 0"},
+        EarlyCase{"--backend tiled --tile 200", "", "--tile: 200"},
         EarlyCase{"--backend all --cluster-tile 0", "", "--cluster-tile: 0"},
         EarlyCase{"--backend clustered --conservative maybe", "", "--conservative: maybe"},
         EarlyCase{"--seeds 0", "", "--seeds: 0"},
@@ -228,4 +228,62 @@ TEST(Frontend, SubsetsHoldBothLobesInEqualShares) {
     EXPECT_LT(*hi, 1.05 * mean) << (lobe ? "glossy" : "diffuse") << ": a subset with too many VPLs of the lobe";
     std::printf("[ %s ] per subset: mean %.1f, min %.0f, max %.0f\n", lobe ? "glossy" : "diffuse", mean, *lo, *hi);
   }
+}
+
+// The resolve filter as one loop per pixel over its N x N window (the filter before it gathered
+// each group's apron in shared memory), in float, tap for tap in the shader's order.
+static std::vector<glm::vec4> per_pixel_filter(const Frontend& f, const std::vector<gpu::GSample>& samples,
+                                               const std::vector<glm::vec4>& shading) {
+  int w = f.settings.width, h = f.settings.height, n = f.settings.interleave;
+  const gpu::FrameData& d = f.data;
+  auto index = [&](int x, int y) {
+    return size_t((y % n) * d.shading.w + y / n) * d.shading.x + (x % n) * d.shading.z + x / n;
+  };
+  std::vector<glm::vec4> out(size_t(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const gpu::GSample& g = samples[index(x, y)];
+      glm::vec3 sum(shading[index(x, y)]);
+      if (n > 1 && g.pos_depth.w > 0) {
+        float count = 1;
+        for (int dy = -n / 2; dy < -n / 2 + n; ++dy)
+          for (int dx = -n / 2; dx < -n / 2 + n; ++dx) {
+            int qx = x + dx, qy = y + dy;
+            if ((dx == 0 && dy == 0) || qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+            const gpu::GSample& o = samples[index(qx, qy)];
+            bool same = std::abs(o.pos_depth.w - g.pos_depth.w) < 0.05f * g.pos_depth.w &&
+                        glm::dot(glm::vec3(o.normal_mat), glm::vec3(g.normal_mat)) > 0.9f;
+            if (same) sum += glm::vec3(shading[index(qx, qy)]), count += 1;
+          }
+        sum /= count;
+      }
+      out[size_t(y) * w + x] = glm::vec4(sum, g.pos_depth.w > 0 ? 1 : 0);
+    }
+  return out;
+}
+
+// The shared-memory filter against the per-pixel one: a size that no group side divides, the
+// image edge, N = 8, 5 (odd) and 2 and 1. The taps and sums are the same, so only a float
+// contraction the two compilers make differently could part them: the error is bounded at 1e-6
+// relative, and the pixels that differ at all are counted (0 on lavapipe).
+TEST(Frontend, ResolveFilterEqualsPerPixelFilter) {
+  for (const char* name : {"cornell-box", "glossy-ring"})
+    for (int n : {8, 5, 2, 1}) {
+      Scene scene = load_scene(name);
+      Frontend f = frame_with(scene, small_frame(scene, 101, 67, 32, n), "unculled");
+      std::vector<glm::vec4> expected = per_pixel_filter(f, read_samples(f), read_shading(f));
+      const glm::vec4* got = static_cast<const glm::vec4*>(f.indirect.data);
+      double num = 0, den = 0;
+      size_t differ = 0;
+      for (size_t i = 0; i < expected.size(); ++i) {
+        glm::dvec4 e = glm::dvec4(got[i]) - glm::dvec4(expected[i]);
+        num += glm::dot(e, e), den += glm::dot(glm::dvec4(expected[i]), glm::dvec4(expected[i]));
+        differ += got[i] != expected[i];
+      }
+      destroy_frontend(f);
+      double error = std::sqrt(num / den);
+      EXPECT_LE(error, 1e-6) << name << " N " << n;
+      std::printf("  %-12s N %d: relative RMSE against the per-pixel filter %.2g, %zu of %zu pixels differ\n", name, n,
+                  error, differ, expected.size());
+    }
 }

@@ -116,7 +116,7 @@ def test_report():
         assert len(pngs) == EXPECTED_IMAGES, f"{len(pngs)} images in report.md"
         for p in pngs:
             assert (out / p).is_file(), f"report.md refers to a missing {p}"
-        for text in ["53.6", "17.5", "x tiled", "overflow", "llvmpipe", "4b7aec661ecb", "Reinhard"]:
+        for text in ["53.6", "17.5", "x tiled", "maxStorageBufferRange", "llvmpipe", "4b7aec661ecb", "Reinhard"]:
             assert text in page, f"{text!r} not in the page"
         assert "No runs " not in page, "a section of the fixture reported absent data"
         assert "Missing from these results" not in page, "the findings reported absent data"

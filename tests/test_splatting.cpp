@@ -70,9 +70,14 @@ TEST(Splatting, EqualsUnculledNeedleSpheroids) {
 }
 
 TEST(Splatting, ProxyMeshCircumscribesUnitSphere) {
-  std::vector<glm::vec4> mesh = splat_proxy_mesh();
-  ASSERT_EQ(mesh.size() % 3, 0u);
-  ASSERT_GE(mesh.size(), 3u * 20);
+  SplatProxy proxy = splat_proxy_mesh();
+  ASSERT_EQ(proxy.indices.size() % 3, 0u);
+  ASSERT_GE(proxy.indices.size(), 3u * 20);
+  std::vector<glm::vec4> mesh;
+  for (uint32_t i : proxy.indices) {
+    ASSERT_LT(i, proxy.vertices.size());
+    mesh.push_back(proxy.vertices[i]);
+  }
   struct Plane { glm::dvec3 n; double d; };
   std::vector<Plane> planes;
   for (size_t i = 0; i < mesh.size(); i += 3) {
@@ -93,7 +98,7 @@ TEST(Splatting, ProxyMeshCircumscribesUnitSphere) {
   EXPECT_EQ(outside, 0u);
   // Convex and closed: every vertex lies on or behind every face plane.
   for (const Plane& f : planes)
-    for (const glm::vec4& v : mesh) EXPECT_LE(glm::dot(f.n, glm::dvec3(v)), f.d * (1 + 1e-6));
+    for (const glm::vec4& v : proxy.vertices) EXPECT_LE(glm::dot(f.n, glm::dvec3(v)), f.d * (1 + 1e-6));
 }
 
 // VPLs of a frame as the front end computes them: how many volumes contain the eye, and how

@@ -28,6 +28,8 @@ struct Frame {
   std::vector<float> indirect;
   std::vector<gpu::GSample> samples;
   std::vector<gpu::VplBounds> bounds;
+  std::vector<glm::vec4> spheres;
+  std::vector<gpu::Vpl> vpls;
   nlohmann::json report;
 };
 
@@ -56,6 +58,8 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   out.indirect.assign(indirect, indirect + size_t(s.width) * s.height * 4);
   out.samples = read_samples(f);
   out.bounds = read_bounds(f);
+  out.spheres = read_spheres(f);
+  out.vpls = read_vpls(f);
   destroy_frontend(f);
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
   return out;
@@ -160,8 +164,10 @@ TEST(TiledGpu, EmptyTilesAreZero) {
   EXPECT_GT(empty_pixels, 0u);
 }
 
-// The GLSL test agrees with tile_cull.h: a CPU recount of every pixel's list length, from the
-// same G-buffer and volumes, through the C++ mirror.
+// The GLSL test agrees with tile_cull.h: the per-VPL records of vpl_bounds.comp (view-space
+// sphere, spheroid test space, xi with the VPL) equal the C++ ones to float precision, and a CPU
+// recount of every pixel's list length, from the same G-buffer and records, through the C++
+// mirror, equals the GPU's.
 TEST(TiledGpu, GlslMatchesCpuRecount) {
   for (std::string name : {"cornell-box", "glossy-ring"})
     for (int n : {1, 4}) {
@@ -172,6 +178,25 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
       Frame t = render_stats(scene, s, "tiled", o);
       const FrameLayout& l = t.layout;
       const gpu::FrameData& f = t.data;
+      ASSERT_EQ(t.spheres.size(), t.bounds.size());
+      size_t spheroids = 0, records_off = 0;
+      for (size_t j = 0; j < t.bounds.size(); ++j) {
+        const gpu::VplBounds& b = t.bounds[j];
+        auto near = [](glm::vec3 a, glm::vec3 c, float scale) { return glm::length(a - c) <= 1e-5f * scale; };
+        glm::vec4 sphere = view_sphere(b, f.view);
+        records_off += !near(glm::vec3(sphere), glm::vec3(t.spheres[j]), glm::length(glm::vec3(b.sphere)) + 1) ||
+                       sphere.w != t.spheres[j].w;
+        records_off += t.vpls[j].flux.w != b.shape.z;  // xi
+        if (!(b.axis.w > 0)) continue;
+        ++spheroids;
+        TestSpace gpu_space = stored_test_space(b);
+        TestSpace cpu_space = stored_test_space(with_test_space(b, f.view, glm::vec3(f.eye)));
+        float scale = glm::length(cpu_space.eye) + 1 / b.shape.y;
+        records_off += !near(gpu_space.eye, cpu_space.eye, scale) || !near(gpu_space.x, cpu_space.x, scale) ||
+                       !near(gpu_space.y, cpu_space.y, scale) || !near(gpu_space.z, cpu_space.z, scale);
+      }
+      EXPECT_EQ(records_off, 0u) << name << " N " << n;
+      if (name == "glossy-ring") EXPECT_GT(spheroids, 0u);
       uint32_t tiles_x = groups(l.sub_width, o.tile), tiles_y = groups(l.sub_height, o.tile);
       size_t pixels = 0, mismatched = 0;
       for (uint32_t gy = 0; gy < tiles_y * n; ++gy)
@@ -198,12 +223,14 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
           bool has_b = std::isfinite(min2);
           glm::vec4 slopes = tile_slopes(origin * uint32_t(n) + sub, last * uint32_t(n) + sub + 1u,
                                          glm::uvec2(f.screen), glm::vec2(f.proj));
-          TileRays rays = tile_rays(f.view, glm::vec3(f.eye), slopes);
+          TileFrustum frustum = tile_frustum(slopes);
           uint32_t in_a = 0, in_b = 0;
           uint32_t subset = sub.x + n * sub.y;
           for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
-            if (!(t.bounds[j].sphere.w > 0)) continue;
-            glm::bvec2 hit = tile_test(t.bounds[j], f.view, rays, depth_a, depth_b, has_b);
+            glm::vec4 sphere = t.spheres[j];
+            if (sphere.w == 0) continue;
+            glm::bvec2 hit = sphere_test(sphere, frustum, depth_a, depth_b, has_b);
+            if (sphere.w < 0 && (hit.x || hit.y)) hit = spheroid_test(t.bounds[j], hit, slopes, depth_a, depth_b);
             in_a += hit.x, in_b += hit.y;
           }
           for (size_t i : index) {
@@ -322,10 +349,11 @@ TEST(TileCull, Conservative) {
     double alpha = trial % 5 == 0 ? 1e-3 : r.log_range(1e-3, 1);
     gpu::VplBounds b = random_volume(r, t, place, glossy, sphere, alpha);
     if (!(b.sphere.w > 0)) continue;
+    if (b.axis.w > 0) b = with_test_space(b, t.view, t.eye);
     glm::vec2 depth_a = tile_depth_range(t.depth[0].x, t.depth[0].y), depth_b = tile_depth_range(t.depth[1].x, t.depth[1].y);
-    TileRays rays = tile_rays(t.view, t.eye, t.slopes);
-    glm::bvec2 hit = tile_test(b, t.view, rays, depth_a, depth_b, true);
-    ASSERT_EQ(tile_test(b, t.view, rays, depth_a, depth_b, false), glm::bvec2(hit.x, false));
+    TileFrustum frustum = tile_frustum(t.slopes);
+    glm::bvec2 hit = tile_test(b, t.view, frustum, depth_a, depth_b, true);
+    ASSERT_EQ(tile_test(b, t.view, frustum, depth_a, depth_b, false), glm::bvec2(hit.x, false));
     for (int k = 0; k < 2; ++k) {
       ++trials;
       bool witness = false;
@@ -365,22 +393,24 @@ TEST(TileCull, RotationTightens) {
     float a = width * float(r.log_range(0.1, 3)), b = a * float(r.log_range(1e-3, 1));
     glm::vec3 centre = point_in_frustum(r, t, exact) + glm::vec3(r.unit()) * a * float(r.range(0, 2));
     gpu::VplBounds v = spheroid_volume(centre, glm::vec3(r.unit()), a, b, 1);
-    TileRays rays = tile_rays(t.view, t.eye, t.slopes);
-    TileRays rotated = stretch_rays(v, rays, far_plane_rotation(v, -view_axis(t.view, 2)));
-    TileRays plain = stretch_rays(v, rays, glm::mat3(1));
-    // All four edges cross the far plane at one z: dir.z equal (relative to the dirs' size).
-    float scale = 0;
-    for (auto& d : rotated.dirs) scale = std::max(scale, glm::length(d));
-    for (auto& d : rotated.dirs) ASSERT_NEAR(d.z, rotated.dirs[0].z, 1e-4f * scale) << "trial " << trial;
+    TestSpace rotated = test_space(v, t.view, t.eye, far_plane_rotation(v, -view_axis(t.view, 2)));
+    TestSpace plain = test_space(v, t.view, t.eye, glm::mat3(1));
+    // All four edges eye + d (s x + t y - z) cross the far plane at one z: x and y have no z
+    // (relative to the axes' size).
+    float scale = std::max({glm::length(rotated.x), glm::length(rotated.y), glm::length(rotated.z)});
+    ASSERT_NEAR(rotated.x.z, 0, 1e-4f * scale) << "trial " << trial;
+    ASSERT_NEAR(rotated.y.z, 0, 1e-4f * scale) << "trial " << trial;
+    EdgeBounds rotated_edges = edge_bounds(rotated, t.slopes), plain_edges = edge_bounds(plain, t.slopes);
     glm::vec3 lo, hi, plo, phi;
-    frustum_aabb(rotated, depth, lo, hi);
-    frustum_aabb(plain, depth, plo, phi);
+    frustum_aabb(rotated.eye, rotated_edges, depth, lo, hi);
+    frustum_aabb(plain.eye, plain_edges, depth, plo, phi);
     auto volume = [](glm::vec3 l, glm::vec3 h) { return double(h.x - l.x) * double(h.y - l.y) * double(h.z - l.z); };
     double ratio = volume(lo, hi) / volume(plo, phi);
     if (!(ratio > 0) || !std::isfinite(ratio)) continue;  // a flat box (the range rounds to one depth)
     log_ratio += std::log(ratio);
     ++count;
-    bool hit = unit_sphere_vs_frustum(rotated, depth), hit_plain = unit_sphere_vs_frustum(plain, depth);
+    bool hit = unit_sphere_vs_frustum(rotated.eye, rotated_edges, depth);
+    bool hit_plain = unit_sphere_vs_frustum(plain.eye, plain_edges, depth);
     pass_rotated += hit, pass_plain += hit_plain;
     bool witness = false;
     for (int i = 0; i < 200 && !witness; ++i) witness = inside_bounds(v, point_in_frustum(r, t, exact));

@@ -15,20 +15,28 @@ namespace slc {
 namespace {
 
 const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-const uint32_t kNone = 0xffffffffu;
+// Device memory for the two cluster masks; the batch size is the largest that fits.
+constexpr uint64_t kMaskBudget = 12ull << 20;
 
 // Mirrors ClusterPush in shaders/cluster_common.glsl.
 struct ClusterPush {
   glm::uvec4 grid;     // tiles_x, tiles_y, slices, tile side
-  glm::uvec4 lists;    // node capacity, subset, clusters, proxy triangles
+  glm::uvec4 batch;    // rank of the batch's first VPL in its subset, batch size, words, subsets
+  glm::uvec4 draw;     // subset (raster draw), proxy triangles, first batch, last batch
   glm::vec4 viewport;  // the subset's viewport in the tile raster
+};
+
+struct ArgsPush {
+  uint32_t subsets, batches, batch_size, triangles;
 };
 
 // The proxy polytope (backends/proxy_mesh.h; 1e-5 of slack keeps every float face outside the
 // unit sphere): the triangles' vertices (3 per triangle), then each triangle's unit-space
-// plane (n, d), n.u = d on the face.
+// plane (n, d), n.u = d on the face. The plain icosahedron by measurement: its 20 faces against
+// the split one's 80 cut whole clustered runs from 10.3 to 4.4 CPU seconds (glossy-ring) and from
+// 7.8 to 3.3 (cornell-box) at 640x360, RSM 128 on lavapipe, for 7% more VPLs per pixel.
 std::vector<glm::vec4> cluster_proxy_mesh() {
-  std::vector<glm::dvec3> tris = proxy_mesh(1, 1e-5);
+  std::vector<glm::dvec3> tris = proxy_triangles(0, 1e-5);
   std::vector<glm::vec4> verts, planes;
   for (size_t i = 0; i < tris.size(); i += 3) {
     glm::dvec3 n = glm::normalize(glm::cross(tris[i + 1] - tris[i], tris[i + 2] - tris[i]));
@@ -45,13 +53,12 @@ struct Clustered : Backend {
   ClusterGrid grid;
   bool emulated = false;
   uint32_t triangles = 0;
-  uint64_t capacity = 0;
   uint32_t tile_side = 0;
-  Buffer mesh, ranges, heads, overflowed, nodes, info, readback;
-  Pipeline raster, assign, sort, shade, shade_stats;
-  bool warned = false;
+  uint32_t batch = 0, batches = 0;  // VPLs of a subset per batch; batches of the largest subset
+  Buffer mesh, args, starts, ends, info, readback;
+  Pipeline draw_args, raster, assign, shade, shade_stats;
 
-  Clustered(Device& d, const FrameLayout& l, const BackendOptions& o) : device(d), layout(l) {
+  Clustered(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size) : device(d), layout(l) {
     check_clustered_options(o);
     if (o.conservative == "ext") {
       if (!device.conservative_raster)
@@ -69,27 +76,18 @@ struct Clustered : Backend {
       throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics", device.info.name));
     tile_side = o.cluster_tile;
     grid = cluster_grid(layout, o);
-    uint64_t tiles = uint64_t(grid.tiles_x) * grid.tiles_y;
-    uint64_t range = device.info.max_storage_buffer_range;
-    if (grid.clusters() * 4 > range)
-      throw Error(fmt::format("clustered: {} clusters exceed the device's maxStorageBufferRange ({} MiB); "
-                              "raise --cluster-tile or lower --cluster-slices", grid.clusters(), range >> 20));
-    if (layout.vpl_slots * tiles * 8 > range)
-      throw Error(fmt::format("clustered: tile ranges of {} VPL slots x {} tiles ({} MiB) exceed the device's "
-                              "maxStorageBufferRange ({} MiB); raise --cluster-tile or --interleave",
-                              layout.vpl_slots, tiles, (layout.vpl_slots * tiles * 8) >> 20, range >> 20));
-    // Nodes: 64 per VPL slot, or the worst case (every VPL in every cluster of its subset) when
-    // that is smaller; a default beyond maxStorageBufferRange is cut to it, an explicit one is an error.
-    uint64_t clusters_per_subset = tiles * grid.slices;
-    if (o.node_buffer) {
-      capacity = o.node_buffer;
-      if (capacity * 8 > range)
-        throw Error(fmt::format("--node-buffer: {}: {} MiB of nodes exceed the device's maxStorageBufferRange ({} MiB)",
-                                capacity, (capacity * 8) >> 20, range >> 20));
-    } else {
-      capacity = std::min({64 * uint64_t(layout.vpl_slots), clusters_per_subset * layout.vpl_slots, range / 8});
-    }
-    capacity = std::clamp<uint64_t>(capacity, 1, 0x7fffffff);
+    // One mask of 32-bit words per cluster and batch: B / 32 words, two masks.
+    uint64_t subsets = grid.subsets, largest = (layout.vpl_slots + subsets - 1) / subsets;
+    uint64_t fits = std::min(kMaskBudget / 2, device.info.max_storage_buffer_range) * 8 / grid.clusters() / 32 * 32;
+    if (batch_size && batch_size % 32)
+      throw Error(fmt::format("clustered: a batch of {} VPLs must be a multiple of 32", batch_size));
+    uint64_t whole = (largest + 31) / 32 * 32;  // one batch for the largest subset
+    batch = batch_size ? batch_size : uint32_t(std::clamp<uint64_t>(std::min(fits, whole), 32, 1u << 20));
+    if (grid.clusters() * (batch / 32) * 4 > device.info.max_storage_buffer_range)
+      throw Error(fmt::format("clustered: {} clusters x {} VPLs exceed the device's maxStorageBufferRange ({} MiB); "
+                              "raise --cluster-tile or lower --cluster-slices", grid.clusters(), batch,
+                              device.info.max_storage_buffer_range >> 20));
+    batches = uint32_t(std::max<uint64_t>((largest + batch - 1) / batch, 1));
 
     std::vector<glm::vec4> m = cluster_proxy_mesh();
     triangles = uint32_t(m.size() / 4);
@@ -99,10 +97,9 @@ struct Clustered : Backend {
     copy_buffer(begin_commands(device), staging, mesh, m.size() * 16);
     submit_and_wait(device);
     destroy_buffer(device, staging);
-    ranges = create_buffer(device, std::max<uint64_t>(layout.vpl_slots * tiles * 8, 16));
-    heads = create_buffer(device, grid.clusters() * 4);
-    overflowed = create_buffer(device, grid.clusters() * 4);
-    nodes = create_buffer(device, capacity * 8);
+    args = create_buffer(device, uint64_t(batches) * subsets * sizeof(VkDrawIndirectCommand));
+    starts = create_buffer(device, grid.clusters() * (batch / 32) * 4);
+    ends = create_buffer(device, grid.clusters() * (batch / 32) * 4);
     info = create_buffer(device, 16);
     readback = create_buffer(device, 16, true);
     memset(readback.data, 0, 16);
@@ -112,103 +109,88 @@ struct Clustered : Backend {
     state.geom = emulated ? "cluster_raster.geom" : nullptr;
     state.frag = "cluster_raster.frag";
     state.conservative = !emulated;
-    raster = create_graphics_pipeline(device, state, {kBuf, kBuf, kBuf, kBuf, kBuf}, sizeof(ClusterPush), {emulated});
-    assign = create_compute_pipeline(device, "cluster_assign.comp", std::vector(7, kBuf), sizeof(ClusterPush));
-    sort = create_compute_pipeline(device, "cluster_sort.comp", std::vector(3, kBuf), sizeof(ClusterPush));
-    shade = create_compute_pipeline(device, "cluster_shade.comp", std::vector(11, kBuf), sizeof(ClusterPush), {0});
-    shade_stats = create_compute_pipeline(device, "cluster_shade.comp", std::vector(11, kBuf), sizeof(ClusterPush), {1});
+    draw_args = create_compute_pipeline(device, "cluster_args.comp", {kBuf, kBuf}, sizeof(ArgsPush));
+    raster = create_graphics_pipeline(device, state, std::vector(6, kBuf), sizeof(ClusterPush), {emulated});
+    assign = create_compute_pipeline(device, "cluster_assign.comp", std::vector(3, kBuf), sizeof(ClusterPush));
+    std::vector<VkDescriptorType> shade_bindings(9, kBuf);
+    shade = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {0});
+    shade_stats = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {1});
   }
 
   ~Clustered() override {
-    for (Buffer* b : {&mesh, &ranges, &heads, &overflowed, &nodes, &info, &readback}) destroy_buffer(device, *b);
-    for (Pipeline* p : {&raster, &assign, &sort, &shade, &shade_stats}) destroy_pipeline(device, *p);
-  }
-
-  ClusterPush push() const {
-    return {{grid.tiles_x, grid.tiles_y, grid.slices, tile_side},
-            {uint32_t(capacity), 0, uint32_t(grid.clusters()), triangles},
-            glm::vec4(0)};
+    for (Buffer* b : {&mesh, &args, &starts, &ends, &info, &readback}) destroy_buffer(device, *b);
+    for (Pipeline* p : {&draw_args, &raster, &assign, &shade, &shade_stats}) destroy_pipeline(device, *p);
   }
 
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
-    uint32_t n = layout.interleave;
-    ClusterPush p = push();
+    uint32_t n = layout.interleave, subsets = n * n;
+    for (uint32_t b = 0; b < batches; ++b) {
+      ClusterPush p{{grid.tiles_x, grid.tiles_y, grid.slices, tile_side},
+                    {b * batch, batch, batch / 32, subsets},
+                    {0, triangles, b == 0, b + 1 == batches},
+                    glm::vec4(0)};
+      timer_begin(cmd, timer, "cluster_raster");
+      if (b == 0) {
+        ArgsPush a{subsets, batches, batch, triangles};
+        bind(device, cmd, draw_args, {in.counts, args}, &a);
+        vkCmdDispatch(cmd, groups(subsets * batches, SLC_GROUP_1D), 1, 1);
+        fill_buffer(cmd, info, 0);
+      }
+      fill_buffer(cmd, starts, 0);
+      fill_buffer(cmd, ends, 0);
+      pass_barrier(cmd);
+      VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+      rendering.renderArea = {{0, 0}, {grid.tiles_x * n, grid.tiles_y * n}};
+      rendering.layerCount = 1;
+      vkCmdBeginRendering(cmd, &rendering);
+      bind(device, cmd, raster, {in.frame, in.bounds, in.counts, mesh, starts, ends});
+      // One viewport per subset: its block of tiles_x x tiles_y tile pixels.
+      float vw = float(grid.tiles_x), vh = float(grid.tiles_y);
+      for (uint32_t s = 0; s < subsets; ++s) {
+        uint32_t bx = s % n, by = s / n;
+        p.draw.x = s;
+        p.viewport = glm::vec4(float(bx * grid.tiles_x), float(by * grid.tiles_y), vw, vh);
+        VkViewport viewport{p.viewport.x, p.viewport.y, vw, vh, 0, 1};
+        VkRect2D scissor{{int32_t(bx * grid.tiles_x), int32_t(by * grid.tiles_y)}, {grid.tiles_x, grid.tiles_y}};
+        vkCmdSetViewport(cmd, 0, 1, &viewport);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
+        vkCmdPushConstants(cmd, raster.layout, raster.stages, 0, sizeof p, &p);
+        vkCmdDrawIndirect(cmd, args.buffer, (uint64_t(b) * subsets + s) * sizeof(VkDrawIndirectCommand), 1,
+                          sizeof(VkDrawIndirectCommand));
+      }
+      vkCmdEndRendering(cmd);
+      timer_end(cmd, timer);
 
-    timer_begin(cmd, timer, "cluster_raster");
-    fill_buffer(cmd, ranges, kNone);
-    pass_barrier(cmd);
-    VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    rendering.renderArea = {{0, 0}, {grid.tiles_x * n, grid.tiles_y * n}};
-    rendering.layerCount = 1;
-    vkCmdBeginRendering(cmd, &rendering);
-    bind(device, cmd, raster, {in.frame, in.bounds, in.counts, mesh, ranges});
-    // One viewport per subset: its block of tiles_x x tiles_y tile pixels.
-    float vw = float(grid.tiles_x), vh = float(grid.tiles_y);
-    for (uint32_t s = 0; s < n * n && s < layout.vpl_slots; ++s) {
-      uint32_t bx = s % n, by = s / n;
-      p.lists.y = s;
-      p.viewport = glm::vec4(float(bx * grid.tiles_x), float(by * grid.tiles_y), vw, vh);
-      VkViewport viewport{p.viewport.x, p.viewport.y, vw, vh, 0, 1};
-      VkRect2D scissor{{int32_t(bx * grid.tiles_x), int32_t(by * grid.tiles_y)}, {grid.tiles_x, grid.tiles_y}};
-      vkCmdSetViewport(cmd, 0, 1, &viewport);
-      vkCmdSetScissor(cmd, 0, 1, &scissor);
-      vkCmdPushConstants(cmd, raster.layout, raster.stages, 0, sizeof p, &p);
-      vkCmdDraw(cmd, 3 * triangles, (layout.vpl_slots - s + n * n - 1) / (n * n), 0, 0);  // VPLs s + N^2 i
+      timer_begin(cmd, timer, "cluster_assign");
+      bind(device, cmd, assign, {starts, ends, info}, &p);
+      vkCmdDispatch(cmd, groups(grid.tiles_x * grid.tiles_y * subsets * (batch / 32), SLC_GROUP_1D), 1, 1);
+      timer_end(cmd, timer);
+
+      timer_begin(cmd, timer, "cluster_shade");
+      bind(device, cmd, stats ? shade_stats : shade,
+           {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, starts}, &p);
+      vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(layout.shading_height, SLC_GROUP_2D), 1);
+      timer_end(cmd, timer);
     }
-    vkCmdEndRendering(cmd);
-    timer_end(cmd, timer);
-
-    p = push();
-    timer_begin(cmd, timer, "cluster_assign");
-    fill_buffer(cmd, heads, kNone);
-    fill_buffer(cmd, overflowed, 0);
-    fill_buffer(cmd, info, 0);
-    pass_barrier(cmd);
-    bind(device, cmd, assign, {in.frame, in.counts, ranges, heads, nodes, overflowed, info}, &p);
-    vkCmdDispatch(cmd, groups(layout.vpl_slots, SLC_GROUP_1D), grid.tiles_x * grid.tiles_y, 1);
-    pass_barrier(cmd);
-    bind(device, cmd, sort, {heads, nodes, info}, &p);
-    vkCmdDispatch(cmd, groups(uint32_t(grid.clusters()), SLC_GROUP_1D), 1, 1);
-    timer_end(cmd, timer);
-    pass_barrier(cmd);
-
-    timer_begin(cmd, timer, "cluster_shade");
-    bind(device, cmd, stats ? shade_stats : shade,
-         {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, heads, nodes,
-          overflowed},
-         &p);
-    vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(layout.shading_height, SLC_GROUP_2D), 1);
-    timer_end(cmd, timer);
     pass_barrier(cmd);
     copy_buffer(cmd, info, readback, 16);
   }
 
   uint64_t memory_bytes() const override {
     uint64_t bytes = 0;
-    for (const Buffer* b : {&mesh, &ranges, &heads, &overflowed, &nodes, &info, &readback}) bytes += b->size;
+    for (const Buffer* b : {&mesh, &args, &starts, &ends, &info, &readback}) bytes += b->size;
     return bytes;
   }
 
   nlohmann::json report() override {
-    const uint32_t* r = static_cast<const uint32_t*>(readback.data);
-    uint64_t requested = r[0], used = std::min<uint64_t>(requested, capacity), touched = r[1];
-    uint64_t overflow = requested - used;
-    if (overflow && !warned) {
-      fmt::print(stderr, "warning: clustered: node buffer overflow: {} of {} list nodes did not fit ({} nodes); "
-                 "the clusters concerned fell back to their whole VPL subset. Raise --node-buffer.\n",
-                 overflow, requested, capacity);
-      warned = true;
-    }
-    return {{"status", overflow ? "overflow" : "ok"},
-            {"conservative", emulated ? "emulated" : "ext"},
+    uint64_t entries = static_cast<const uint32_t*>(readback.data)[0];
+    return {{"conservative", emulated ? "emulated" : "ext"},
             {"grid", {grid.tiles_x, grid.tiles_y, grid.slices}},
             {"clusters", grid.clusters()},
-            {"clusters_touched", touched},
-            {"node_buffer_nodes", capacity},
-            {"nodes_used", used},
-            {"overflow_nodes", overflow},
-            {"mean_list_length", touched ? double(used) / double(touched) : 0.0},
-            {"max_list_length", r[2]},
+            {"batch", batch},
+            {"batches", batches},
+            {"list_entries", entries},
+            {"mean_list_length", double(entries) / double(grid.clusters())},
             {"memory_bytes", memory_bytes()}};
   }
 };
@@ -229,25 +211,25 @@ void check_clustered_options(const BackendOptions& o) {
     throw Error(fmt::format("--conservative: {}: must be ext, emulated or auto", o.conservative));
 }
 
-std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options) {
-  return std::make_unique<Clustered>(device, layout, options);
+std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
+                                          uint32_t batch) {
+  return std::make_unique<Clustered>(device, layout, options, batch);
 }
 
 std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend) {
   auto& c = dynamic_cast<Clustered&>(backend);
-  Buffer h = create_buffer(device, c.heads.size, true), n = create_buffer(device, c.nodes.size, true);
-  VkCommandBuffer cmd = begin_commands(device);
-  copy_buffer(cmd, c.heads, h, c.heads.size);
-  copy_buffer(cmd, c.nodes, n, c.nodes.size);
+  Buffer masks = create_buffer(device, c.starts.size, true);
+  copy_buffer(begin_commands(device), c.starts, masks, c.starts.size);
   submit_and_wait(device);
-  const uint32_t* heads = static_cast<const uint32_t*>(h.data);
-  const glm::uvec2* nodes = static_cast<const glm::uvec2*>(n.data);
+  const uint32_t* words = static_cast<const uint32_t*>(masks.data);
+  uint32_t per_cluster = c.batch / 32, first = (c.batches - 1) * c.batch;
   std::vector<std::vector<uint32_t>> lists(c.grid.clusters());
   for (size_t i = 0; i < lists.size(); ++i)
-    for (uint32_t node = heads[i]; node != kNone && lists[i].size() <= c.capacity; node = nodes[node].y)
-      lists[i].push_back(nodes[node].x);
-  destroy_buffer(device, h);
-  destroy_buffer(device, n);
+    for (uint32_t w = 0; w < per_cluster; ++w)
+      for (uint32_t bit = 0; bit < 32; ++bit)
+        if (words[i * per_cluster + w] >> bit & 1u)
+          lists[i].push_back(first + w * 32 + bit);
+  destroy_buffer(device, masks);
   return lists;
 }
 

@@ -4,12 +4,15 @@
 namespace slc {
 
 // Clustered shading with conservative rasterization [Ortegren16]: VPL proxies rasterized at tile
-// resolution give each tile its nearest and farthest slice; per-cluster linked lists, sorted by
-// VPL index; each pixel walks its cluster's list. Throws slc::Error on bad options or a device
-// that cannot run it (conservative = ext without VK_EXT_conservative_rasterization, ...).
+// resolution mark each tile's nearest and farthest slice; each cluster holds a bit mask over a
+// batch of its subset's VPLs (ordered by VPL index by construction); each pixel walks its
+// cluster's mask, batch after batch. BATCH (a multiple of 32; 0: the largest whose masks fit the
+// memory budget) is a test hook. Throws slc::Error on bad options or a device that cannot run it
+// (conservative = ext without VK_EXT_conservative_rasterization, ...).
 // Throws slc::Error on a bad clustered option: before any work, and again when the backend is made.
 void check_clustered_options(const BackendOptions& options);
-std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options);
+std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
+                                          uint32_t batch = 0);
 
 // Froxel grid: per sub-image of the interleave pattern, tiles_x x tiles_y tiles x slices.
 struct ClusterGrid {
@@ -22,8 +25,9 @@ struct ClusterGrid {
 };
 ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& options);
 
-// Test hook: the VPL indices of every cluster's list (in list order) after the last frame of
-// BACKEND, which must come from create_clustered. Waits for the device.
+// Test hook: every cluster's list for the last batch of the last frame of BACKEND (which must
+// come from create_clustered), as the ranks of its VPLs in their subset, in list order: rank r of
+// subset s is VPL counts[SLC_COUNT_SUBSETS + s] + r. Waits for the device.
 std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend);
 
 } // namespace slc

@@ -2,7 +2,10 @@
 // for formula (same names, same guards); tests/test_tiled.cpp holds them conservative and equal.
 //
 // A tile's sub-frustum: the screen rectangle of its pixels, as view-space slopes x/depth and
-// y/depth (view space looks down -z, depth = -z), between two view depths.
+// y/depth (view space looks down -z, depth = -z), between two view depths. What depends on the
+// VPL and the camera only is computed once per VPL and frame (vpl_bounds.comp): the view-space
+// bounding sphere and, for a spheroid, the eye and camera axes in its test space, so a tile's
+// corner there costs one multiply-add per axis and term.
 #pragma once
 #include "config.h"
 #include "slc_math.h"
@@ -26,51 +29,54 @@ inline glm::vec4 tile_slopes(glm::uvec2 lo, glm::uvec2 hi, glm::uvec2 screen, gl
 // The depth range of a tile's pixels, widened by the margin.
 inline glm::vec2 tile_depth_range(float lo, float hi) { return {lo * (1.0f - kTileMargin), hi * (1.0f + kTileMargin)}; }
 
-// The sub-frustum's four edges in world space: eye + depth * dirs[k], dirs at unit view depth.
-struct TileRays {
-  glm::vec3 eye;
-  glm::vec3 dirs[4];
-  glm::vec4 slopes;
-};
-
 // Row I of the view rotation is world-space camera axis I (x right, y up, z backwards).
 inline glm::vec3 view_axis(const glm::mat4& view, int i) { return {view[0][i], view[1][i], view[2][i]}; }
 
-inline TileRays tile_rays(const glm::mat4& view, glm::vec3 eye, glm::vec4 slopes) {
-  glm::vec3 x = view_axis(view, 0), y = view_axis(view, 1), z = view_axis(view, 2);
-  TileRays r;
-  r.eye = eye;
-  r.slopes = slopes;
-  r.dirs[0] = slopes.x * x + slopes.z * y - z;
-  r.dirs[1] = slopes.y * x + slopes.z * y - z;
-  r.dirs[2] = slopes.x * x + slopes.w * y - z;
-  r.dirs[3] = slopes.y * x + slopes.w * y - z;
-  return r;
+// The per-VPL hot record: the bounding sphere in view space, radius negated for a spheroid
+// (whose own test follows a hit), 0 if the VPL reaches nothing.
+inline glm::vec4 view_sphere(const gpu::VplBounds& b, const glm::mat4& view) {
+  glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(b.sphere), 1.0f));
+  return glm::vec4(c, b.axis.w > 0.0f ? -b.sphere.w : b.sphere.w);
+}
+
+// A tile's sub-frustum sides: the slopes and the lengths sqrt(1 + s^2) of the side planes'
+// normals (1, 0, s), once per tile.
+struct TileFrustum {
+  glm::vec4 slopes;
+  glm::vec4 norms;
+};
+
+inline TileFrustum tile_frustum(glm::vec4 slopes) {
+  TileFrustum t;
+  t.slopes = slopes;
+  t.norms = glm::sqrt(1.0f + slopes * slopes);
+  return t;
 }
 
 // Sphere (view-space centre C, radius R) vs sub-frustum: the four side planes through the eye,
 // near and far, and Arvo's sphere-box test against the sub-frustum's view-space AABB. Each test
 // alone is conservative; together they reject both the box's corners and the planes' wedges.
-inline bool sphere_vs_frustum(glm::vec3 c, float radius, glm::vec4 slopes, glm::vec2 depth) {
+inline bool sphere_vs_frustum(glm::vec3 c, float radius, const TileFrustum& t, glm::vec2 depth) {
   float r = radius * (1.0f + kTileMargin);
   float d = -c.z;
+  glm::vec4 s = t.slopes;
   if (d + r < depth.x || d - r > depth.y) return false;
-  // Side plane x = s depth has the unit normal (1, 0, s) / sqrt(1 + s^2).
-  if (c.x - slopes.x * d < -r * std::sqrt(1.0f + slopes.x * slopes.x)) return false;
-  if (slopes.y * d - c.x < -r * std::sqrt(1.0f + slopes.y * slopes.y)) return false;
-  if (c.y - slopes.z * d < -r * std::sqrt(1.0f + slopes.z * slopes.z)) return false;
-  if (slopes.w * d - c.y < -r * std::sqrt(1.0f + slopes.w * slopes.w)) return false;
-  glm::vec3 lo(std::min(slopes.x * depth.x, slopes.x * depth.y), std::min(slopes.z * depth.x, slopes.z * depth.y), -depth.y);
-  glm::vec3 hi(std::max(slopes.y * depth.x, slopes.y * depth.y), std::max(slopes.w * depth.x, slopes.w * depth.y), -depth.x);
+  if (c.x - s.x * d < -r * t.norms.x) return false;
+  if (s.y * d - c.x < -r * t.norms.y) return false;
+  if (c.y - s.z * d < -r * t.norms.z) return false;
+  if (s.w * d - c.y < -r * t.norms.w) return false;
+  glm::vec3 lo(std::min(s.x * depth.x, s.x * depth.y), std::min(s.z * depth.x, s.z * depth.y), -depth.y);
+  glm::vec3 hi(std::max(s.y * depth.x, s.y * depth.y), std::max(s.w * depth.x, s.w * depth.y), -depth.x);
   glm::vec3 e = glm::max(lo - c, 0.0f) + glm::max(c - hi, 0.0f);
   return glm::dot(e, e) <= r * r;
 }
 
-// The test space of a spheroid: the rotation Q (applied as v * Q) that takes the stretched far
-// plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T, so
-// a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every tile's
-// far plane has the normal FORWARD, so Q depends on the VPL only. Any rotation keeps the test
-// conservative (the unit sphere is invariant), so a degenerate normal falls back to Q = I.
+// The far-plane rotation Q of a spheroid's test space (applied as v * Q), taking the stretched
+// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T,
+// so a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every
+// tile's far plane has the normal FORWARD, so Q depends on the VPL and the camera only. Any
+// rotation keeps the test conservative (the unit sphere is invariant), so a degenerate normal
+// falls back to Q = I.
 inline glm::mat3 far_plane_rotation(const gpu::VplBounds& b, glm::vec3 forward) {
   glm::vec3 n(b.shape.x * b.shape.x * glm::dot(glm::vec3(b.m0), forward),
               b.shape.y * b.shape.y * glm::dot(glm::vec3(b.m1), forward),
@@ -83,47 +89,82 @@ inline glm::mat3 far_plane_rotation(const gpu::VplBounds& b, glm::vec3 forward) 
   return glm::mat3(t, s, n);
 }
 
-// The tile's edges in a spheroid's test space: p'' = (M (p - centre)) * Q.
-inline TileRays stretch_rays(const gpu::VplBounds& b, const TileRays& r, const glm::mat3& q) {
-  glm::mat3 m = glm::transpose(glm::mat3(glm::vec3(b.m0), glm::vec3(b.m1), glm::vec3(b.m2)));  // rows m0, m1, m2
-  TileRays o;
-  o.eye = (m * (r.eye - glm::vec3(b.sphere))) * q;
-  for (int k = 0; k < 4; ++k) o.dirs[k] = (m * r.dirs[k]) * q;
-  o.slopes = r.slopes;
+// The eye and camera axes in test space p'' = T (p - centre), T = Q^T M (one matrix for the
+// stretch and the rotation): the sub-frustum's edges there are eye'' + depth (s x'' + t y'' - z'').
+struct TestSpace {
+  glm::vec3 eye, x, y, z;
+};
+
+inline TestSpace test_space(const gpu::VplBounds& b, const glm::mat4& view, glm::vec3 eye, const glm::mat3& q) {
+  glm::mat3 t = glm::transpose(q) * glm::transpose(glm::mat3(glm::vec3(b.m0), glm::vec3(b.m1), glm::vec3(b.m2)));
+  TestSpace o;
+  o.eye = t * (eye - glm::vec3(b.sphere));
+  o.x = t * view_axis(view, 0);
+  o.y = t * view_axis(view, 1);
+  o.z = t * view_axis(view, 2);
   return o;
 }
 
-// AABB of the eight corners of stretched rays S between view depths DEPTH.
-inline void frustum_aabb(const TileRays& s, glm::vec2 depth, glm::vec3& lo, glm::vec3& hi) {
-  lo = glm::vec3(3.4e38f);
-  hi = glm::vec3(-3.4e38f);
-  for (int k = 0; k < 4; ++k) {
-    glm::vec3 near = s.eye + depth.x * s.dirs[k], far = s.eye + depth.y * s.dirs[k];
-    lo = glm::min(lo, glm::min(near, far));
-    hi = glm::max(hi, glm::max(near, far));
-  }
+// B with its test space for the camera (VIEW, EYE), as vpl_bounds.comp stores it.
+inline gpu::VplBounds with_test_space(gpu::VplBounds b, const glm::mat4& view, glm::vec3 eye) {
+  TestSpace s = test_space(b, view, eye, far_plane_rotation(b, -view_axis(view, 2)));
+  b.test_eye = glm::vec4(s.eye, 0), b.test_x = glm::vec4(s.x, 0), b.test_y = glm::vec4(s.y, 0);
+  b.test_z = glm::vec4(s.z, 0);
+  return b;
+}
+
+inline TestSpace stored_test_space(const gpu::VplBounds& b) {
+  return {glm::vec3(b.test_eye), glm::vec3(b.test_x), glm::vec3(b.test_y), glm::vec3(b.test_z)};
+}
+
+// The extreme edge directions of the sub-frustum in test space, per axis: a corner is
+// eye'' + d (s x'' + t y'' - z'') with s in {x0, x1}, t in {y0, y1} and d > 0, so over the four
+// edges the smallest and largest terms separate. Shared by both Half-Z ranges.
+struct EdgeBounds {
+  glm::vec3 lo, hi;
+};
+
+inline EdgeBounds edge_bounds(const TestSpace& s, glm::vec4 slopes) {
+  glm::vec3 x0 = slopes.x * s.x, x1 = slopes.y * s.x, y0 = slopes.z * s.y, y1 = slopes.w * s.y;
+  return {glm::min(x0, x1) + glm::min(y0, y1) - s.z, glm::max(x0, x1) + glm::max(y0, y1) - s.z};
+}
+
+// AABB of the eight corners between view depths DEPTH: per axis the extremes over d of d lo and d hi.
+inline void frustum_aabb(glm::vec3 eye, const EdgeBounds& e, glm::vec2 depth, glm::vec3& lo, glm::vec3& hi) {
+  lo = eye + glm::min(depth.x * e.lo, depth.y * e.lo);
+  hi = eye + glm::max(depth.x * e.hi, depth.y * e.hi);
 }
 
 // Arvo's test of the unit sphere against that AABB.
-inline bool unit_sphere_vs_frustum(const TileRays& s, glm::vec2 depth) {
+inline bool unit_sphere_vs_frustum(glm::vec3 eye, const EdgeBounds& e, glm::vec2 depth) {
   glm::vec3 lo, hi;
-  frustum_aabb(s, depth, lo, hi);
-  glm::vec3 e = glm::max(lo, 0.0f) + glm::max(-hi, 0.0f);
+  frustum_aabb(eye, e, depth, lo, hi);
+  glm::vec3 d = glm::max(lo, 0.0f) + glm::max(-hi, 0.0f);
   float r = 1.0f + kTileMargin;
-  return glm::dot(e, e) <= r * r;
+  return glm::dot(d, d) <= r * r;
 }
 
-// Does volume B meet sub-frustum A (depths DEPTH_A) and, if HAS_B, B (DEPTH_B) of the tile's
-// rays R. The bounding sphere goes first (cheap); a spheroid must then pass its own test.
-inline glm::bvec2 tile_test(const gpu::VplBounds& b, const glm::mat4& view, const TileRays& r, glm::vec2 depth_a,
+// Does the bounding sphere S (view_sphere) meet sub-frustum A (depths DEPTH_A) and, if HAS_B,
+// B (DEPTH_B) of tile T. A spheroid's hits must then pass its own test (spheroid_test).
+inline glm::bvec2 sphere_test(glm::vec4 s, const TileFrustum& t, glm::vec2 depth_a, glm::vec2 depth_b, bool has_b) {
+  float r = std::abs(s.w);
+  return {sphere_vs_frustum(glm::vec3(s), r, t, depth_a), has_b && sphere_vs_frustum(glm::vec3(s), r, t, depth_b)};
+}
+
+inline glm::bvec2 spheroid_test(const gpu::VplBounds& b, glm::bvec2 hit, glm::vec4 slopes, glm::vec2 depth_a,
+                                glm::vec2 depth_b) {
+  TestSpace s = stored_test_space(b);
+  EdgeBounds e = edge_bounds(s, slopes);
+  return {hit.x && unit_sphere_vs_frustum(s.eye, e, depth_a), hit.y && unit_sphere_vs_frustum(s.eye, e, depth_b)};
+}
+
+// The whole test of a VPL against a tile, as tile_cull.comp runs it: its sphere, then a
+// spheroid's own test where the sphere hit. B carries its test space (with_test_space).
+inline glm::bvec2 tile_test(const gpu::VplBounds& b, const glm::mat4& view, const TileFrustum& t, glm::vec2 depth_a,
                             glm::vec2 depth_b, bool has_b) {
-  glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(b.sphere), 1.0f));
-  glm::bvec2 hit(sphere_vs_frustum(c, b.sphere.w, r.slopes, depth_a),
-                 has_b && sphere_vs_frustum(c, b.sphere.w, r.slopes, depth_b));
-  if (b.axis.w > 0.0f && (hit.x || hit.y)) {
-    TileRays s = stretch_rays(b, r, far_plane_rotation(b, -view_axis(view, 2)));
-    hit = glm::bvec2(hit.x && unit_sphere_vs_frustum(s, depth_a), hit.y && unit_sphere_vs_frustum(s, depth_b));
-  }
+  glm::vec4 s = view_sphere(b, view);
+  glm::bvec2 hit = sphere_test(s, t, depth_a, depth_b, has_b);
+  if (s.w < 0.0f && (hit.x || hit.y)) hit = spheroid_test(b, hit, t.slopes, depth_a, depth_b);
   return hit;
 }
 

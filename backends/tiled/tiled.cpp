@@ -18,7 +18,7 @@ struct Tiled : Backend {
   Pipeline cull, cull_stats;
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
-      : device(d), layout(l), tile(o.tile) {
+      : device(d), layout(l), tile(o.tile ? o.tile : default_tile(l.interleave)) {
     check_tiled_options(o);
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
@@ -30,7 +30,7 @@ struct Tiled : Backend {
     if (batch < 32 || batch % 32 || batch > fits)
       throw Error(fmt::format("tiled: a batch of {} VPLs must be a multiple of 32 whose lists fit in {} bytes of shared memory",
                               batch, device.info.shared_memory));
-    std::vector<VkDescriptorType> bindings(8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+    std::vector<VkDescriptorType> bindings(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
     cull = create_compute_pipeline(device, "tile_cull.comp", bindings, 0, {threads, tile, batch, 0});
     cull_stats = create_compute_pipeline(device, "tile_cull.comp", bindings, 0, {threads, tile, batch, 1});
   }
@@ -41,7 +41,7 @@ struct Tiled : Backend {
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
     timer_begin(cmd, timer, "tile_cull");
     bind(device, cmd, stats ? cull_stats : cull,
-         {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats});
+         {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, in.spheres});
     uint32_t n = layout.interleave;
     vkCmdDispatch(cmd, groups(layout.sub_width, tile) * n, groups(layout.sub_height, tile) * n, 1);
     timer_end(cmd, timer);
@@ -52,8 +52,10 @@ struct Tiled : Backend {
 } // namespace
 
 void check_tiled_options(const BackendOptions& o) {
-  if (o.tile < 1 || o.tile > kMaxTile) throw Error(fmt::format("--tile: {}: must be in [1, {}]", o.tile, kMaxTile));
+  if (o.tile > kMaxTile) throw Error(fmt::format("--tile: {}: must be in [0, {}] (0: the default)", o.tile, kMaxTile));
 }
+
+uint32_t default_tile(uint32_t interleave) { return interleave >= 8 ? 8 : 16; }
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                       uint32_t batch) {

@@ -98,7 +98,7 @@ BENCHMARK(BM_vpl_bounds_glossy)->ArgNames({"alpha_milli", "sphere"})->ArgsProduc
 struct Tiles {
   glm::mat4 view;
   glm::vec3 eye, forward;
-  std::vector<TileRays> rays;
+  std::vector<TileFrustum> frustums;
   std::vector<glm::vec2> depth;
 };
 
@@ -115,7 +115,7 @@ const Tiles& tiles() {
     for (uint32_t y = 0; y < screen.y; y += 16)
       for (uint32_t x = 0; x < screen.x; x += 16) {
         glm::uvec2 lo(x, y), hi = glm::min(lo + 16u, screen);
-        t.rays.push_back(tile_rays(t.view, t.eye, tile_slopes(lo, hi, screen, tan)));
+        t.frustums.push_back(tile_frustum(tile_slopes(lo, hi, screen, tan)));
         float d0 = 2.0f + 2.0f * u(rng), d1 = d0 + 0.05f + 0.5f * u(rng);
         t.depth.push_back(tile_depth_range(d0, d1));
       }
@@ -139,8 +139,8 @@ void BM_sphere_vs_frustum(benchmark::State& state) {
   size_t hits = 0, iteration = 0;
   for (auto _ : state) {
     for (size_t i = 0; i < kBatch; ++i) {
-      size_t k = tile_of(i, iteration, t.rays.size());
-      bool hit = sphere_vs_frustum(centres[i], b[i].sphere.w, t.rays[k].slopes, t.depth[k]);
+      size_t k = tile_of(i, iteration, t.frustums.size());
+      bool hit = sphere_vs_frustum(centres[i], b[i].sphere.w, t.frustums[k], t.depth[k]);
       hits += hit;
     }
     ++iteration;
@@ -151,9 +151,9 @@ void BM_sphere_vs_frustum(benchmark::State& state) {
 }
 BENCHMARK(BM_sphere_vs_frustum)->ArgName("glossy")->Arg(0)->Arg(1);
 
-// Spheroid vs sub-frustum: the stretch into the unit sphere's space and Arvo's sphere-AABB test,
-// with the far-plane rotation Q (rotate:1; computed per volume inside the loop, as the shader
-// does per tile) or with Q = I (rotate:0). alpha_milli: GGX alpha in thousandths. Only the
+// Spheroid vs sub-frustum: the tile's AABB in the unit sphere's test space and Arvo's sphere-AABB
+// test, with the far-plane rotation Q (rotate:1) or Q = I (rotate:0) in the test space, which is
+// computed once per volume (as vpl_bounds.comp does per frame). alpha_milli: GGX alpha in thousandths. Only the
 // volumes that are spheroids take part (spheroid_fraction of the VPLs). hit_fraction compares
 // the tightness of the two AABBs (both are conservative; the lower, the fewer false hits).
 void BM_spheroid_vs_frustum(benchmark::State& state) {
@@ -168,14 +168,15 @@ void BM_spheroid_vs_frustum(benchmark::State& state) {
   }
   while (b.size() < kBatch) b.insert(b.end(), b.begin(), b.begin() + std::min(b.size(), kBatch - b.size()));
   const Tiles& t = tiles();
+  std::vector<TestSpace> spaces;
+  for (const gpu::VplBounds& v : b)
+    spaces.push_back(test_space(v, t.view, t.eye, rotate ? far_plane_rotation(v, t.forward) : glm::mat3(1.0f)));
+  auto pair_hit = [&](size_t i, size_t k) {
+    return unit_sphere_vs_frustum(spaces[i].eye, edge_bounds(spaces[i], t.frustums[k].slopes), t.depth[k]);
+  };
   size_t hits = 0, iteration = 0;
   for (auto _ : state) {
-    for (size_t i = 0; i < kBatch; ++i) {
-      size_t k = tile_of(i, iteration, t.rays.size());
-      glm::mat3 q = rotate ? far_plane_rotation(b[i], t.forward) : glm::mat3(1.0f);
-      TileRays s = stretch_rays(b[i], t.rays[k], q);
-      hits += unit_sphere_vs_frustum(s, t.depth[k]);
-    }
+    for (size_t i = 0; i < kBatch; ++i) hits += pair_hit(i, tile_of(i, iteration, t.frustums.size()));
     ++iteration;
   }
   benchmark::DoNotOptimize(hits);
@@ -184,11 +185,7 @@ void BM_spheroid_vs_frustum(benchmark::State& state) {
   size_t fixed_hits = 0;
   const size_t kFixedIterations = 64;
   for (size_t it = 0; it < kFixedIterations; ++it)
-    for (size_t i = 0; i < kBatch; ++i) {
-      size_t k = tile_of(i, it, t.rays.size());
-      glm::mat3 q = rotate ? far_plane_rotation(b[i], t.forward) : glm::mat3(1.0f);
-      fixed_hits += unit_sphere_vs_frustum(stretch_rays(b[i], t.rays[k], q), t.depth[k]);
-    }
+    for (size_t i = 0; i < kBatch; ++i) fixed_hits += pair_hit(i, tile_of(i, it, t.frustums.size()));
   size_t spheroids = 0;
   for (const gpu::VplBounds& v : all) spheroids += v.axis.w > 0;
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(kBatch));
@@ -197,20 +194,27 @@ void BM_spheroid_vs_frustum(benchmark::State& state) {
 }
 BENCHMARK(BM_spheroid_vs_frustum)->ArgNames({"alpha_milli", "rotate"})->ArgsProduct({{100, 300, 1000}, {0, 1}});
 
-// The whole per-tile test of the tiled backend (tile_test: bounding sphere first, then the
-// spheroid test with rotation where the volume is one) against both Half-Z ranges of a tile.
-// Args: kind (0 diffuse, 1 glossy), alpha in thousandths (glossy only).
+// The whole per-pair test of the tiled backend against both Half-Z ranges of a tile, as
+// tile_cull.comp runs it: the VPL's view-space sphere (its per-frame record), then the spheroid
+// test with the stored test space where the volume is one. Per pair only: the per-VPL records
+// are made once, outside the timed loop. Args: kind (0 diffuse, 1 glossy), alpha in thousandths.
 void BM_tile_test(benchmark::State& state) {
   int kind = int(state.range(0));
   float alpha = float(state.range(1)) * 1e-3f;
   std::vector<gpu::VplBounds> b = make_bounds(kind, alpha, false);
   const Tiles& t = tiles();
+  std::vector<glm::vec4> spheres;
+  for (gpu::VplBounds& v : b) {
+    if (v.axis.w > 0) v = with_test_space(v, t.view, t.eye);
+    spheres.push_back(view_sphere(v, t.view));
+  }
   size_t hits = 0, iteration = 0;
   for (auto _ : state) {
     for (size_t i = 0; i < kBatch; ++i) {
-      size_t k = tile_of(i, iteration, t.rays.size());
-      glm::vec2 d = t.depth[k], mid = glm::vec2(0.5f * (d.x + d.y));
-      glm::bvec2 hit = tile_test(b[i], t.view, t.rays[k], glm::vec2(d.x, mid.x), glm::vec2(mid.y, d.y), true);
+      size_t k = tile_of(i, iteration, t.frustums.size());
+      glm::vec2 d = t.depth[k], mid = glm::vec2(0.5f * (d.x + d.y)), depth_a(d.x, mid.x), depth_b(mid.y, d.y);
+      glm::bvec2 hit = sphere_test(spheres[i], t.frustums[k], depth_a, depth_b, true);
+      if (spheres[i].w < 0 && (hit.x || hit.y)) hit = spheroid_test(b[i], hit, t.frustums[k].slopes, depth_a, depth_b);
       hits += hit.x + hit.y;
     }
     ++iteration;

@@ -21,8 +21,6 @@ namespace {
 
 using namespace slc;
 
-const std::set<std::string> kFrontendPasses = {"gbuffer", "rsm", "vpl_generate", "vpl_bounds",
-                                               "interleave", "direct", "resolve"};
 const char* const kScenes[] = {"cornell-box", "glossy-ring"};
 
 struct Config {
@@ -61,7 +59,7 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
   GpuTimer timer{};
   try {
     std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, BackendOptions{});
-    timer = create_timer(device, 64);
+    timer = create_timer(device, kFrameTimedPasses);
     render_frame(device, f, *backend, timer, false);  // warm-up: first-use costs stay out of the numbers
     double frontend_ms = 0;
     std::map<std::string, double> pass_ms;
@@ -69,8 +67,8 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
       render_frame(device, f, *backend, timer, false);
       double backend_ms = 0;
       for (auto& [name, ms] : timer_read(device, timer)) {
-        if (kFrontendPasses.count(name)) frontend_ms += ms;
-        else backend_ms += ms, pass_ms[name] += ms;
+        if (is_backend_pass(name)) backend_ms += ms, pass_ms[name] += ms;
+        else frontend_ms += ms;
       }
       state.SetIterationTime(backend_ms * 1e-3);
     }

@@ -53,7 +53,7 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
         "parameters": {"width": W, "height": H, "rsm": rsm, "interleave": interleave, "error_bound": error_bound,
                        "dmin": 0.01, "seed": 1, "range": rng_kind, "bounds": bounds, "frames": 3, "warmup": 1,
                        "alpha": alpha, "effects": ["direct", "diffuse", "glossy"] if glossy else ["direct", "diffuse"],
-                       "tile": 16, "cluster_tile": 16, "cluster_slices": 16, "node_buffer": 0,
+                       "tile": 16, "cluster_tile": 16, "cluster_slices": 16,
                        "conservative": "auto", "tile_units": "sub-image pixels"},
         "passes": passes, "times_ms": times, "frame_times_ms": frames,
         "vpls": {"generated": vpls, "diffuse": vpls // 2 if glossy else vpls, "glossy": vpls - vpls // 2 if glossy else 0,
@@ -112,12 +112,10 @@ def main():
                 st[lobe] = {"vpls_per_pixel": st["vpls_per_pixel"] * share,
                             "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * share}
             runs.append(r)
-    # glossy-ring: time against error across error bounds; one clustered run overflows.
+    # glossy-ring: time against error across error bounds.
     for b in ["tiled", "splatting", "clustered"]:
         for delta in [1e-4, 5e-4, 2e-3]:
-            overflow = b == "clustered" and delta == 1e-4
-            runs.append(run("glossy-ring", b, error_bound=delta, status="overflow" if overflow else "ok",
-                            report={"overflow_nodes": 1234, "node_buffer": 65536} if overflow else {"node_buffer": 65536},
+            runs.append(run("glossy-ring", b, error_bound=delta, report={"batch": 512} if b == "clustered" else {},
                             plan={"config_id": f"delta-{delta}", "repeat": 0}))
     # glossy-ring at RSM 24: time at equal error with known answers. Every method has the same
     # error at a delta (culled images equal the unculled estimate's); times fall as delta grows,
@@ -144,7 +142,7 @@ def main():
         runs.append(r)
     # A sweep record of a configuration that could not be rendered.
     runs.append({"scene": "glossy-ring", "backend": "clustered", "status": "failed", "config_id": "delta-1e-05",
-                 "error_message": "clustered: node buffer of 2147483648 bytes exceeds maxStorageBufferRange"})
+                 "error_message": "clustered: 2088960 clusters x 2048 VPLs exceed the device's maxStorageBufferRange (2048 MiB)"})
     # cornell-box: time against VPL count, stochastic and fixed ranges (no counts from splatting here).
     for b in ["tiled", "splatting"]:
         for kind in ["stochastic", "fixed"]:
