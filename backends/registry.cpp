@@ -24,7 +24,8 @@ const Registered kBackends[] = {
     {"tiled", [](Device& d, const FrameLayout& l, const BackendOptions& o) { return create_tiled(d, l, o); },
      check_tiled_options},
     {"splatting", create_splatting},
-    {"clustered", create_clustered, check_clustered_options},
+    {"clustered", [](Device& d, const FrameLayout& l, const BackendOptions& o) { return create_clustered(d, l, o); },
+     check_clustered_options},
 };
 
 const Registered& registered(const std::string& name) {

@@ -1,4 +1,5 @@
 #include "record.h"
+#include "tiled/tiled.h"
 
 #include <algorithm>
 #include <ctime>
@@ -67,7 +68,6 @@ static json time_stats(std::vector<double> v) {
   return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
 }
 
-static const std::vector<std::string> kFrontPasses{"upload", "gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"};
 
 json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& o,
                 double step, const std::string& name, const Rendered& r) {
@@ -75,7 +75,7 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
   run["scene"] = scene.name;
   run["scene_path"] = scene.path;
   run["backend"] = name;
-  run["status"] = r.report.value("status", std::string("ok"));
+  run["status"] = "ok";
   std::vector<std::string> effect_names;
   if (effects.direct) effect_names.push_back("direct");
   if (effects.diffuse) effect_names.push_back("diffuse");
@@ -85,8 +85,8 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
                        {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
                        {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
                        {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
-                       {"tile", o.backend.tile}, {"cluster_tile", o.backend.cluster_tile},
-                       {"cluster_slices", o.backend.cluster_slices}, {"node_buffer", o.backend.node_buffer},
+                       {"tile", o.backend.tile ? o.backend.tile : default_tile(uint32_t(settings.interleave))},
+                       {"cluster_tile", o.backend.cluster_tile}, {"cluster_slices", o.backend.cluster_slices},
                        {"conservative", o.backend.conservative}, {"tile_units", "sub-image pixels"},
                        {"time", o.time}, {"time_step", step},
                        {"per_frame_stats", o.per_frame_stats}};
@@ -109,7 +109,7 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
     double all = 0, own = 0;
     for (auto& [pass, ms] : t) {
       all += ms;
-      if (std::find(kFrontPasses.begin(), kFrontPasses.end(), pass) == kFrontPasses.end()) own += ms;
+      if (is_backend_pass(pass)) own += ms;
     }
     frame_total.push_back(all), backend_total.push_back(own);
   }

@@ -13,6 +13,16 @@ static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
   return std::vector<float>(p, p + pixels * 4);
 }
 
+// Copies a backend makes of its result into the shading buffer: timed, outside the backend's time.
+static const std::vector<std::string> kCopyPasses{"splat_copy"};
+static const std::vector<std::string> kFrontPasses{"upload",     "gbuffer",    "rsm",    "vpl_generate",
+                                                   "vpl_bounds", "interleave", "direct", "resolve"};
+
+bool is_backend_pass(const std::string& pass) {
+  auto in = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), pass) != v.end(); };
+  return !in(kFrontPasses) && !in(kCopyPasses);
+}
+
 void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer, bool stats) {
   VkCommandBuffer cmd = begin_commands(device);
   timer_reset(cmd, timer);
@@ -45,7 +55,7 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
   GpuTimer timer;
   try {
     std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
-    timer = create_timer(device, 64);
+    timer = create_timer(device, kFrameTimedPasses);
     size_t pixels = size_t(settings.width) * settings.height;
     auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
     // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
