@@ -91,12 +91,7 @@ struct Clustered : Backend {
 
     std::vector<glm::vec4> m = cluster_proxy_mesh();
     triangles = uint32_t(m.size() / 4);
-    Buffer staging = create_buffer(device, m.size() * 16, true);
-    memcpy(staging.data, m.data(), m.size() * 16);
-    mesh = create_buffer(device, m.size() * 16);
-    copy_buffer(begin_commands(device), staging, mesh, m.size() * 16);
-    submit_and_wait(device);
-    destroy_buffer(device, staging);
+    mesh = upload_buffer(device, m.data(), m.size() * 16);
     args = create_buffer(device, uint64_t(batches) * subsets * sizeof(VkDrawIndirectCommand));
     starts = create_buffer(device, grid.clusters() * (batch / 32) * 4);
     ends = create_buffer(device, grid.clusters() * (batch / 32) * 4);

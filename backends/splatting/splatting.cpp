@@ -49,17 +49,8 @@ struct Splatting : Backend {
     SplatProxy proxy = splat_proxy_mesh();
     proxy_indices = uint32_t(proxy.indices.size());
     VkDeviceSize vertex_bytes = proxy.vertices.size() * sizeof(glm::vec4), index_bytes = proxy_indices * 4;
-    Buffer staging = create_buffer(device, vertex_bytes + index_bytes, true);
-    memcpy(staging.data, proxy.vertices.data(), vertex_bytes);
-    memcpy(static_cast<char*>(staging.data) + vertex_bytes, proxy.indices.data(), index_bytes);
-    vertices = create_buffer(device, vertex_bytes);
-    indices = create_buffer(device, index_bytes);
-    VkCommandBuffer cmd = begin_commands(device);
-    VkBufferCopy vertex_part{0, 0, vertex_bytes}, index_part{vertex_bytes, 0, index_bytes};
-    vkCmdCopyBuffer(cmd, staging.buffer, vertices.buffer, 1, &vertex_part);
-    vkCmdCopyBuffer(cmd, staging.buffer, indices.buffer, 1, &index_part);
-    submit_and_wait(device);
-    destroy_buffer(device, staging);
+    vertices = upload_buffer(device, proxy.vertices.data(), vertex_bytes);
+    indices = upload_buffer(device, proxy.indices.data(), index_bytes);
 
     uint32_t subsets = layout.interleave * layout.interleave;
     args = create_buffer(device, subsets * sizeof(VkDrawIndexedIndirectCommand));
