@@ -29,7 +29,7 @@ struct FrameLayout {  // sizes fixed for the life of a backend
 struct BackendOptions {
   // Tile sides are in shading-layout (sub-image) pixels for both: one covers N x side screen pixels.
   uint32_t tile = 0;                   // tiled: tile side (0: default_tile, by the interleave)
-  uint32_t cluster_tile = 16;          // clustered: froxel tile side (the same footprint as tiled's)
+  uint32_t cluster_tile = 0;           // clustered: froxel tile side (0: default_tile, tiled's footprint)
   uint32_t cluster_slices = 16;        // clustered: exponential depth slices
   std::string conservative = "auto";   // clustered: ext | emulated | auto
 };
@@ -42,6 +42,13 @@ class Backend {
   virtual uint64_t memory_bytes() const = 0;            // device memory this backend allocated
   virtual nlohmann::json report() { return nlohmann::json::object(); }  // backend-specific results, read after a frame
 };
+
+// The tile side (sub-image pixels) of both tiled and clustered when --tile / --cluster-tile is 0, for
+// interleave N, chosen by measurement
+// (lavapipe, CPU seconds of whole runs): at N = 8 tiles of 8 beat 16 by 15-20% at 640x360 (RSM
+// 128, both scenes), and at 1920x1080 (RSM 256, glossy-ring) tiles of 4 / 8 / 16 took 11.7 / 8.5 /
+// 9.5 s; at N = 1 tiles of 16 are as fast as 8 and faster than 32.
+uint32_t default_tile(uint32_t interleave);
 
 // Throws slc::Error naming the option and value on an unknown NAME or a bad option of it: cheap,
 // so callers check every configuration before any GPU work.

@@ -37,6 +37,8 @@ const Registered& registered(const std::string& name) {
 }
 }  // namespace
 
+uint32_t default_tile(uint32_t interleave) { return interleave >= 8 ? 8 : 16; }
+
 std::vector<std::string> backend_names() {
   std::vector<std::string> names;
   for (const Registered& r : kBackends) names.push_back(r.name);

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
                   "else 16)")
       ->capture_default_str();
   run->add_option("--cluster-tile", o.backend.cluster_tile,
-                  "clustered: froxel tile side in sub-image pixels (N x that in screen pixels)")
+                  "clustered: froxel tile side in sub-image pixels (N x that in screen pixels; 0: as --tile 0)")
       ->capture_default_str();
   run->add_option("--cluster-slices", o.backend.cluster_slices, "clustered: depth slices")->capture_default_str();
   run->add_option("--conservative", o.backend.conservative, "clustered: ext | emulated | auto")->capture_default_str();

@@ -1,5 +1,4 @@
 #include "record.h"
-#include "tiled/tiled.h"
 
 #include <algorithm>
 #include <ctime>
@@ -86,7 +85,9 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
                        {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
                        {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
                        {"tile", o.backend.tile ? o.backend.tile : default_tile(uint32_t(settings.interleave))},
-                       {"cluster_tile", o.backend.cluster_tile}, {"cluster_slices", o.backend.cluster_slices},
+                       {"cluster_tile", o.backend.cluster_tile ? o.backend.cluster_tile
+                                                               : default_tile(uint32_t(settings.interleave))},
+                       {"cluster_slices", o.backend.cluster_slices},
                        {"conservative", o.backend.conservative}, {"tile_units", "sub-image pixels"},
                        {"time", o.time}, {"time_step", step},
                        {"per_frame_stats", o.per_frame_stats}};

@@ -77,7 +77,7 @@ static std::vector<RunOptions> expand_product(const json& plan, const std::strin
   base.warmup = integer(plan, path, "warmup", 1, 0);
   base.seeds = integer(plan, path, "bias_seeds", 1, 1);
   base.backend.tile = uint32_t(integer(plan, path, "tile", 0, 0));
-  base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 16, 1));
+  base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 0, 0));
   base.backend.cluster_slices = uint32_t(integer(plan, path, "cluster_slices", 16, 1));
   if (plan.contains("errors")) {
     if (!plan["errors"].is_boolean()) throw Error(fmt::format("{}: errors: {}: must be true or false", path, plan["errors"].dump()));

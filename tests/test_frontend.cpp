@@ -180,7 +180,7 @@ INSTANTIATE_TEST_SUITE_P(
         EarlyCase{"--scene cornell-box --error-bound nan", "", "--error-bound: nan"},
         EarlyCase{"--scene cornell-box --dmin 0", "", "--dmin: 0"},
         EarlyCase{"--backend tiled --tile 200", "", "--tile: 200"},
-        EarlyCase{"--backend all --cluster-tile 0", "", "--cluster-tile: 0"},
+        EarlyCase{"--backend all --cluster-tile 5000", "", "--cluster-tile: 5000"},
         EarlyCase{"--backend clustered --conservative maybe", "", "--conservative: maybe"},
         EarlyCase{"--seeds 0", "", "--seeds: 0"},
         EarlyCase{"--frames 0", "", "--frames: 0"},

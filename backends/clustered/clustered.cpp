@@ -74,7 +74,7 @@ struct Clustered : Backend {
                               "shaders for the emulation", device.info.name));
     if (!device.info.fragment_atomics)
       throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics", device.info.name));
-    tile_side = o.cluster_tile;
+    tile_side = o.cluster_tile ? o.cluster_tile : default_tile(l.interleave);
     grid = cluster_grid(layout, o);
     // One mask of 32-bit words per cluster and batch: B / 32 words, two masks.
     uint64_t subsets = grid.subsets, largest = (layout.vpl_slots + subsets - 1) / subsets;
@@ -193,13 +193,13 @@ struct Clustered : Backend {
 } // namespace
 
 ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& o) {
-  uint32_t t = std::max(o.cluster_tile, 1u);
+  uint32_t t = o.cluster_tile ? o.cluster_tile : default_tile(layout.interleave);
   return {(layout.sub_width + t - 1) / t, (layout.sub_height + t - 1) / t, o.cluster_slices,
           layout.interleave * layout.interleave};
 }
 
 void check_clustered_options(const BackendOptions& o) {
-  if (o.cluster_tile < 1) throw Error(fmt::format("--cluster-tile: {}: must be >= 1", o.cluster_tile));
+  if (o.cluster_tile > 1024) throw Error(fmt::format("--cluster-tile: {}: must be in [0, 1024] (0: the default)", o.cluster_tile));
   if (o.cluster_slices < 1 || o.cluster_slices > 1024)
     throw Error(fmt::format("--cluster-slices: {}: must be in 1..1024", o.cluster_slices));
   if (o.conservative != "ext" && o.conservative != "emulated" && o.conservative != "auto")

@@ -55,8 +55,6 @@ void check_tiled_options(const BackendOptions& o) {
   if (o.tile > kMaxTile) throw Error(fmt::format("--tile: {}: must be in [0, {}] (0: the default)", o.tile, kMaxTile));
 }
 
-uint32_t default_tile(uint32_t interleave) { return interleave >= 8 ? 8 : 16; }
-
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                       uint32_t batch) {
   return std::make_unique<Tiled>(device, layout, options, batch);
