@@ -9,7 +9,6 @@
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 namespace slc {
 
@@ -84,16 +83,6 @@ static std::string read_text(const std::string& path) {
   return text.str();
 }
 
-static void write_text(const std::string& path, const std::string& text) {
-  std::string tmp = fmt::format("{}.{}.tmp", path, getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) throw Error(fmt::format("{}: cannot write the reference cache key", tmp));
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
   static std::map<std::string, Rendered> cache;
   std::string key = reference_key(device, scene, s, effects);
@@ -118,7 +107,7 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
     if (!stem.empty()) {
       write_exr(stem + "_indirect.exr", s.width, s.height, r.indirect);
       write_exr(stem + "_final.exr", s.width, s.height, r.final_image);
-      write_text(stem + ".key", key);
+      write_file_atomic(stem + ".key", key);
     }
   }
   return cache.emplace(key, std::move(r)).first->second;
