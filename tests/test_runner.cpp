@@ -92,6 +92,14 @@ TEST(Metrics, StatsFrameEqualsCpuRecountPerLobe) {
   }
 }
 
+// An empty folder of this process under the system's temporary folder.
+static std::filesystem::path fresh_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / fmt::format("{}_{}", name, getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 // Timings, dates and image folders aside, the records must agree.
 static nlohmann::json strip(nlohmann::json results) {
   results.erase("created");
@@ -104,9 +112,7 @@ static nlohmann::json strip(nlohmann::json results) {
 
 TEST(Sweep, InterruptedAndResumedEqualsUninterrupted) {
   namespace fs = std::filesystem;
-  fs::path dir = fs::temp_directory_path() / fmt::format("slc_sweep_{}", getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  fs::path dir = fresh_dir("slc_sweep");
   std::string plan = (dir / "plan.json").string();
   std::ofstream(plan) << R"({"scenes": ["cornell-box", "glossy-ring"], "backends": ["reference", "unculled"],
     "resolutions": ["32x24"], "rsm": [8], "interleave": [2], "bounds": ["ellipsoid", "sphere"], "frames": 1, "warmup": 0})";
@@ -131,9 +137,7 @@ TEST(Sweep, InterruptedAndResumedEqualsUninterrupted) {
 
 TEST(Sweep, ShardsMergedEqualTheWholeSweepAndResumeOnlyTheirOwnFile) {
   namespace fs = std::filesystem;
-  fs::path dir = fs::temp_directory_path() / fmt::format("slc_shardsweep_{}", getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  fs::path dir = fresh_dir("slc_shardsweep");
   std::string plan = (dir / "plan.json").string();
   std::ofstream(plan) << R"({"scenes": ["cornell-box", "glossy-ring"], "backends": ["reference", "tiled"],
     "resolutions": ["32x24"], "rsm": [8], "interleave": [2], "frames": 1, "warmup": 0})";
@@ -169,9 +173,7 @@ TEST(Sweep, ShardsMergedEqualTheWholeSweepAndResumeOnlyTheirOwnFile) {
 
 TEST(Sweep, AFailedConfigurationIsRecordedAndTheSweepGoesOn) {
   namespace fs = std::filesystem;
-  fs::path dir = fs::temp_directory_path() / fmt::format("slc_sweepfail_{}", getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  fs::path dir = fresh_dir("slc_sweepfail");
   std::string plan = (dir / "plan.json").string();
   // Values are checked before the sweep starts (a bad one fails it at once); what fails here is
   // the device: the big frame's first G-buffer image takes 3/4 of its memory, so the second one
@@ -261,9 +263,7 @@ TEST(ReferenceCache, KeyCoversEveryInputOfTheExactSum) {
 // sweep again. The second must be measured against a new reference; a third, unchanged, reuses it.
 TEST(ReferenceCache, AnEditedSceneGetsANewReference) {
   namespace fs = std::filesystem;
-  fs::path dir = fs::temp_directory_path() / fmt::format("slc_cache_{}", getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  fs::path dir = fresh_dir("slc_cache");
   std::ifstream in(std::string(SLC_SOURCE_DIR) + "/scenes/cornell-empty.json");
   nlohmann::json scene = nlohmann::json::parse(in);
   std::string scene_path = (dir / "room.json").string(), plan = (dir / "plan.json").string();
