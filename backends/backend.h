@@ -1,6 +1,7 @@
 // The one interface every culling backend implements. A backend reads the front end's
 // buffers (shading layout) and writes the indirect light of each shading pixel.
 #pragma once
+#include "parameters.h"
 #include "vk.h"
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -26,13 +27,9 @@ struct FrameLayout {  // sizes fixed for the life of a backend
   uint32_t vpl_slots = 0;
 };
 
-struct BackendOptions {
-  // Tile sides are in shading-layout (sub-image) pixels for both: one covers N x side screen pixels.
-  uint32_t tile = 0;                   // tiled: tile side (0: default_tile, by the interleave)
-  uint32_t cluster_tile = 0;           // clustered: froxel tile side (0: default_tile, tiled's footprint)
-  uint32_t cluster_slices = 16;        // clustered: exponential depth slices
-  std::string conservative = "auto";   // clustered: ext | emulated | auto
-};
+// Every backend's own parameters (the rows each registers, parameters.h) by key: a JSON object.
+// A backend is made with all of them resolved (backend_options), so it reads each with at().
+using BackendOptions = nlohmann::json;
 
 class Backend {
  public:
@@ -50,10 +47,14 @@ class Backend {
 // 9.5 s; at N = 1 tiles of 16 are as fast as 8 and faster than 32.
 uint32_t default_tile(uint32_t interleave);
 
-// Throws slc::Error naming the option and value on an unknown NAME or a bad option of it: cheap,
-// so callers check every configuration before any GPU work.
-void check_backend(const std::string& name, const BackendOptions& options);
-// NAME: reference, unculled, tiled, splatting, clustered. Throws slc::Error on an unknown name.
+// Throws slc::Error on an unknown NAME (one of backend_names()).
+void check_backend(const std::string& name);
+// Every backend's parameter: the value GIVEN (checked) or its default, resolved for LAYOUT (a tile
+// side of 0 becomes default_tile). Throws slc::Error naming the parameter and value.
+BackendOptions backend_options(const BackendOptions& given, const FrameLayout& layout);
+// The rows every backend registered, in registry order.
+const std::vector<Parameter>& backend_parameters();
+// NAME: see backend_names(). OPTIONS: as given (backend_options resolves them).
 std::unique_ptr<Backend> create_backend(Device& device, const std::string& name, const FrameLayout& layout,
                                         const BackendOptions& options);
 std::vector<std::string> backend_names();

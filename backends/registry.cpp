@@ -1,5 +1,5 @@
-// Every backend registers itself here in one line: its name, its factory, and the check of its
-// own options (run before any GPU work). A new backend is its folder plus one line.
+// Every backend registers itself here in one line: its name, its factory and its own parameters
+// (rows of the parameter table, declared beside its code). A new backend is its folder plus one line.
 #include "backend.h"
 #include "error.h"
 #include "reference/vpl_sum.h"
@@ -16,16 +16,16 @@ using Factory = std::unique_ptr<Backend> (*)(Device&, const FrameLayout&, const 
 struct Registered {
   const char* name;
   Factory create;
-  void (*check)(const BackendOptions&);  // null: no options of its own
+  const std::vector<Parameter>* parameters = nullptr;  // null: none of its own
 };
 const Registered kBackends[] = {
     {"reference", [](Device& d, const FrameLayout& l, const BackendOptions&) { return create_vpl_sum(d, l, true); }},
     {"unculled", [](Device& d, const FrameLayout& l, const BackendOptions&) { return create_vpl_sum(d, l, false); }},
     {"tiled", [](Device& d, const FrameLayout& l, const BackendOptions& o) { return create_tiled(d, l, o); },
-     check_tiled_options},
+     &kTiledParameters},
     {"splatting", create_splatting},
     {"clustered", [](Device& d, const FrameLayout& l, const BackendOptions& o) { return create_clustered(d, l, o); },
-     check_clustered_options},
+     &kClusteredParameters},
 };
 
 const Registered& registered(const std::string& name) {
@@ -45,14 +45,33 @@ std::vector<std::string> backend_names() {
   return names;
 }
 
-void check_backend(const std::string& name, const BackendOptions& options) {
-  const Registered& r = registered(name);
-  if (r.check) r.check(options);
+void check_backend(const std::string& name) { registered(name); }
+
+const std::vector<Parameter>& backend_parameters() {
+  static const std::vector<Parameter> rows = [] {
+    std::vector<Parameter> all;
+    for (const Registered& r : kBackends)
+      if (r.parameters) all.insert(all.end(), r.parameters->begin(), r.parameters->end());
+    return all;
+  }();
+  return rows;
+}
+
+BackendOptions backend_options(const BackendOptions& given, const FrameLayout& layout) {
+  BackendOptions out = BackendOptions::object();
+  for (const Parameter& p : backend_parameters()) {
+    bool has = given.is_object() && given.contains(p.key);
+    nlohmann::json value = has ? checked(p, given[p.key], p.flag) : p.fallback;
+    out[p.key] = p.resolve ? p.resolve(value, layout) : value;
+  }
+  if (given.is_object())
+    for (auto& [key, value] : given.items())
+      if (!out.contains(key)) throw Error(fmt::format("backend option {}: unknown (see slcbench parameters)", key));
+  return out;
 }
 
 std::unique_ptr<Backend> create_backend(Device& device, const std::string& name, const FrameLayout& layout,
                                         const BackendOptions& options) {
-  check_backend(name, options);
   return registered(name).create(device, layout, options);
 }
 

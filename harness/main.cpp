@@ -4,12 +4,15 @@
 #include "record.h"
 #include "images.h"
 #include "merge.h"
+#include "options.h"
+#include "parameters.h"
 #include "run.h"
 #include "sweep.h"
 #include "vk.h"
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <map>
 
 using namespace slc;
 
@@ -40,50 +43,34 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.add_subcommand("devices", "list Vulkan devices and the features that matter here");
 
-  RunOptions o;
-  struct { int rsm = 0, interleave = 0; float error_bound = 0, dmin = 0, alpha = 0; } given;
-  std::string device, out, resolution;
+  std::string device, out;
   bool validation = false;
   auto* run = app.add_subcommand("run", "render one configuration with one or more backends");
   std::vector<std::string> scenes{"cornell-box"};
   run->add_option("--scene", scenes, "built-in scene name or path to a scene JSON (repeat for several)")->capture_default_str();
   std::string backend = "reference";
   run->add_option("--backend", backend, "reference | unculled | tiled | splatting | clustered | all")->capture_default_str();
-  run->add_option("--resolution", resolution, "WxH (default: the scene's)");
-  run->add_option("--rsm", given.rsm, "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)");
-  run->add_option("--frames", o.frames, "timed frames")->capture_default_str();
-  run->add_option("--warmup", o.warmup, "untimed frames first")->capture_default_str();
-  run->add_option("--seed", o.seed, "seed of xi (of frame 0; frame k > 0 gets a hash of seed and k)")->capture_default_str();
-  run->add_option("--time", o.time, "seconds: instant of the first timed frame (animated scenes)")->capture_default_str();
-  double time_step = 0;
-  run->add_option("--time-step", time_step, "seconds between timed frames (default: the scene's frame_step, static: 0)");
-  run->add_flag("--per-frame-stats", o.per_frame_stats, "a stats frame (VPLs/pixel) after every timed frame");
-  run->add_option("--error-bound", given.error_bound, "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's");
-  run->add_option("--dmin", given.dmin, "distance clamp in scene units (default: the scene's)");
-  run->add_option("--range", o.range, "stochastic | fixed")->capture_default_str();
-  run->add_option("--bounds", o.bounds, "ellipsoid | sphere (glossy VPL volumes)")->capture_default_str();
-  run->add_option("--interleave", given.interleave, "N: N x N interleaved sampling, 1 turns it off (default: the scene's)");
-  run->add_option("--alpha", given.alpha, "override the GGX alpha of every glossy material, in (0, 1]");
-  run->add_option("--effects", o.effects, "comma list of direct, diffuse, glossy (default: what the scene's materials call for)");
-  run->add_option("--tile", o.backend.tile,
-                  "tiled: tile side in sub-image pixels (N x that in screen pixels; 0: by the interleave, 8 at N >= 8, "
-                  "else 16)")
-      ->capture_default_str();
-  run->add_option("--cluster-tile", o.backend.cluster_tile,
-                  "clustered: froxel tile side in sub-image pixels (N x that in screen pixels; 0: as --tile 0)")
-      ->capture_default_str();
-  run->add_option("--cluster-slices", o.backend.cluster_slices, "clustered: depth slices")->capture_default_str();
-  run->add_option("--conservative", o.backend.conservative, "clustered: ext | emulated | auto")->capture_default_str();
+  // Every parameter of the table: its text as given, checked after parsing (a flag: present or not).
+  std::map<std::string, std::string> texts;
+  for (const Parameter& p : parameters()) {
+    if (p.rule.kind == Rule::Flag) {
+      run->add_flag(p.flag, p.help);
+      continue;
+    }
+    const char* type = p.rule.kind == Rule::Integer ? "INT" : p.rule.kind == Rule::Number ? "NUMBER"
+                       : p.rule.kind == Rule::Resolution ? "WxH" : p.rule.kind == Rule::EffectList ? "LIST" : "TEXT";
+    auto* option = run->add_option(p.flag, texts[p.key], p.help)->type_name(type);
+    if (!p.fallback.is_null()) option->default_str(p.fallback.is_string() ? p.fallback.get<std::string>() : p.fallback.dump());
+  }
+  RunOptions o;
   run->add_option("--assets", o.assets, "folder with the scene assets (else SLC_ASSETS)");
   run->add_option("--device", device, "device index or name substring (default: a discrete GPU, else lavapipe)");
   run->add_option("--out", out, "results JSON");
   run->add_option("--images", o.images, "folder for the EXR images");
   run->add_flag("--validation", validation, "enable the Khronos validation layer");
-  bool no_errors = false;
-  run->add_flag("--no-errors", no_errors, "skip the reference and the error metrics");
 
-  run->add_option("--seeds", o.seeds, "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ...")->capture_default_str();
-
+  auto* parameters_cmd = app.add_subcommand("parameters", "the table of run parameters (flag, plan field, record key, "
+                                                          "default, accepted values) as JSON");
   SweepOptions sw;
   auto* sweep_cmd = app.add_subcommand("sweep", "run every configuration of a plan (scripts/plans/)");
   sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required();
@@ -109,6 +96,10 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (app.got_subcommand(parameters_cmd)) {
+      fmt::print("{}\n", parameters_json().dump(2));
+      return 0;
+    }
     if (app.got_subcommand("devices")) {
       print_devices();
       return 0;
@@ -135,15 +126,10 @@ int main(int argc, char** argv) {
       if (failed) fmt::print(stderr, "slcbench: {} runs failed (recorded in {})\n", failed, sw.out);
       return failed ? 2 : 0;
     }
-    if (!resolution.empty()) std::tie(o.width, o.height) = parse_resolution(resolution, "--resolution");
-    if (run->count("--rsm")) o.rsm = given.rsm;
-    if (run->count("--interleave")) o.interleave = given.interleave;
-    if (run->count("--error-bound")) o.error_bound = given.error_bound;
-    if (run->count("--dmin")) o.dmin = given.dmin;
-    if (run->count("--alpha")) o.alpha = given.alpha;
-    if (run->count("--time-step")) o.time_step = time_step;
+    for (const Parameter& p : parameters())
+      if (run->count(p.flag))
+        apply(o, p, p.rule.kind == Rule::Flag ? nlohmann::json(!p.fallback.get<bool>()) : checked_text(p, texts[p.key], p.flag));
     o.backends = {backend};
-    o.errors = !no_errors;
     std::vector<RunOptions> runs;
     for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;
     check_options(runs);  // every value, scenes included, before any device work

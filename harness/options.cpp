@@ -13,8 +13,6 @@ Scene prepare_scene(const RunOptions& o) { return prepare_scene(load_scene(o.sce
 
 Scene prepare_scene(Scene scene, const RunOptions& o) {
   if (o.alpha) {
-    if (!(*o.alpha > 0 && *o.alpha <= 1))
-      throw Error(fmt::format("--alpha: {}: must be in (0, 1] (the GGX bound needs D to decrease with angle)", *o.alpha));
     for (auto& m : scene.materials)
       if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = *o.alpha;
   }
@@ -31,10 +29,6 @@ FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
   s.delta = o.error_bound.value_or(d.error_bound);
   s.dmin = o.dmin.value_or(d.dmin);
   s.seed = o.seed;
-  if (o.range != "stochastic" && o.range != "fixed")
-    throw Error(fmt::format("--range: {}: must be stochastic or fixed", o.range));
-  if (o.bounds != "ellipsoid" && o.bounds != "sphere")
-    throw Error(fmt::format("--bounds: {}: must be ellipsoid or sphere", o.bounds));
   s.fixed_range = o.range == "fixed";
   s.sphere_bounds = o.bounds == "sphere";
   return s;
@@ -53,21 +47,33 @@ static Effects parse_effects(const std::vector<std::string>& names, const std::s
 
 Effects effects_for(const Scene& scene, const RunOptions& o) {
   if (!o.effects.empty()) {
-    std::vector<std::string> items;
-    size_t start = 0;
-    while (true) {
-      size_t end = o.effects.find(',', start);
-      items.push_back(o.effects.substr(start, end == std::string::npos ? std::string::npos : end - start));
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-    return parse_effects(items, "--effects");
+    return parse_effects(split_commas(o.effects), "--effects");  // checked by the parameter table
   }
   if (!scene.effects.empty()) return parse_effects(scene.effects, scene.path + ": effects");
   Effects e;
   e.diffuse = has_diffuse(scene);
   e.glossy = has_glossy(scene);
   return e;
+}
+
+RunOptions resolved_options(const Scene& scene, RunOptions o) {
+  FrameSettings s = frame_settings(scene, o);
+  Effects e = effects_for(scene, o);
+  o.width = s.width, o.height = s.height, o.rsm = s.rsm, o.interleave = s.interleave;
+  o.error_bound = s.delta, o.dmin = s.dmin;
+  o.time_step = o.time_step.value_or(scene.animation ? scene.animation->frame_step : 0.0);
+  o.effects.clear();
+  for (auto [on, name] : {std::pair{e.direct, "direct"}, {e.diffuse, "diffuse"}, {e.glossy, "glossy"}})
+    if (on) o.effects += (o.effects.empty() ? "" : ",") + std::string(name);
+  o.backend = backend_options(o.backend, frame_layout(s, e));
+  return o;
+}
+
+std::vector<std::string> split_commas(const std::string& text) {
+  std::vector<std::string> items;
+  for (size_t start = 0, end = 0; end != std::string::npos; start = end + 1)
+    items.push_back(text.substr(start, (end = text.find(',', start)) == std::string::npos ? end : end - start));
+  return items;
 }
 
 std::pair<int, int> parse_resolution(const std::string& text, const std::string& field) {
@@ -82,15 +88,11 @@ void check_options(const std::vector<RunOptions>& runs) {
   std::map<std::string, Scene> loaded;  // each scene file is read once
   for (const RunOptions& o : runs) {
     for (const std::string& b : o.backends)
-      for (const std::string& name : b == "all" ? backend_names() : std::vector<std::string>{b})
-        check_backend(name, o.backend);
-    check_frames(o.frames, o.warmup, o.time, o.time_step.value_or(0.0));
-    if (o.seeds < 1) throw Error(fmt::format("--seeds: {}: must be >= 1", o.seeds));
+      if (b != "all") check_backend(b);
     std::string key = o.scene + "\n" + o.assets;
     if (!loaded.count(key)) loaded.emplace(key, load_scene(o.scene, o.assets));
     Scene scene = prepare_scene(loaded.at(key), o);
-    effects_for(scene, o);
-    check_settings(frame_settings(scene, o));
+    check_settings(frame_settings(scene, resolved_options(scene, o)));
     if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
   }
 }

@@ -1,5 +1,6 @@
-// What a run is asked for (command line or sweep plan), resolved against the scene, and checked
-// before any GPU work: a bad value fails in well under a second, with the option and value named.
+// What a run is asked for (command line or sweep plan, through the parameter table of
+// parameters.h), resolved against the scene, and checked before any GPU work: a bad value fails in
+// well under a second, with the option and value named.
 #pragma once
 #include "backend.h"
 #include "frontend.h"
@@ -21,7 +22,7 @@ struct RunOptions {
   std::string range = "stochastic", bounds = "ellipsoid", effects;
   int frames = 5, warmup = 1;
   int seeds = 1;  // > 1: also the error of the K-seed mean image, K = 1, 2, 4, ... <= seeds
-  BackendOptions backend;
+  BackendOptions backend;  // the backends' own parameters given, by key
   std::string images;  // folder for EXR images; empty: none
   bool errors = true;  // compare against the exact (and the interleaved) reference
   double time = 0;                  // --time: instant of the first timed frame, seconds
@@ -36,6 +37,12 @@ FrameSettings frame_settings(const Scene& scene, const RunOptions& options);
 // and glossy VPLs where a triangle's material has that lobe, direct light always.
 Effects effects_for(const Scene& scene, const RunOptions& options);
 
+// O with every default filled in from SCENE (sizes, delta, dmin, time step, effects) and the
+// backends' options resolved: the values a run uses and records.
+RunOptions resolved_options(const Scene& scene, RunOptions o);
+
+// "a,b,c" as {"a", "b", "c"}.
+std::vector<std::string> split_commas(const std::string& text);
 // "WxH" with positive integers; FIELD names the option or plan field in the message.
 std::pair<int, int> parse_resolution(const std::string& text, const std::string& field);
 // Every value of O (scene included: it is loaded and checked) that can be checked without a

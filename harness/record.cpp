@@ -1,4 +1,5 @@
 #include "record.h"
+#include "parameters.h"
 
 #include <algorithm>
 #include <ctime>
@@ -68,29 +69,20 @@ static json time_stats(std::vector<double> v) {
 }
 
 
-json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& o,
-                double step, const std::string& name, const Rendered& r) {
+json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& used,
+                const std::string& name, const Rendered& r) {
   json run;
   run["scene"] = scene.name;
   run["scene_path"] = scene.path;
   run["backend"] = name;
   run["status"] = "ok";
-  std::vector<std::string> effect_names;
-  if (effects.direct) effect_names.push_back("direct");
-  if (effects.diffuse) effect_names.push_back("diffuse");
-  if (effects.glossy) effect_names.push_back("glossy");
-  run["parameters"] = {{"width", settings.width}, {"height", settings.height}, {"rsm", settings.rsm},
-                       {"interleave", settings.interleave}, {"error_bound", settings.delta},
-                       {"dmin", settings.dmin}, {"seed", settings.seed}, {"range", o.range},
-                       {"bounds", o.bounds}, {"frames", o.frames}, {"warmup", o.warmup}, {"seeds", o.seeds},
-                       {"alpha", o.alpha ? json(*o.alpha) : json(nullptr)}, {"effects", effect_names},
-                       {"tile", o.backend.tile ? o.backend.tile : default_tile(uint32_t(settings.interleave))},
-                       {"cluster_tile", o.backend.cluster_tile ? o.backend.cluster_tile
-                                                               : default_tile(uint32_t(settings.interleave))},
-                       {"cluster_slices", o.backend.cluster_slices},
-                       {"conservative", o.backend.conservative}, {"tile_units", "sub-image pixels"},
-                       {"time", o.time}, {"time_step", step},
-                       {"per_frame_stats", o.per_frame_stats}};
+  json parameters = {{"tile_units", "sub-image pixels"}};  // of tile and cluster_tile
+  for (const Parameter& p : slc::parameters()) {
+    json v = value_of(used, p);
+    if (v.is_object()) parameters.update(v);  // the resolution: width and height
+    else parameters[p.key] = v;
+  }
+  run["parameters"] = parameters;
   if (scene.animation) {
     json targets = json::array();
     for (const Track& t : scene.animation->tracks) targets.push_back(t.name);
@@ -98,6 +90,10 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
                         {"targets", targets}};
   }
   run["passes"] = r.passes;
+  json owners = json::object();
+  for (auto& [pass, owner] : r.owners)
+    owners[pass] = owner == PassOwner::Backend ? "backend" : owner == PassOwner::Copy ? "copy" : "frontend";
+  run["pass_owners"] = owners;
   run["pipelines"] = r.pipelines;
   json times = json::object();
   std::vector<double> frame_total, backend_total;
@@ -110,7 +106,7 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
     double all = 0, own = 0;
     for (auto& [pass, ms] : t) {
       all += ms;
-      if (is_backend_pass(pass)) own += ms;
+      if (r.owners.at(pass) == PassOwner::Backend) own += ms;
     }
     frame_total.push_back(all), backend_total.push_back(own);
   }

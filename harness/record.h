@@ -12,9 +12,10 @@ namespace slc {
 nlohmann::json device_json(const Device& device);
 nlohmann::json results_header(const Device& device);
 nlohmann::json error_json(const ImageError& error);
-// The record of backend NAME's render R of SCENE (its instants STEP apart); the caller adds the
-// errors, images and temporal statistics it measured.
+// The record of backend NAME's render R of SCENE with the options USED (resolved_options: every
+// parameter of the table is recorded as used); the caller adds the errors, images and temporal
+// statistics it measured.
 nlohmann::json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                          const RunOptions& o, double step, const std::string& name, const Rendered& r);
+                          const RunOptions& used, const std::string& name, const Rendered& r);
 
 } // namespace slc

@@ -13,22 +13,15 @@ static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
   return std::vector<float>(p, p + pixels * 4);
 }
 
-// Copies a backend makes of its result into the shading buffer: timed, outside the backend's time.
-static const std::vector<std::string> kCopyPasses{"splat_copy"};
-static const std::vector<std::string> kFrontPasses{"upload",     "gbuffer",    "rsm",    "vpl_generate",
-                                                   "vpl_bounds", "interleave", "direct", "resolve"};
-
-bool is_backend_pass(const std::string& pass) {
-  auto in = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), pass) != v.end(); };
-  return !in(kFrontPasses) && !in(kCopyPasses);
-}
-
 void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer, bool stats) {
   VkCommandBuffer cmd = begin_commands(device);
   timer_reset(cmd, timer);
+  timer.owner = PassOwner::Frontend;
   record_front(cmd, f, timer);
   if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
+  timer.owner = PassOwner::Backend;  // every pass the backend times is its own, but for a copy
   backend.record(cmd, frame_inputs(f), timer, stats);
+  timer.owner = PassOwner::Frontend;
   record_resolve(cmd, f, timer);
   submit_and_wait(device);
 }
@@ -78,9 +71,10 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
       if (i < warmup) continue;
       std::map<std::string, double> times;
       r.passes.clear();
-      for (auto& [name, ms] : timer_read(device, timer)) {
-        if (!times.count(name)) r.passes.push_back(name);
-        times[name] += ms;
+      for (const TimedPass& p : timer_read(device, timer)) {
+        if (!times.count(p.name)) r.passes.push_back(p.name);
+        times[p.name] += p.ms;
+        r.owners[p.name] = p.owner;
       }
       r.frame_times.push_back(times);
       FrameRecord rec{instant(k), frame_seed(settings.seed, k), read_counts(f)};

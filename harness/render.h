@@ -43,6 +43,7 @@ struct Rendered {
   std::vector<std::map<std::string, double>> frame_times;  // per timed frame: pass -> ms
   std::vector<FrameRecord> frames;                         // per timed frame, same order
   std::vector<std::string> passes;     // timed passes, in order
+  std::map<std::string, PassOwner> owners;  // of each pass: the backend's time is that of its own
   std::vector<std::string> pipelines;  // created by the front end (Frontend::pipelines)
   VplCounts vpls;
   VplStats stats;
@@ -52,10 +53,6 @@ struct Rendered {
 
 // Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.
 void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer& timer, bool stats);
-// Does timed pass PASS count towards the backend's time: not a front-end pass, nor the copy of a
-// backend's result into the shading buffer.
-bool is_backend_pass(const std::string& pass);
-
 // Throws slc::Error naming the option of a bad frame count or instant.
 void check_frames(int frames, int warmup, double time, double step);
 

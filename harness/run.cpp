@@ -35,14 +35,15 @@ void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
 }
 
-std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<PendingImage>* pending) {
-  Scene scene = prepare_scene(o);
+std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<PendingImage>* pending) {
+  Scene scene = prepare_scene(given);
+  RunOptions o = resolved_options(scene, given);
   FrameSettings settings = frame_settings(scene, o);
   Effects effects = effects_for(scene, o);
   std::vector<std::string> backends = o.backends;
   if (backends.size() == 1 && backends[0] == "all") backends = backend_names();
 
-  double step = o.time_step.value_or(scene.animation ? scene.animation->frame_step : 0.0);
+  double step = *o.time_step;
   std::optional<Scene> posed;  // the record frame's instant, --time
   if (scene.animation) posed = scene_at(scene, o.time);
   const Scene& instant = posed ? *posed : scene;
@@ -82,7 +83,7 @@ std::vector<json> run_all(Device& device, const RunOptions& o, std::vector<Pendi
         running_rmse.push_back(number(image_error(mean, ref->indirect).rmse));
       };
     Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
-    json run = run_record(scene, settings, effects, o, step, name, r);
+    json run = run_record(scene, settings, effects, o, name, r);
     if (!flicker.empty()) {
       run["temporal"] = {{"flicker", flicker}};
       if (ref) run["temporal"]["running_mean_rmse"] = running_rmse;

@@ -2,6 +2,7 @@
 #include "error.h"
 #include "record.h"
 #include "images.h"
+#include "parameters.h"
 #include "reference_cache.h"
 
 #include <algorithm>
@@ -19,12 +20,6 @@ namespace slc {
 
 using nlohmann::json;
 
-static const std::set<std::string> kPlanKeys{"description", "scenes",      "backends", "error_bounds", "rsm",
-                                             "alphas",      "ranges",      "bounds",   "resolutions",  "interleave",
-                                             "seeds",       "bias_seeds",  "frames",   "warmup",       "tile",
-                                             "cluster_tile", "cluster_slices", "errors",
-                                             "time",         "time_step",   "per_frame_stats"};
-
 template <class T> static std::vector<T> axis(const json& plan, const std::string& path, const char* key, std::vector<T> fallback) {
   if (!plan.contains(key)) return fallback;
   const json& v = plan[key];
@@ -40,19 +35,15 @@ template <class T> static std::vector<T> axis(const json& plan, const std::strin
   return out;
 }
 
-static int integer(const json& plan, const std::string& path, const char* key, int fallback, int min) {
-  if (!plan.contains(key)) return fallback;
-  const json& v = plan[key];
-  if (!v.is_number_integer() || v.get<int>() < min)
-    throw Error(fmt::format("{}: {}: {}: must be an integer >= {}", path, key, v.dump(), min));
-  return v.get<int>();
-}
-
-// One product of axes; PATH names it in messages ("plan.json" or "plan.json: parts[2]").
+// One product of axes; PATH names it in messages ("plan.json" or "plan.json: parts[2]"). The
+// fields are the parameter table's plan fields, plus the scenes and backends that every run names.
 static std::vector<RunOptions> expand_product(const json& plan, const std::string& path) {
   if (!plan.is_object()) throw Error(fmt::format("{}: a plan is a JSON object", path));
+  std::map<std::string, const Parameter*> fields;
+  for (const Parameter& p : parameters()) fields[p.plan] = &p;
   for (auto& [key, value] : plan.items())
-    if (!kPlanKeys.count(key)) throw Error(fmt::format("{}: {}: unknown field", path, key));
+    if (!fields.count(key) && key != "description" && key != "scenes" && key != "backends")
+      throw Error(fmt::format("{}: {}: unknown field", path, key));
   if (!plan.contains("scenes")) throw Error(fmt::format("{}: scenes: missing field", path));
 
   auto scenes = axis<std::string>(plan, path, "scenes", {});
@@ -63,76 +54,34 @@ static std::vector<RunOptions> expand_product(const json& plan, const std::strin
     if (std::find(known.begin(), known.end(), b) == known.end())
       throw Error(fmt::format("{}: backends: {}: unknown backend", path, b));
   }
-  auto deltas = axis<json>(plan, path, "error_bounds", {nullptr});
-  auto rsms = axis<json>(plan, path, "rsm", {nullptr});
-  auto alphas = axis<json>(plan, path, "alphas", {nullptr});
-  auto ranges = axis<std::string>(plan, path, "ranges", {"stochastic"});
-  auto bounds = axis<std::string>(plan, path, "bounds", {"ellipsoid"});
-  auto resolutions = axis<json>(plan, path, "resolutions", {nullptr});
-  auto interleaves = axis<json>(plan, path, "interleave", {nullptr});
-  auto seeds = axis<uint32_t>(plan, path, "seeds", {1});
-
+  // One value of a plan-wide parameter; each value of an axis, one run each (null: not given).
   RunOptions base;
-  base.frames = integer(plan, path, "frames", 5, 1);
-  base.warmup = integer(plan, path, "warmup", 1, 0);
-  base.seeds = integer(plan, path, "bias_seeds", 1, 1);
-  base.backend.tile = uint32_t(integer(plan, path, "tile", 0, 0));
-  base.backend.cluster_tile = uint32_t(integer(plan, path, "cluster_tile", 0, 0));
-  base.backend.cluster_slices = uint32_t(integer(plan, path, "cluster_slices", 16, 1));
-  if (plan.contains("errors")) {
-    if (!plan["errors"].is_boolean()) throw Error(fmt::format("{}: errors: {}: must be true or false", path, plan["errors"].dump()));
-    base.errors = plan["errors"].get<bool>();
+  std::vector<std::pair<const Parameter*, std::vector<json>>> axes;
+  for (const Parameter& p : parameters()) {
+    std::string where = path + ": " + p.plan;
+    if (!p.axis) {
+      if (plan.contains(p.plan)) apply(base, p, checked(p, plan[p.plan], where));
+      continue;
+    }
+    std::vector<json> values = axis<json>(plan, path, p.plan, {nullptr});
+    if (plan.contains(p.plan))
+      for (json& v : values) v = checked(p, v, where);
+    axes.emplace_back(&p, values);
   }
-  // One timeline for the whole plan.
-  auto seconds = [&](const char* key, double min) {
-    const json& v = plan[key];
-    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < min)
-      throw Error(fmt::format("{}: {}: {}: must be a finite number{}", path, key, v.dump(), min > -1e300 ? " >= 0" : ""));
-    return v.get<double>();
-  };
-  if (plan.contains("time")) base.time = seconds("time", -HUGE_VAL);
-  if (plan.contains("time_step")) base.time_step = seconds("time_step", 0);
-  if (plan.contains("per_frame_stats")) {
-    if (!plan["per_frame_stats"].is_boolean())
-      throw Error(fmt::format("{}: per_frame_stats: {}: must be true or false", path, plan["per_frame_stats"].dump()));
-    base.per_frame_stats = plan["per_frame_stats"].get<bool>();
-  }
-
-  auto positive = [&](const json& v, const char* key, bool integral) {
-    if (v.is_null()) return;
-    if (!v.is_number() || (integral && !v.is_number_integer()) || !(v.get<double>() > 0) || !std::isfinite(v.get<double>()))
-      throw Error(fmt::format("{}: {}: {}: must be a positive {}", path, key, v.dump(), integral ? "integer" : "number"));
-  };
+  // The product, the scene outermost and the backend innermost, axes in the table's order.
   std::vector<RunOptions> runs;
+  std::vector<size_t> at(axes.size(), 0);
   for (auto& scene : scenes)
-    for (auto& res : resolutions)
-      for (auto& rsm : rsms)
-        for (auto& n : interleaves)
-          for (auto& alpha : alphas)
-            for (auto& delta : deltas)
-              for (auto& range : ranges)
-                for (auto& bound : bounds)
-                  for (auto seed : seeds)
-                    for (auto& backend : backends) {
-                      RunOptions o = base;
-                      o.scene = scene;
-                      o.backends = {backend};
-                      if (!res.is_null())
-                        std::tie(o.width, o.height) =
-                            parse_resolution(res.is_string() ? res.get<std::string>() : res.dump(), path + ": resolutions");
-                      positive(rsm, "rsm", true), positive(n, "interleave", true);
-                      positive(alpha, "alphas", false), positive(delta, "error_bounds", false);
-                      if (!rsm.is_null()) o.rsm = rsm.get<int>();
-                      if (!n.is_null()) o.interleave = n.get<int>();
-                      if (!alpha.is_null()) o.alpha = alpha.get<float>();
-                      if (!delta.is_null()) o.error_bound = delta.get<float>();
-                      if (range != "stochastic" && range != "fixed")
-                        throw Error(fmt::format("{}: ranges: {}: must be stochastic or fixed", path, range));
-                      if (bound != "ellipsoid" && bound != "sphere")
-                        throw Error(fmt::format("{}: bounds: {}: must be ellipsoid or sphere", path, bound));
-                      o.range = range, o.bounds = bound, o.seed = seed;
-                      runs.push_back(o);
-                    }
+    while (true) {
+      RunOptions o = base;
+      o.scene = scene;
+      for (size_t a = 0; a < axes.size(); ++a)
+        if (!axes[a].second[at[a]].is_null()) apply(o, *axes[a].first, axes[a].second[at[a]]);
+      for (auto& backend : backends) runs.push_back(o), runs.back().backends = {backend};
+      size_t a = axes.size();
+      while (a > 0 && ++at[a - 1] == axes[a - 1].second.size()) at[--a] = 0;
+      if (a == 0) break;
+    }
   return runs;
 }
 
@@ -173,11 +122,23 @@ std::vector<RunOptions> expand_plan(const json& definition, const std::string& p
   return runs;
 }
 
+// The scene, the backend, and every axis by its tag: "cornell-box|tiled|640x360|rsm128|n8|..."
+// ("default" where the plan leaves it to the scene). Numbers print as their RunOptions fields
+// (floats as floats), so the ids of earlier results stay the same.
 std::string config_id(const RunOptions& o) {
-  auto opt = [](const auto& v) { return v ? fmt::format("{}", *v) : std::string("default"); };
-  return fmt::format("{}|{}|{}x{}|rsm{}|n{}|alpha{}|delta{}|{}|{}|seed{}", o.scene, o.backends[0], opt(o.width),
-                     opt(o.height), opt(o.rsm), opt(o.interleave), opt(o.alpha), opt(o.error_bound), o.range, o.bounds,
-                     o.seed);
+  std::string id = o.scene + "|" + o.backends[0];
+  for (const Parameter& p : parameters()) {
+    if (!p.axis) continue;
+    json v = value_of(o, p);
+    std::string text = v.is_null()                         ? "default"
+                       : v.is_string()                     ? v.get<std::string>()
+                       : v.is_object()                     ? fmt::format("{}x{}", int(v["width"]), int(v["height"]))
+                       : p.rule.kind == Rule::Number       ? fmt::format("{}", v.get<float>())
+                                                           : v.dump();
+    if (v.is_null() && p.rule.kind == Rule::Resolution) text = "defaultxdefault";
+    id += "|" + std::string(p.axis) + text;
+  }
+  return id;
 }
 
 std::string plan_hash(const json& plan) {

@@ -133,9 +133,18 @@ VkCommandBuffer begin_commands(Device& device);
 void submit_and_wait(Device& device);
 
 // GPU timestamps around named passes, read after the frame.
+// Whose GPU time a timed pass is: the front end's, the backend's own, or a copy the backend makes
+// of its result into the front end's buffer (timed as a pass of its own, outside the backend's time).
+enum class PassOwner { Frontend, Backend, Copy };
+struct TimedPass {
+  std::string name;
+  PassOwner owner = PassOwner::Frontend;
+  double ms = 0;
+};
 struct GpuTimer {
   VkQueryPool pool = VK_NULL_HANDLE;
-  std::vector<std::string> names;
+  std::vector<TimedPass> passes;          // begun since the reset
+  PassOwner owner = PassOwner::Frontend;  // of the passes begun now: render_frame hands the timer over
   uint32_t capacity = 0;
 };
 // Enough for a frame whose backend works in many batches (clustered at interleave 1).
@@ -143,9 +152,10 @@ constexpr uint32_t kFrameTimedPasses = 4096;
 GpuTimer create_timer(Device& device, uint32_t max_passes);
 void destroy_timer(Device& device, GpuTimer& timer);
 void timer_reset(VkCommandBuffer cmd, GpuTimer& timer);
-void timer_begin(VkCommandBuffer cmd, GpuTimer& timer, const std::string& name);
+// A pass of timer.owner; COPY: the backend's copy of its result (PassOwner::Copy).
+void timer_begin(VkCommandBuffer cmd, GpuTimer& timer, const std::string& name, bool copy = false);
 void timer_end(VkCommandBuffer cmd, GpuTimer& timer);
-// (name, milliseconds) for each pass of the last frame, in order.
-std::vector<std::pair<std::string, double>> timer_read(Device& device, GpuTimer& timer);
+// Each pass of the last frame, in order, with its owner and milliseconds.
+std::vector<TimedPass> timer_read(Device& device, GpuTimer& timer);
 
 } // namespace slc

@@ -1,7 +1,7 @@
 include(GoogleTest)
 # CPU-only tests (label unit: the sanitizer build runs these); every other test_*.cpp needs a
 # Vulkan device (label gpu) and runs under the validation layer.
-set(SLC_UNIT_TESTS test_bounds test_scene test_plans test_shard)
+set(SLC_UNIT_TESTS test_bounds test_scene test_plans test_shard test_parameters)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -32,9 +32,13 @@ add_test(NAME results_schema COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/v
   ${SLC_RESULTS_DIR}/r.json ${CMAKE_SOURCE_DIR}/results/schema.json)
 add_test(NAME results_report COMMAND ${SLC_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/report
   ${SLC_RESULTS_DIR}/r.json --out ${SLC_RESULTS_DIR}/report)
+# The schema's run parameters are the parameter table's (slcbench parameters), and so are those
+# the tool records.
+add_test(NAME parameters_schema COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_parameters.py
+  $<TARGET_FILE:slcbench> ${CMAKE_SOURCE_DIR}/results/schema.json ${SLC_RESULTS_DIR}/r.json)
 set_tests_properties(results_clean PROPERTIES FIXTURES_SETUP slc_results_clean)
 set_tests_properties(results_slcbench PROPERTIES FIXTURES_SETUP slc_results FIXTURES_REQUIRED slc_results_clean TIMEOUT 600)
-set_tests_properties(results_schema results_report PROPERTIES FIXTURES_REQUIRED slc_results TIMEOUT 300)
+set_tests_properties(results_schema results_report parameters_schema PROPERTIES FIXTURES_REQUIRED slc_results TIMEOUT 300)
 # scripts/sweep-slurm on a single-node Slurm cluster that the test starts and stops (root;
 # skipped only where slurm-wlm or munge is not installed).
 add_test(NAME slurm_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:slcbench>

@@ -60,9 +60,9 @@ void check_assignment(const std::string& conservative) {
   Device& d = test::device();
   const uint32_t width = 90, height = 60, n = 4;
   BackendOptions options;
-  options.cluster_tile = 4;
-  options.cluster_slices = 16;
-  options.conservative = conservative;
+  options["cluster_tile"] = 4;
+  options["cluster_slices"] = 16;
+  options["conservative"] = conservative;
   FrameLayout layout;
   layout.interleave = n;
   layout.sub_width = (width + n - 1) / n, layout.sub_height = (height + n - 1) / n;
@@ -151,7 +151,7 @@ void check_assignment(const std::string& conservative) {
   }
   EXPECT_TRUE(std::none_of(has.back().begin(), has.back().end(), [](bool b) { return b; }));
 
-  float side = float(options.cluster_tile * n);
+  float side = float(options["cluster_tile"].get<uint32_t>() * n);
   auto slice_depth = [&](float k) { return near * std::pow(far / near, k / grid.slices); };
   size_t required = 0, missing = 0;
   auto require = [&](size_t j, size_t c, glm::vec3 p) {
@@ -212,7 +212,7 @@ TEST(Clustered, ExtensionWithoutDeviceSupportIsAnError) {
   if (test::device().conservative_raster) GTEST_SKIP() << "the device has the extension";
   FrameLayout layout{96, 64, 96, 64, 1, 64};
   BackendOptions options;
-  options.conservative = "ext";
+  options["conservative"] = "ext";
   EXPECT_THROW(create_clustered(test::device(), layout, options), Error);
 }
 
@@ -230,7 +230,7 @@ TEST_P(ClusteredImage, EqualsUnculled) {
   FrameSettings s = test::small_frame(scene, 96, 64, 32, c.interleave);
   s.sphere_bounds = c.sphere_bounds;
   BackendOptions options;
-  options.cluster_tile = c.interleave == 1 ? 16 : 4;
+  options["cluster_tile"] = c.interleave == 1 ? 16 : 4;
   Rendered unculled = test::render_checked(scene, s, "unculled");
   Rendered clustered = test::render_checked(scene, s, "clustered", options);
   EXPECT_TRUE(test::all_finite(clustered.indirect));
@@ -262,7 +262,7 @@ TEST(Clustered, SameSeedSameImage) {
   Scene scene = load_scene("glossy-ring", "");
   FrameSettings s = test::small_frame(scene, 96, 64, 32, 8);
   BackendOptions options;
-  options.cluster_tile = 4;
+  options["cluster_tile"] = 4;
   Rendered a = test::render_checked(scene, s, "clustered", options);
   Rendered b = test::render_checked(scene, s, "clustered", options);
   ASSERT_EQ(a.indirect.size(), b.indirect.size());
@@ -310,7 +310,7 @@ TEST(Clustered, BatchesEqualUnculled) {
   for (Case k : {Case{1, 32}, Case{3, 64}, Case{3, 0}}) {
     FrameSettings s = test::small_frame(scene, 96, 64, 32, k.n);
     BackendOptions options;
-    options.cluster_tile = 4;
+    options["cluster_tile"] = 4;
     StatsFrame c = stats_frame(scene, s, "clustered", k.batch, options);
     StatsFrame u = stats_frame(scene, s, "unculled", 0, options);
     std::string what = fmt::format("N {} batch {} ({})", k.n, k.batch, c.report.dump());

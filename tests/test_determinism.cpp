@@ -19,7 +19,7 @@ TEST_P(EveryBackend, SameSeedGivesBitIdenticalFrames) {
   FrameSettings s = small_frame(scene, 64, 40, 24, 4);
   s.seed = 7;
   BackendOptions options;
-  options.cluster_tile = 8;
+  options["cluster_tile"] = 8;
   Rendered a = render_checked(scene, s, GetParam(), options), b = render_checked(scene, s, GetParam(), options);
   EXPECT_TRUE(bit_identical(a.indirect, b.indirect));
   EXPECT_TRUE(bit_identical(a.final_image, b.final_image));

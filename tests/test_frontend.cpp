@@ -186,10 +186,10 @@ INSTANTIATE_TEST_SUITE_P(
         EarlyCase{"--frames 0", "", "--frames: 0"},
         EarlyCase{"--scene cornell-box --scene " SLC_SOURCE_DIR "/tests/data/scenes/nan.json", "", "nan.json"},
         EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "error_bounds": [0.01, -1]})", "-1"},
-        EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "tile": 1000})", "--tile: 1000"},
+        EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "tile": 1000})", "plan.json: tile: 1000"},
         EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["nosuch"]})", "nosuch"},
         EarlyCase{"", R"({"scenes": ["cornell-box", ")" SLC_SOURCE_DIR R"(/tests/data/scenes/nan.json"]})", "nan.json"},
-        EarlyCase{"", R"({"scenes": ["glossy-ring"], "alphas": [0.1, 2]})", "--alpha: 2"}));
+        EarlyCase{"", R"({"scenes": ["glossy-ring"], "alphas": [0.1, 2]})", "plan.json: alphas: 2"}));
 
 // Interleaved sampling assigns subsets per RSM texel with a stratified pattern: both lobes of a
 // texel share a subset, VPLs are stored subset-major, and on a floor where every texel makes a

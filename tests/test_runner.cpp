@@ -320,3 +320,31 @@ TEST(Sweep, BadPlanNamesFileFieldAndValue) {
   expect_error(R"({"scenes": [)", "malformed");
   fs::remove(plan);
 }
+
+// The timer knows whose each pass is (render_frame hands it to the backend and back): the record's
+// backend time is exactly the sum of the backend's own passes, the front end's passes and a
+// backend's copy of its result (splat_copy) stay out of it, and every pass has an owner.
+TEST(Record, BackendTimeIsTheSumOfTheBackendsOwnPasses) {
+  RunOptions o;
+  o.scene = "cornell-box", o.backends = {"splatting"};
+  o.width = 48, o.height = 32, o.rsm = 8, o.frames = 2, o.warmup = 0, o.errors = false;
+  nlohmann::json r = run_all(device(), o).at(0);
+  const nlohmann::json& owners = r["pass_owners"];
+  EXPECT_EQ(owners.size(), r["passes"].size());
+  for (const char* front : {"gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "resolve", "direct"})
+    EXPECT_EQ(owners.value(front, ""), "frontend") << front;
+  EXPECT_EQ(owners.value("splat_copy", ""), "copy");
+  size_t own = 0;
+  for (auto& [pass, owner] : owners.items()) own += owner == "backend";
+  EXPECT_GE(own, 1u) << "the backend timed no pass of its own";
+  for (const nlohmann::json& frame : r["frames"]) {
+    double sum = 0, all = 0;
+    for (auto& [pass, owner] : owners.items()) {
+      all += frame["times_ms"][pass].get<double>();
+      if (owner == "backend") sum += frame["times_ms"][pass].get<double>();
+    }
+    EXPECT_DOUBLE_EQ(frame["times_ms"]["backend"].get<double>(), sum);
+    EXPECT_DOUBLE_EQ(frame["times_ms"]["frame"].get<double>(), all);
+    EXPECT_LT(sum, all);
+  }
+}

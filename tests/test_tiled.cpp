@@ -129,7 +129,7 @@ TEST(TiledGpu, BatchesAndTileShapes) {
   for (Case k : {Case{96, 64, 1, 16, 32}, Case{96, 64, 1, 64, 0}, Case{100, 70, 3, 24, 64}, Case{100, 70, 1, 7, 0}}) {
     FrameSettings s = small_frame(scene, k.w, k.h, 32, k.n);
     BackendOptions o;
-    o.tile = k.tile;
+    o["tile"] = k.tile;
     Frame t = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");
     expect_same(t, u, fmt::format("{}x{} N {} tile {} batch {} ({})", k.w, k.h, k.n, k.tile, k.batch, t.report.dump()));
   }
@@ -139,16 +139,16 @@ TEST(TiledGpu, BatchesAndTileShapes) {
 TEST(TiledGpu, EmptyTilesAreZero) {
   Scene scene = load_scene("cornell-box");
   FrameSettings s = small_frame(scene, 128, 48, 32, 1);
-  BackendOptions o;
-  o.tile = 8;
+  const uint32_t tile = 8;
+  BackendOptions o = {{"tile", tile}};
   Frame t = render_stats(scene, s, "tiled", o);
   const FrameLayout& l = t.layout;
   size_t empty_pixels = 0, empty_tiles = 0;
-  for (uint32_t ty = 0; ty < groups(l.shading_height, o.tile); ++ty)
-    for (uint32_t tx = 0; tx < groups(l.shading_width, o.tile); ++tx) {
+  for (uint32_t ty = 0; ty < groups(l.shading_height, tile); ++ty)
+    for (uint32_t tx = 0; tx < groups(l.shading_width, tile); ++tx) {
       bool empty = true;
-      for (uint32_t y = ty * o.tile; y < std::min((ty + 1) * o.tile, l.shading_height); ++y)
-        for (uint32_t x = tx * o.tile; x < std::min((tx + 1) * o.tile, l.shading_width); ++x) {
+      for (uint32_t y = ty * tile; y < std::min((ty + 1) * tile, l.shading_height); ++y)
+        for (uint32_t x = tx * tile; x < std::min((tx + 1) * tile, l.shading_width); ++x) {
           size_t i = size_t(y) * l.shading_width + x;
           if (t.samples[i].pos_depth.w > 0) {
             empty = false;
@@ -173,8 +173,8 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
     for (int n : {1, 4}) {
       Scene scene = load_scene(name);
       FrameSettings s = small_frame(scene, 96, 64, 32, n);
-      BackendOptions o;
-      o.tile = 16;
+      const uint32_t tile = 16;
+      BackendOptions o = {{"tile", tile}};
       Frame t = render_stats(scene, s, "tiled", o);
       const FrameLayout& l = t.layout;
       const gpu::FrameData& f = t.data;
@@ -197,12 +197,12 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
       }
       EXPECT_EQ(records_off, 0u) << name << " N " << n;
       if (name == "glossy-ring") EXPECT_GT(spheroids, 0u);
-      uint32_t tiles_x = groups(l.sub_width, o.tile), tiles_y = groups(l.sub_height, o.tile);
+      uint32_t tiles_x = groups(l.sub_width, tile), tiles_y = groups(l.sub_height, tile);
       size_t pixels = 0, mismatched = 0;
       for (uint32_t gy = 0; gy < tiles_y * n; ++gy)
         for (uint32_t gx = 0; gx < tiles_x * n; ++gx) {
-          glm::uvec2 sub(gx / tiles_x, gy / tiles_y), origin = glm::uvec2(gx % tiles_x, gy % tiles_y) * o.tile;
-          glm::uvec2 last = glm::min(origin + o.tile, glm::uvec2(l.sub_width, l.sub_height)) - 1u;
+          glm::uvec2 sub(gx / tiles_x, gy / tiles_y), origin = glm::uvec2(gx % tiles_x, gy % tiles_y) * tile;
+          glm::uvec2 last = glm::min(origin + tile, glm::uvec2(l.sub_width, l.sub_height)) - 1u;
           std::vector<size_t> index;
           float z_min = INFINITY, z_max = 0;
           for (uint32_t y = origin.y; y <= last.y; ++y)

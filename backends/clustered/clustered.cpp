@@ -59,12 +59,12 @@ struct Clustered : Backend {
   Pipeline draw_args, raster, assign, shade, shade_stats;
 
   Clustered(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size) : device(d), layout(l) {
-    check_clustered_options(o);
-    if (o.conservative == "ext") {
+    std::string conservative = o.at("conservative");
+    if (conservative == "ext") {
       if (!device.conservative_raster)
         throw Error(fmt::format("--conservative ext: device {} has no VK_EXT_conservative_rasterization "
                                 "(use emulated or auto)", device.info.name));
-    } else if (o.conservative == "emulated") {
+    } else if (conservative == "emulated") {
       emulated = true;
     } else {
       emulated = !device.conservative_raster;  // auto
@@ -74,7 +74,7 @@ struct Clustered : Backend {
                               "shaders for the emulation", device.info.name));
     if (!device.info.fragment_atomics)
       throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics", device.info.name));
-    tile_side = o.cluster_tile ? o.cluster_tile : default_tile(l.interleave);
+    tile_side = o.at("cluster_tile");
     grid = cluster_grid(layout, o);
     // One mask of 32-bit words per cluster and batch: B / 32 words, two masks.
     uint64_t subsets = grid.subsets, largest = (layout.vpl_slots + subsets - 1) / subsets;
@@ -192,23 +192,32 @@ struct Clustered : Backend {
 
 } // namespace
 
-ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& o) {
-  uint32_t t = o.cluster_tile ? o.cluster_tile : default_tile(layout.interleave);
-  return {(layout.sub_width + t - 1) / t, (layout.sub_height + t - 1) / t, o.cluster_slices,
+ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& given) {
+  BackendOptions o = backend_options(given, layout);
+  uint32_t t = o.at("cluster_tile");
+  return {(layout.sub_width + t - 1) / t, (layout.sub_height + t - 1) / t, o.at("cluster_slices"),
           layout.interleave * layout.interleave};
 }
 
-void check_clustered_options(const BackendOptions& o) {
-  if (o.cluster_tile > 1024) throw Error(fmt::format("--cluster-tile: {}: must be in [0, 1024] (0: the default)", o.cluster_tile));
-  if (o.cluster_slices < 1 || o.cluster_slices > 1024)
-    throw Error(fmt::format("--cluster-slices: {}: must be in 1..1024", o.cluster_slices));
-  if (o.conservative != "ext" && o.conservative != "emulated" && o.conservative != "auto")
-    throw Error(fmt::format("--conservative: {}: must be ext, emulated or auto", o.conservative));
-}
+const std::vector<Parameter> kClusteredParameters = {
+    {.key = "cluster_tile", .flag = "--cluster-tile", .plan = "cluster_tile",
+     .rule = {.kind = Rule::Integer, .min = 0, .max = 1024}, .fallback = 0,
+     .help = "clustered: froxel tile side in sub-image pixels (N x that in screen pixels; 0: as --tile 0)",
+     .resolve = [](const nlohmann::json& v, const FrameLayout& l) {
+       return v == 0 ? nlohmann::json(default_tile(l.interleave)) : v;
+     }},
+    {.key = "cluster_slices", .flag = "--cluster-slices", .plan = "cluster_slices",
+     .rule = {.kind = Rule::Integer, .min = 1, .max = 1024}, .fallback = 16,
+     .help = "clustered: exponential depth slices"},
+    {.key = "conservative", .flag = "--conservative", .plan = "conservative",
+     .rule = {.kind = Rule::Text, .choices = {"ext", "emulated", "auto"}}, .fallback = "auto",
+     .help = "clustered: conservative rasterization: the extension, emulated in a geometry shader, or auto (the "
+             "extension where the device has it)"},
+};
 
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                           uint32_t batch) {
-  return std::make_unique<Clustered>(device, layout, options, batch);
+  return std::make_unique<Clustered>(device, layout, backend_options(options, layout), batch);
 }
 
 std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend) {

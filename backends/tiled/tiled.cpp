@@ -18,8 +18,7 @@ struct Tiled : Backend {
   Pipeline cull, cull_stats;
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
-      : device(d), layout(l), tile(o.tile ? o.tile : default_tile(l.interleave)) {
-    check_tiled_options(o);
+      : device(d), layout(l), tile(o.at("tile")) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
     uint32_t max_threads = std::min(props.limits.maxComputeWorkGroupInvocations, props.limits.maxComputeWorkGroupSize[0]);
@@ -51,13 +50,19 @@ struct Tiled : Backend {
 };
 } // namespace
 
-void check_tiled_options(const BackendOptions& o) {
-  if (o.tile > kMaxTile) throw Error(fmt::format("--tile: {}: must be in [0, {}] (0: the default)", o.tile, kMaxTile));
-}
+const std::vector<Parameter> kTiledParameters = {
+    {.key = "tile", .flag = "--tile", .plan = "tile", .rule = {.kind = Rule::Integer, .min = 0, .max = kMaxTile},
+     .fallback = 0,
+     .help = "tiled: tile side in sub-image pixels (N x that in screen pixels; 0: by the interleave, 8 at N >= 8, "
+             "else 16)",
+     .resolve = [](const nlohmann::json& v, const FrameLayout& l) {
+       return v == 0 ? nlohmann::json(default_tile(l.interleave)) : v;
+     }},
+};
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                       uint32_t batch) {
-  return std::make_unique<Tiled>(device, layout, options, batch);
+  return std::make_unique<Tiled>(device, layout, backend_options(options, layout), batch);
 }
 
 } // namespace slc

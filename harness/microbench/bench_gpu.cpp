@@ -66,9 +66,9 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
     for (auto _ : state) {
       render_frame(device, f, *backend, timer, false);
       double backend_ms = 0;
-      for (auto& [name, ms] : timer_read(device, timer)) {
-        if (is_backend_pass(name)) backend_ms += ms, pass_ms[name] += ms;
-        else frontend_ms += ms;
+      for (const TimedPass& p : timer_read(device, timer)) {
+        if (p.owner == PassOwner::Backend) backend_ms += p.ms, pass_ms[p.name] += p.ms;
+        else frontend_ms += p.ms;
       }
       state.SetIterationTime(backend_ms * 1e-3);
     }

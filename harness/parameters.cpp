@@ -1,0 +1,214 @@
+#include "parameters.h"
+#include "error.h"
+#include "options.h"
+
+#include <charconv>
+#include <fmt/core.h>
+
+namespace slc {
+
+using nlohmann::json;
+
+namespace {
+const std::vector<std::string> kEffects{"direct", "diffuse", "glossy"};
+constexpr double kIntMax = 2147483647;  // the fields are ints
+
+// The front end's parameters. Axes come first, in the order a plan's product nests them (the
+// scene outermost, the backend innermost), so runs keep one order; then the plan-wide values.
+const std::vector<Parameter> kFrontend = {
+    {"resolution", "--resolution", "resolutions", "", {.kind = Rule::Resolution, .min = 1}, nullptr, "image size in pixels (default: the scene's)",
+     [](RunOptions& o, const json& v) { std::tie(o.width, o.height) = parse_resolution(v, "resolution"); },
+     [](const RunOptions& o) { return o.width ? json{{"width", *o.width}, {"height", *o.height}} : json(); }},
+    {"rsm", "--rsm", "rsm", "rsm", {.kind = Rule::Integer, .min = 1, .max = kIntMax}, nullptr,
+     "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)",
+     [](RunOptions& o, const json& v) { o.rsm = v.get<int>(); },
+     [](const RunOptions& o) { return o.rsm ? json(*o.rsm) : json(); }},
+    {"interleave", "--interleave", "interleave", "n", {.kind = Rule::Integer, .min = 1, .max = kIntMax}, nullptr,
+     "N: N x N interleaved sampling, 1 turns it off (default: the scene's)",
+     [](RunOptions& o, const json& v) { o.interleave = v.get<int>(); },
+     [](const RunOptions& o) { return o.interleave ? json(*o.interleave) : json(); }},
+    {"alpha", "--alpha", "alphas", "alpha", {.kind = Rule::Number, .min = 0, .max = 1, .above_min = true}, nullptr,
+     "override the GGX alpha of every glossy material, in (0, 1] (the GGX bound needs D to decrease with angle)",
+     [](RunOptions& o, const json& v) { o.alpha = v.get<float>(); },
+     [](const RunOptions& o) { return o.alpha ? json(*o.alpha) : json(); }},
+    {"error_bound", "--error-bound", "error_bounds", "delta", {.kind = Rule::Number, .min = 0, .above_min = true}, nullptr,
+     "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's",
+     [](RunOptions& o, const json& v) { o.error_bound = v.get<float>(); },
+     [](const RunOptions& o) { return o.error_bound ? json(*o.error_bound) : json(); }},
+    {"range", "--range", "ranges", "", {.kind = Rule::Text, .choices = {"stochastic", "fixed"}}, "stochastic",
+     "stochastic (Russian roulette, unbiased) | fixed (conventional culling, biased)",
+     [](RunOptions& o, const json& v) { o.range = v; }, [](const RunOptions& o) { return json(o.range); }},
+    {"bounds", "--bounds", "bounds", "", {.kind = Rule::Text, .choices = {"ellipsoid", "sphere"}}, "ellipsoid",
+     "ellipsoid | sphere (glossy VPL volumes)",
+     [](RunOptions& o, const json& v) { o.bounds = v; }, [](const RunOptions& o) { return json(o.bounds); }},
+    {"seed", "--seed", "seeds", "seed", {.kind = Rule::Integer, .min = 0, .max = 4294967295.0}, 1,
+     "seed of xi (of frame 0; frame k > 0 gets a hash of seed and k)",
+     [](RunOptions& o, const json& v) { o.seed = v.get<uint32_t>(); }, [](const RunOptions& o) { return json(o.seed); }},
+
+    {"dmin", "--dmin", "dmin", nullptr, {.kind = Rule::Number, .min = 0, .above_min = true}, nullptr,
+     "distance clamp in scene units (default: the scene's)",
+     [](RunOptions& o, const json& v) { o.dmin = v.get<float>(); },
+     [](const RunOptions& o) { return o.dmin ? json(*o.dmin) : json(); }},
+    {"effects", "--effects", "effects", nullptr, {.kind = Rule::EffectList}, nullptr,
+     "comma list of direct, diffuse, glossy (default: what the scene's materials call for)",
+     [](RunOptions& o, const json& v) { o.effects = v; },
+     [](const RunOptions& o) {
+       json names = json::array();  // in the order of kEffects, whatever order they were given in
+       for (const std::string& e : kEffects)
+         if (("," + o.effects + ",").find("," + e + ",") != std::string::npos) names.push_back(e);
+       return o.effects.empty() ? json() : names;
+     }},
+    {"frames", "--frames", "frames", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 5, "timed frames",
+     [](RunOptions& o, const json& v) { o.frames = v; }, [](const RunOptions& o) { return json(o.frames); }},
+    {"warmup", "--warmup", "warmup", nullptr, {.kind = Rule::Integer, .min = 0, .max = kIntMax}, 1, "untimed frames first",
+     [](RunOptions& o, const json& v) { o.warmup = v; }, [](const RunOptions& o) { return json(o.warmup); }},
+    {"seeds", "--seeds", "bias_seeds", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
+     "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ...",
+     [](RunOptions& o, const json& v) { o.seeds = v; }, [](const RunOptions& o) { return json(o.seeds); }},
+    {"errors", "--no-errors", "errors", nullptr, {.kind = Rule::Flag}, true,
+     "skip the exact (and the interleaved) reference and the error metrics (plan: \"errors\": false)",
+     [](RunOptions& o, const json& v) { o.errors = v; }, [](const RunOptions& o) { return json(o.errors); }},
+    {"time", "--time", "time", nullptr, {.kind = Rule::Number}, 0.0,
+     "seconds: instant of the first timed frame (animated scenes)",
+     [](RunOptions& o, const json& v) { o.time = v; }, [](const RunOptions& o) { return json(o.time); }},
+    {"time_step", "--time-step", "time_step", nullptr, {.kind = Rule::Number, .min = 0}, nullptr,
+     "seconds between timed frames (default: the scene's frame_step, static: 0)",
+     [](RunOptions& o, const json& v) { o.time_step = v.get<double>(); },
+     [](const RunOptions& o) { return o.time_step ? json(*o.time_step) : json(); }},
+    {"per_frame_stats", "--per-frame-stats", "per_frame_stats", nullptr, {.kind = Rule::Flag}, false,
+     "a stats frame (VPLs/pixel) after every timed frame",
+     [](RunOptions& o, const json& v) { o.per_frame_stats = v; },
+     [](const RunOptions& o) { return json(o.per_frame_stats); }},
+};
+
+std::string number_text(double x) { return fmt::format("{}", x); }
+
+// What RULE accepts, for messages and the help.
+std::string accepted(const Rule& r) {
+  bool low = r.min > -HUGE_VAL, high = r.max < kIntMax;  // an int field's own limit goes unsaid
+  std::string range = low && high ? fmt::format("in {}{}, {}]", r.above_min ? "(" : "[", number_text(r.min), number_text(r.max))
+                      : low       ? fmt::format("{} {}", r.above_min ? ">" : ">=", number_text(r.min))
+                                  : "";
+  switch (r.kind) {
+    case Rule::Integer: return "an integer" + (range.empty() ? "" : " " + range);
+    case Rule::Number: return "a finite number" + (range.empty() ? "" : " " + range);
+    case Rule::Text: {
+      std::string list;
+      for (size_t i = 0; i < r.choices.size(); ++i) list += (i ? (i + 1 == r.choices.size() ? " or " : ", ") : "") + r.choices[i];
+      return list;
+    }
+    case Rule::Flag: return "true or false";
+    case Rule::Resolution: return "WxH with positive integers, e.g. 640x360";
+    case Rule::EffectList: return "a list of direct, diffuse, glossy";
+  }
+  return "";
+}
+} // namespace
+
+const std::vector<Parameter>& frontend_parameters() { return kFrontend; }
+
+const std::vector<Parameter>& parameters() {
+  static const std::vector<Parameter> all = [] {
+    std::vector<Parameter> rows = kFrontend;
+    for (const Parameter& p : backend_parameters()) rows.push_back(p);
+    return rows;
+  }();
+  return all;
+}
+
+json checked(const Parameter& p, const json& v, const std::string& where) {
+  const Rule& r = p.rule;
+  auto fail = [&]() -> json {
+    std::string shown = v.is_string()       ? v.get<std::string>()
+                        : v.is_number_float() ? fmt::format("{}", v.get<double>())  // nan, not JSON's null
+                                              : v.dump();
+    throw Error(fmt::format("{}: {}: must be {}", where, shown, accepted(r)));
+  };
+  switch (r.kind) {
+    case Rule::Integer:
+    case Rule::Number: {
+      if (!v.is_number() || (r.kind == Rule::Integer && !v.is_number_integer())) return fail();
+      double x = v.get<double>();
+      if (!std::isfinite(x) || x < r.min || (r.above_min && x == r.min) || x > r.max) return fail();
+      return v;
+    }
+    case Rule::Text:
+      if (!v.is_string() || std::find(r.choices.begin(), r.choices.end(), v.get<std::string>()) == r.choices.end())
+        return fail();
+      return v;
+    case Rule::Flag:
+      return v.is_boolean() ? v : fail();
+    case Rule::Resolution:
+      if (!v.is_string()) return fail();
+      parse_resolution(v, where);
+      return v;
+    case Rule::EffectList: {
+      // "a,b" from the command line, ["a", "b"] from a plan: kept as "a,b".
+      std::vector<std::string> names;
+      if (v.is_array()) {
+        for (const json& e : v) {
+          if (!e.is_string()) return fail();
+          names.push_back(e);
+        }
+      } else if (v.is_string()) {
+        names = split_commas(v);
+      } else {
+        return fail();
+      }
+      std::string joined;
+      for (const std::string& n : names) {
+        if (std::find(kEffects.begin(), kEffects.end(), n) == kEffects.end())
+          throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", where, n));
+        joined += (joined.empty() ? "" : ",") + n;
+      }
+      return joined;
+    }
+  }
+  return fail();
+}
+
+json checked_text(const Parameter& p, const std::string& text, const std::string& where) {
+  if (p.rule.kind == Rule::Integer) {
+    long long x = 0;
+    auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+    if (ec == std::errc() && end == text.data() + text.size()) return checked(p, x, where);
+  } else if (p.rule.kind == Rule::Number) {
+    char* end = nullptr;
+    double x = std::strtod(text.c_str(), &end);
+    if (!text.empty() && *end == '\0') return checked(p, x, where);
+  } else {
+    return checked(p, text, where);
+  }
+  throw Error(fmt::format("{}: {}: must be {}", where, text, accepted(p.rule)));
+}
+
+void apply(RunOptions& o, const Parameter& p, const json& value) {
+  if (p.set) p.set(o, value);
+  else o.backend[p.key] = value;
+}
+
+json value_of(const RunOptions& o, const Parameter& p) {
+  if (p.get) return p.get(o);
+  return o.backend.is_object() && o.backend.contains(p.key) ? o.backend[p.key] : json();
+}
+
+json parameters_json() {
+  static const std::map<Rule::Kind, const char*> kinds{{Rule::Integer, "integer"}, {Rule::Number, "number"},
+                                                       {Rule::Text, "text"},       {Rule::Flag, "flag"},
+                                                       {Rule::Resolution, "resolution"},
+                                                       {Rule::EffectList, "effects"}};
+  json rows = json::array();
+  for (const Parameter& p : parameters()) {
+    json row = {{"key", p.key},   {"flag", p.flag},           {"plan", p.plan},
+                {"axis", p.axis != nullptr}, {"kind", kinds.at(p.rule.kind)}, {"accepts", accepted(p.rule)},
+                {"default", p.fallback}, {"help", p.help}, {"owner", p.set ? "frontend" : "backend"}};
+    if (p.rule.min > -HUGE_VAL) row[p.rule.above_min ? "exclusive_minimum" : "minimum"] = p.rule.min;
+    if (p.rule.max < kIntMax) row["maximum"] = p.rule.max;
+    if (!p.rule.choices.empty()) row["choices"] = p.rule.choices;
+    if (p.resolve) row["resolved"] = true;  // the backend turns the default into the value it uses
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+} // namespace slc
