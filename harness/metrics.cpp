@@ -76,4 +76,24 @@ std::vector<float> error_image(const std::vector<float>& test, const std::vector
   return out;
 }
 
+void TemporalStats::add(const float* image, size_t n) {
+  if (previous.empty()) {
+    flicker.push_back(NAN);
+  } else {
+    double diff = 0, norm = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (i % 4 == 3 || !(image[i - i % 4 + 3] > 0)) continue;
+      double d = double(image[i]) - previous[i];
+      diff += d * d, norm += double(image[i]) * image[i];
+    }
+    flicker.push_back(norm > 0 ? std::sqrt(diff / norm) : NAN);
+  }
+  previous.assign(image, image + n);
+  if (!reference) return;
+  sum.resize(n, 0.0), mean.resize(n);
+  double k = double(flicker.size());
+  for (size_t i = 0; i < n; ++i) sum[i] += image[i], mean[i] = float(sum[i] / k);
+  running_mean_rmse.push_back(image_error(mean, *reference).rmse);
+}
+
 } // namespace slc

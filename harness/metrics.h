@@ -21,6 +21,22 @@ ImageError image_error(const std::vector<float>& test, const std::vector<float>&
 // |t - r| per channel, A copied from the reference.
 std::vector<float> error_image(const std::vector<float>& test, const std::vector<float>& reference);
 
+// Temporal stability over the frames of a static scene, each with its own seed: the flicker of
+// the indirect image (RMS change from the previous frame over the RMS of the frame, covered pixels;
+// NaN for the first frame and for a black one), and the RMSE of the running mean against
+// REFERENCE (if given): how fast the mean of frames converges to the exact image.
+class TemporalStats {
+ public:
+  explicit TemporalStats(const std::vector<float>* reference) : reference(reference) {}
+  void add(const float* image, size_t floats);  // RGBA, A = coverage
+  std::vector<double> flicker, running_mean_rmse;
+
+ private:
+  const std::vector<float>* reference;
+  std::vector<float> previous, mean;
+  std::vector<double> sum;
+};
+
 // VPLs per covered pixel of one stats frame. Tested: VPLs whose exact contribution a backend
 // evaluated at the pixel after all of its culling; FP (false positives): tested and rejected by
 // the exact test. The same definition for every backend, per lobe and for both lobes together.

@@ -55,38 +55,22 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
   for (const std::string& name : backends) {
     const Rendered* ref = o.errors ? &reference_for(device, instant, exact, effects) : nullptr;
     Timeline timeline{o.time, step, o.per_frame_stats};
-    // Temporal stability of a static scene over frames with their own seeds: the flicker of
-    // the indirect image, and how fast the running mean converges to the exact reference.
-    json flicker = json::array(), running_rmse = json::array();
-    std::vector<float> previous, mean;
-    std::vector<double> sum;
-    auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+    // Temporal stability of a static scene over frames with their own seeds.
+    TemporalStats temporal(ref ? &ref->indirect : nullptr);
     if (!scene.animation && o.frames >= 2)
-      timeline.on_frame = [&](int k, const Frontend& f) {
-        const float* image = static_cast<const float*>(f.indirect.data);
-        size_t n = size_t(settings.width) * settings.height * 4;
-        if (k == 0) {
-          flicker.push_back(nullptr);
-        } else {
-          double diff = 0, norm = 0;
-          for (size_t i = 0; i < n; ++i) {
-            if (i % 4 == 3 || !(image[i - i % 4 + 3] > 0)) continue;
-            double d = double(image[i]) - previous[i];
-            diff += d * d, norm += double(image[i]) * image[i];
-          }
-          flicker.push_back(norm > 0 ? number(std::sqrt(diff / norm)) : json(nullptr));
-        }
-        previous.assign(image, image + n);
-        if (!ref) return;
-        sum.resize(n, 0.0), mean.resize(n);
-        for (size_t i = 0; i < n; ++i) sum[i] += image[i], mean[i] = float(sum[i] / (k + 1));
-        running_rmse.push_back(number(image_error(mean, ref->indirect).rmse));
+      timeline.on_frame = [&](int, const Frontend& f) {
+        temporal.add(static_cast<const float*>(f.indirect.data), size_t(settings.width) * settings.height * 4);
       };
     Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
     json run = run_record(scene, settings, effects, o, name, r);
-    if (!flicker.empty()) {
-      run["temporal"] = {{"flicker", flicker}};
-      if (ref) run["temporal"]["running_mean_rmse"] = running_rmse;
+    if (!temporal.flicker.empty()) {
+      auto numbers = [](const std::vector<double>& v) {  // JSON has no NaN: null
+        json out = json::array();
+        for (double x : v) out.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+        return out;
+      };
+      run["temporal"] = {{"flicker", numbers(temporal.flicker)}};
+      if (ref) run["temporal"]["running_mean_rmse"] = numbers(temporal.running_mean_rmse);
     }
     std::string stem = o.images.empty() ? "" : o.images + "/" + scene.name + "_" + name;
     json paths = json::object();

@@ -44,3 +44,12 @@ set_tests_properties(results_schema results_report parameters_schema PROPERTIES 
 add_test(NAME slurm_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:slcbench>
   ${CMAKE_SOURCE_DIR}/scripts/plans/quick.json ${SLC_PYTHON})
 set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+# Every C++ file is as clang-format (.clang-format: lines up to 120 characters) writes it.
+file(GLOB_RECURSE SLC_CXX_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/harness/*.cpp ${CMAKE_SOURCE_DIR}/harness/*.h
+  ${CMAKE_SOURCE_DIR}/backends/*.cpp ${CMAKE_SOURCE_DIR}/backends/*.h ${CMAKE_SOURCE_DIR}/tests/*.cpp
+  ${CMAKE_SOURCE_DIR}/tests/*.h ${CMAKE_SOURCE_DIR}/shaders/config.h)
+find_program(SLC_CLANG_FORMAT clang-format)
+if(SLC_CLANG_FORMAT)
+  add_test(NAME format COMMAND ${SLC_CLANG_FORMAT} --dry-run --Werror ${SLC_CXX_FILES})
+  set_tests_properties(format PROPERTIES LABELS unit)
+endif()

@@ -44,6 +44,25 @@ TEST(Metrics, KnownAnswers) {
   EXPECT_NEAR(e.max_abs, 0.1, 1e-6);
 }
 
+// Flicker is the RMS change over the RMS of the frame; the running mean converges to the reference.
+TEST(Metrics, TemporalStatsKnownAnswers) {
+  std::vector<float> ref = constant_image(10, 2.0f), a = constant_image(10, 2.0f), b = constant_image(10, 2.5f);
+  for (auto* image : {&ref, &a, &b}) (*image)[4 * 3 + 3] = 0;  // an uncovered pixel does not count
+  b[4 * 3] = 100;
+  TemporalStats t(&ref);
+  t.add(a.data(), a.size());
+  t.add(b.data(), b.size());
+  ASSERT_EQ(t.flicker.size(), 2u);
+  EXPECT_TRUE(std::isnan(t.flicker[0]));
+  EXPECT_NEAR(t.flicker[1], 0.5 / 2.5, 1e-9);
+  ASSERT_EQ(t.running_mean_rmse.size(), 2u);
+  EXPECT_NEAR(t.running_mean_rmse[0], 0.0, 1e-9);
+  EXPECT_NEAR(t.running_mean_rmse[1], 0.25, 1e-6);
+  TemporalStats without(nullptr);
+  without.add(a.data(), a.size());
+  EXPECT_TRUE(without.running_mean_rmse.empty());
+}
+
 TEST(Metrics, StatsFrameEqualsCpuRecountPerLobe) {
   Scene scene = load_scene("glossy-ring");
   FrameSettings s = small_frame(scene, 48, 32, 16, 4);
