@@ -36,7 +36,7 @@ class Backend {
   virtual ~Backend() = default;
   // Records this backend's passes, each timed under its own name. STATS fills inputs.stats.
   virtual void record(VkCommandBuffer cmd, const FrameInputs& inputs, GpuTimer& timer, bool stats) = 0;
-  virtual uint64_t memory_bytes() const = 0;            // device memory this backend allocated
+  virtual uint64_t memory_bytes() const = 0;                            // device memory this backend allocated
   virtual nlohmann::json report() { return nlohmann::json::object(); }  // backend-specific results, read after a frame
 };
 
@@ -46,6 +46,8 @@ class Backend {
 // 128, both scenes), and at 1920x1080 (RSM 256, glossy-ring) tiles of 4 / 8 / 16 took 11.7 / 8.5 /
 // 9.5 s; at N = 1 tiles of 16 are as fast as 8 and faster than 32.
 uint32_t default_tile(uint32_t interleave);
+// A tile side of 0 as default_tile(layout.interleave): the Parameter::resolve of tile and cluster_tile.
+nlohmann::json resolve_tile(const nlohmann::json& side, const FrameLayout& layout);
 
 // Throws slc::Error on an unknown NAME (one of backend_names()).
 void check_backend(const std::string& name);
@@ -59,4 +61,4 @@ std::unique_ptr<Backend> create_backend(Device& device, const std::string& name,
                                         const BackendOptions& options);
 std::vector<std::string> backend_names();
 
-} // namespace slc
+}  // namespace slc

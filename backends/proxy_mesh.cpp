@@ -10,12 +10,21 @@ namespace slc {
 ProxyMesh proxy_mesh(int subdivisions, double margin) {
   const double t = (1 + std::sqrt(5.0)) / 2;
   ProxyMesh m;
-  for (glm::dvec3 p : {glm::dvec3{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                       {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}})
+  for (glm::dvec3 p : {glm::dvec3{-1, t, 0},
+                       {1, t, 0},
+                       {-1, -t, 0},
+                       {1, -t, 0},
+                       {0, -1, t},
+                       {0, 1, t},
+                       {0, -1, -t},
+                       {0, 1, -t},
+                       {t, 0, -1},
+                       {t, 0, 1},
+                       {-t, 0, -1},
+                       {-t, 0, 1}})
     m.vertices.push_back(glm::normalize(p));
-  m.indices = {0, 11, 5, 0, 5, 1,  0, 1, 7,   0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4,
-               11, 10, 2, 10, 7, 6, 7, 1, 8,  3, 9, 4,  3, 4, 2,   3, 2, 6, 3, 6, 8,
-               3, 8, 9,  4, 9, 5,  2, 4, 11, 6, 2, 10, 8, 6, 7,   9, 8, 1};
+  m.indices = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4,  11, 10, 2,  10, 7, 6, 7, 1, 8,
+               3, 9,  4, 3, 4, 2, 3, 2, 6, 3, 6, 8,  3, 8,  9,  4, 9, 5, 2, 4,  11, 6,  2,  10, 8,  6, 7, 9, 8, 1};
   for (int level = 0; level < subdivisions; ++level) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoints;  // per edge, shared by its two faces
     auto midpoint = [&](uint32_t a, uint32_t b) {
@@ -51,4 +60,4 @@ std::vector<glm::dvec3> proxy_triangles(int subdivisions, double margin) {
   return tris;
 }
 
-} // namespace slc
+}  // namespace slc

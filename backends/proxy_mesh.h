@@ -19,4 +19,4 @@ ProxyMesh proxy_mesh(int subdivisions, double margin);
 // The same faces as a triangle list (3 vertices a face).
 std::vector<glm::dvec3> proxy_triangles(int subdivisions, double margin);
 
-} // namespace slc
+}  // namespace slc

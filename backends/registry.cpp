@@ -39,6 +39,10 @@ const Registered& registered(const std::string& name) {
 
 uint32_t default_tile(uint32_t interleave) { return interleave >= 8 ? 8 : 16; }
 
+nlohmann::json resolve_tile(const nlohmann::json& side, const FrameLayout& layout) {
+  return side == 0 ? nlohmann::json(default_tile(layout.interleave)) : side;
+}
+
 std::vector<std::string> backend_names() {
   std::vector<std::string> names;
   for (const Registered& r : kBackends) names.push_back(r.name);
@@ -75,4 +79,4 @@ std::unique_ptr<Backend> create_backend(Device& device, const std::string& name,
   return registered(name).create(device, layout, options);
 }
 
-} // namespace slc
+}  // namespace slc

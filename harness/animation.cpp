@@ -10,8 +10,9 @@ namespace slc {
 namespace scene_detail {
 
 // "animation": {"duration", "frame_step", "tracks": [...]}, read after the meshes (tracks name them).
-static const char* kTargets = "light.position, light.direction, camera.origin, camera.target, meshes[NAME].rotation, "
-                       "meshes[NAME].translation";
+static const char* kTargets =
+    "light.position, light.direction, camera.origin, camera.target, meshes[NAME].rotation, "
+    "meshes[NAME].translation";
 
 static Track track(const Node& n, const Scene& scene, float duration) {
   if (!n.v.is_object()) n.fail(n.v.dump() + " must be an object");
@@ -46,13 +47,15 @@ static Track track(const Node& n, const Scene& scene, float duration) {
       found = i;
     }
     if (!found)
-      target.fail(target.v.dump() + ": no mesh is named \"" + mesh + "\" (named meshes: " +
-                  (named.empty() ? "none; give the mesh a \"name\"" : named) + ")");
+      target.fail(target.v.dump() + ": no mesh is named \"" + mesh +
+                  "\" (named meshes: " + (named.empty() ? "none; give the mesh a \"name\"" : named) + ")");
     t.mesh = *found;
   }
   bool rotation = t.target == T::mesh_rotation, direction = t.target == T::light_direction;
-  if (rotation) n.object({"target", "interpolation", "keys", "axis", "pivot"});
-  else n.object({"target", "interpolation", "keys"});
+  if (rotation)
+    n.object({"target", "interpolation", "keys", "axis", "pivot"});
+  else
+    n.object({"target", "interpolation", "keys"});
   if (auto i = n.get("interpolation")) {
     std::string name = i->string();
     i->require(name == "linear" || name == "smooth", "is not an interpolation (linear, smooth)");
@@ -74,8 +77,7 @@ static Track track(const Node& n, const Scene& scene, float duration) {
   size_t count = keys.array(0);
   for (size_t i = 0; i < count; ++i) {
     Node key = keys[i];
-    if (!key.v.is_array() || key.v.size() != 2)
-      key.fail(key.v.dump() + " must be [time, value]");
+    if (!key.v.is_array() || key.v.size() != 2) key.fail(key.v.dump() + " must be [time, value]");
     Node time = key[0], value = key[1];
     float k = time.number();
     time.require(k >= 0 && k <= duration, "must be in [0, duration] = [0, " + show(duration) + "]");
@@ -101,7 +103,6 @@ static Track track(const Node& n, const Scene& scene, float duration) {
   }
   return t;
 }
-
 
 static float ease(Interpolation i, float u) { return i == Interpolation::smooth ? u * u * (3 - 2 * u) : u; }
 
@@ -132,14 +133,14 @@ Animation animation(const Node& n, const Scene& scene) {
     Track t = track(tracks[i], scene, a.duration);
     for (size_t j = 0; j < a.tracks.size(); ++j)
       if (a.tracks[j].name == t.name)
-        tracks[i].at("target").fail("\"" + t.name + "\" is animated twice (tracks[" + std::to_string(j) + "] and tracks[" +
-                                    std::to_string(i) + "])");
+        tracks[i].at("target").fail("\"" + t.name + "\" is animated twice (tracks[" + std::to_string(j) +
+                                    "] and tracks[" + std::to_string(i) + "])");
     a.tracks.push_back(std::move(t));
   }
   return a;
 }
 
-} // namespace scene_detail
+}  // namespace scene_detail
 
 using namespace scene_detail;
 
@@ -165,7 +166,8 @@ glm::mat4 mesh_transform(const Scene& scene, size_t mesh, float t) {
   if (!scene.animation) return m;
   for (const Track& tr : scene.animation->tracks)  // at most one of each per mesh
     if (tr.mesh == mesh && tr.target == Track::Target::mesh_rotation)
-      m = glm::translate(glm::mat4(1), tr.pivot) * glm::rotate(glm::mat4(1), glm::radians(track_value(tr, t).x), tr.axis) *
+      m = glm::translate(glm::mat4(1), tr.pivot) *
+          glm::rotate(glm::mat4(1), glm::radians(track_value(tr, t).x), tr.axis) *
           glm::translate(glm::mat4(1), -tr.pivot);
   for (const Track& tr : scene.animation->tracks)
     if (tr.mesh == mesh && tr.target == Track::Target::mesh_translation)
@@ -189,11 +191,20 @@ Scene scene_at(const Scene& scene, double t) {
   for (const Track& tr : scene.animation->tracks) {
     glm::vec3 v = track_value(tr, at);
     switch (tr.target) {
-    case T::light_position: s.light.position = v; break;
-    case T::light_direction: s.light.direction = glm::normalize(v); break;
-    case T::camera_origin: s.camera.origin = v; break;
-    case T::camera_target: s.camera.target = v; break;
-    default: break;
+      case T::light_position:
+        s.light.position = v;
+        break;
+      case T::light_direction:
+        s.light.direction = glm::normalize(v);
+        break;
+      case T::camera_origin:
+        s.camera.origin = v;
+        break;
+      case T::camera_target:
+        s.camera.target = v;
+        break;
+      default:
+        break;
     }
   }
   check_camera(scene, s.camera, t);
@@ -218,4 +229,4 @@ Scene scene_at(const Scene& scene, double t) {
   return s;
 }
 
-} // namespace slc
+}  // namespace slc

@@ -7,4 +7,4 @@ namespace slc::scene_detail {
 // Read after the meshes: tracks name them.
 Animation animation(const Node& n, const Scene& scene);
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

@@ -7,4 +7,4 @@ namespace slc {
 struct Error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-} // namespace slc
+}  // namespace slc

@@ -19,20 +19,22 @@ struct RasterPush {
 };
 
 // Every buffer and image of the front end, for teardown and memory accounting alike.
-template <class F> static auto buffers(F& f) {  // F: Frontend or const Frontend
-  return std::array{&f.frame, &f.vertices, &f.materials, &f.candidates, &f.vpls, &f.counts, &f.compact_groups, &f.bounds,
-                    &f.spheres, &f.samples, &f.shading, &f.stats, &f.direct, &f.indirect, &f.final_image, &f.vertex_staging};
+template <class F>
+static auto buffers(F& f) {  // F: Frontend or const Frontend
+  return std::array{&f.frame,          &f.vertices, &f.materials,   &f.candidates,    &f.vpls,    &f.counts,
+                    &f.compact_groups, &f.bounds,   &f.spheres,     &f.samples,       &f.shading, &f.stats,
+                    &f.direct,         &f.indirect, &f.final_image, &f.vertex_staging};
 }
-template <class F> static auto images(F& f) {
+template <class F>
+static auto images(F& f) {
   return std::array{&f.gbuf_pos, &f.gbuf_normal, &f.gbuf_depth, &f.rsm_pos, &f.rsm_normal, &f.rsm_depth};
 }
 
-static float scene_extent(const Scene& scene) {
-  return glm::length(scene.bounds_max - scene.bounds_min) * 1.001f;
-}
+static float scene_extent(const Scene& scene) { return glm::length(scene.bounds_max - scene.bounds_min) * 1.001f; }
 
 void check_settings(const FrameSettings& s) {
-  if (s.width <= 0 || s.height <= 0) throw Error(fmt::format("--resolution: {}x{}: must be positive", s.width, s.height));
+  if (s.width <= 0 || s.height <= 0)
+    throw Error(fmt::format("--resolution: {}x{}: must be positive", s.width, s.height));
   if (s.rsm <= 0) throw Error(fmt::format("--rsm: {}: must be positive", s.rsm));
   if (s.interleave < 1) throw Error(fmt::format("--interleave: {}: must be >= 1", s.interleave));
   if (!(s.delta > 0) || !std::isfinite(s.delta)) throw Error(fmt::format("--error-bound: {}: must be > 0", s.delta));
@@ -48,9 +50,10 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   auto apron_bytes = [&](uint64_t side) { return (side + s.interleave - 1) * (side + s.interleave - 1) * 28; };
   uint32_t resolve_side = apron_bytes(16) <= limits.shared_memory ? 16 : 8;
   if (apron_bytes(resolve_side) > limits.shared_memory)
-    throw Error(fmt::format("--interleave: {}: the resolve filter's {} x {} window needs {} bytes of shared memory, "
-                            "device {} has {}", s.interleave, s.interleave, s.interleave, apron_bytes(8), limits.name,
-                            limits.shared_memory));
+    throw Error(
+        fmt::format("--interleave: {}: the resolve filter's {} x {} window needs {} bytes of shared memory, "
+                    "device {} has {}",
+                    s.interleave, s.interleave, s.interleave, apron_bytes(8), limits.name, limits.shared_memory));
   if (uint32_t(std::max(s.width, s.height)) > limits.max_image_dimension)
     throw Error(fmt::format("--resolution: {}x{}: over the device's largest image side ({})", s.width, s.height,
                             limits.max_image_dimension));
@@ -59,9 +62,9 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   uint64_t max_vpls = vpl_slots(s, effects);
   uint64_t vpl_bytes = max_vpls * sizeof(gpu::Vpl);
   if (vpl_bytes > limits.max_storage_buffer_range)
-    throw Error(fmt::format("--rsm: {}: up to {} VPLs need {:.1f} MiB, over the device's maxStorageBufferRange ({:.1f} MiB)",
-                            s.rsm, max_vpls, double(vpl_bytes) / (1 << 20),
-                            double(limits.max_storage_buffer_range) / (1 << 20)));
+    throw Error(fmt::format(
+        "--rsm: {}: up to {} VPLs need {:.1f} MiB, over the device's maxStorageBufferRange ({:.1f} MiB)", s.rsm,
+        max_vpls, double(vpl_bytes) / (1 << 20), double(limits.max_storage_buffer_range) / (1 << 20)));
 
   Frontend f;
   f.device = &device;
@@ -81,20 +84,21 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     f.rsm_depth = create_image(device, rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
 
     std::vector<gpu::Material> materials;
-    for (auto& m : scene.materials)
-      materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
+    for (auto& m : scene.materials) materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
     f.vertex_count = uint32_t(scene.vertices.size());
     f.vertices = upload_buffer(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
     f.materials = upload_buffer(device, materials.data(), materials.size() * sizeof(gpu::Material));
 
-    VkDeviceSize slots = f.layout.vpl_slots, shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
+    VkDeviceSize slots = f.layout.vpl_slots,
+                 shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
     f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
     if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
     f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
     f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
     f.spheres = create_buffer(device, slots * sizeof(glm::vec4));
     f.counts = create_buffer(device, (SLC_COUNT_SUBSETS + n * n + 1) * sizeof(uint32_t), true);
-    if (lobes > 0) f.compact_groups = create_buffer(device, groups(uint32_t(slots), SLC_COMPACT_THREADS) * sizeof(uint32_t));
+    if (lobes > 0)
+      f.compact_groups = create_buffer(device, groups(uint32_t(slots), SLC_COMPACT_THREADS) * sizeof(uint32_t));
     f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
     f.shading = create_buffer(device, shading_pixels * 16);
     f.stats = create_buffer(device, shading_pixels * sizeof(glm::uvec4), true);
@@ -115,15 +119,15 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     // Only the passes of the run's effects get pipelines: no VPL passes without a VPL lobe, no
     // spheroid setup without the glossy lobe (GLOSSY_ON = 0 compiles it out), no direct light.
     if (lobes > 0) {
-      std::string kinds = std::string(effects.diffuse ? "diffuse" : "") + (effects.diffuse && effects.glossy ? "+" : "") +
-                          (effects.glossy ? "glossy" : "");
+      std::string kinds = std::string(effects.diffuse ? "diffuse" : "") +
+                          (effects.diffuse && effects.glossy ? "+" : "") + (effects.glossy ? "glossy" : "");
       f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
                                            {effects.diffuse, effects.glossy});
       f.compact_count = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {0});
       f.compact_scan = create_compute_pipeline(device, "vpl_compact_scan.comp", {kBuf, kBuf, kBuf}, 0);
       f.compact_scatter = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {1});
-      f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0,
-                                             {effects.glossy});
+      f.vpl_bounds =
+          create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
       f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
                                              effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
     }
@@ -195,7 +199,8 @@ gpu::FrameData frame_data(const Scene& scene, const FrameSettings& s, const Fram
   glm::vec3 up = std::abs(l.direction.y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
   float reach = glm::length(l.position - 0.5f * (scene.bounds_min + scene.bounds_max)) + extent;
   float cutoff = glm::radians(l.cutoff_deg);
-  d.light_view_proj = projection(2 * cutoff, 1, reach * 1e-5f, reach) * glm::lookAt(l.position, l.position + l.direction, up);
+  d.light_view_proj =
+      projection(2 * cutoff, 1, reach * 1e-5f, reach) * glm::lookAt(l.position, l.position + l.direction, up);
   d.light_pos = glm::vec4(l.position, std::tan(cutoff));
   d.light_dir = glm::vec4(l.direction, 0);
   d.light_intensity = glm::vec4(l.intensity, 0);
@@ -220,7 +225,8 @@ void set_vertices(Frontend& f, const std::vector<Vertex>& vertices) {
 
 static void rasterize(VkCommandBuffer cmd, Frontend& f, const Image& pos, const Image& normal, const Image& depth,
                       const RasterPush& push) {
-  VkRenderingAttachmentInfo colors[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}, {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
+  VkRenderingAttachmentInfo colors[2] = {{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO},
+                                         {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO}};
   const Image* images[2] = {&pos, &normal};
   for (int i = 0; i < 2; ++i) {
     colors[i].imageView = images[i]->view;
@@ -341,7 +347,8 @@ std::vector<uint32_t> read_subset_firsts(const Frontend& f) {
 
 uint64_t vpl_slots(const FrameSettings& s, const Effects& effects) {
   uint64_t lobes = std::max(int(effects.diffuse) + int(effects.glossy), 1);
-  uint64_t subsets = uint64_t(s.interleave) * s.interleave, padded = (uint64_t(s.rsm) + subsets - 1) / subsets * subsets;
+  uint64_t subsets = uint64_t(s.interleave) * s.interleave,
+           padded = (uint64_t(s.rsm) + subsets - 1) / subsets * subsets;
   return lobes * padded * uint64_t(s.rsm);
 }
 
@@ -353,7 +360,8 @@ uint32_t subset_generator(uint32_t subsets) {
   return 1;
 }
 
-template <class T> static std::vector<T> read_back(const Frontend& f, const Buffer& b, size_t count) {
+template <class T>
+static std::vector<T> read_back(const Frontend& f, const Buffer& b, size_t count) {
   Device& d = *f.device;
   Buffer staging = create_buffer(d, std::max<VkDeviceSize>(count * sizeof(T), 16), true);
   VkCommandBuffer cmd = begin_commands(d);
@@ -388,4 +396,4 @@ uint64_t frontend_memory_bytes(const Frontend& f) {
   return bytes;
 }
 
-} // namespace slc
+}  // namespace slc

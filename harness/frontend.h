@@ -32,7 +32,8 @@ struct Frontend {
   Buffer direct, indirect, final_image;  // screen layout, host visible
   Buffer vertex_staging;                 // animated meshes only: the next frame's vertices
   bool vertices_pending = false;         // record_front copies vertex_staging into vertices
-  Pipeline raster, generate, compact_count, compact_scan, compact_scatter, vpl_bounds, interleave, resolve, direct_light;
+  Pipeline raster, generate, compact_count, compact_scan, compact_scatter, vpl_bounds, interleave, resolve,
+      direct_light;
   uint32_t resolve_side = 8;  // the resolve filter's groups: side x side pixels
   // Names of the pipelines created, with their variant: passes of a disabled effect get none.
   std::vector<std::string> pipelines;
@@ -79,4 +80,4 @@ std::vector<gpu::GSample> read_samples(const Frontend& frontend);
 std::vector<glm::vec4> read_shading(const Frontend& frontend);
 uint64_t frontend_memory_bytes(const Frontend& frontend);
 
-} // namespace slc
+}  // namespace slc

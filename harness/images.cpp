@@ -75,4 +75,4 @@ void write_file_atomic(const std::string& path, const std::string& contents) {
   std::filesystem::rename(tmp, path);
 }
 
-} // namespace slc
+}  // namespace slc

@@ -12,4 +12,4 @@ std::vector<float> read_exr(const std::string& path, int& width, int& height);
 // Writes to PATH.tmp, then renames over PATH.
 void write_file_atomic(const std::string& path, const std::string& contents);
 
-} // namespace slc
+}  // namespace slc

@@ -20,17 +20,22 @@ static void print_devices() {
   for (const DeviceInfo& i : list_devices()) {
     fmt::print("[{}] {} ({}, {})\n", i.index, i.name, i.type, i.driver);
     fmt::print("    Vulkan {}.{}.{}  timestamps: {}  geometry shaders: {}  VK_EXT_conservative_rasterization: {}\n",
-               VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version), VK_API_VERSION_PATCH(i.api_version),
-               i.timestamps ? "yes" : "no", i.geometry_shader ? "yes" : "no", i.conservative_raster ? "yes" : "no");
-    fmt::print("    shared memory: {} KiB  subgroup size: {}  maxStorageBufferRange: {} MiB  device-local memory: {} MiB\n",
-               i.shared_memory / 1024, i.subgroup_size, i.max_storage_buffer_range >> 20, i.device_local_bytes >> 20);
+               VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version),
+               VK_API_VERSION_PATCH(i.api_version), i.timestamps ? "yes" : "no", i.geometry_shader ? "yes" : "no",
+               i.conservative_raster ? "yes" : "no");
+    fmt::print(
+        "    shared memory: {} KiB  subgroup size: {}  maxStorageBufferRange: {} MiB  device-local memory: {} MiB\n",
+        i.shared_memory / 1024, i.subgroup_size, i.max_storage_buffer_range >> 20, i.device_local_bytes >> 20);
   }
 }
 
 static void print_table(const std::vector<nlohmann::json>& runs) {
-  fmt::print("{:<10} {:>12} {:>12} {:>10} {:>10} {:>12}\n", "backend", "backend ms", "frame ms", "VPLs/px", "FP/px", "RMSE");
+  fmt::print("{:<10} {:>12} {:>12} {:>10} {:>10} {:>12}\n", "backend", "backend ms", "frame ms", "VPLs/px", "FP/px",
+             "RMSE");
   for (auto& r : runs) {
-    auto stat = [&](const char* k) { return r.contains("stats") ? fmt::format("{:.2f}", r["stats"][k].get<double>()) : std::string("-"); };
+    auto stat = [&](const char* k) {
+      return r.contains("stats") ? fmt::format("{:.2f}", r["stats"][k].get<double>()) : std::string("-");
+    };
     std::string rmse = r.contains("error") ? fmt::format("{:.4g}", r["error"]["indirect"]["rmse"].get<double>()) : "-";
     fmt::print("{:<10} {:>12.3f} {:>12.3f} {:>10} {:>10} {:>12}\n", r["backend"].get<std::string>(),
                r["times_ms"]["backend"]["median"].get<double>(), r["times_ms"]["frame"]["median"].get<double>(),
@@ -47,9 +52,11 @@ int main(int argc, char** argv) {
   bool validation = false;
   auto* run = app.add_subcommand("run", "render one configuration with one or more backends");
   std::vector<std::string> scenes{"cornell-box"};
-  run->add_option("--scene", scenes, "built-in scene name or path to a scene JSON (repeat for several)")->capture_default_str();
+  run->add_option("--scene", scenes, "built-in scene name or path to a scene JSON (repeat for several)")
+      ->capture_default_str();
   std::string backend = "reference";
-  run->add_option("--backend", backend, "reference | unculled | tiled | splatting | clustered | all")->capture_default_str();
+  run->add_option("--backend", backend, "reference | unculled | tiled | splatting | clustered | all")
+      ->capture_default_str();
   // Every parameter of the table: its text as given, checked after parsing (a flag: present or not).
   std::map<std::string, std::string> texts;
   for (const Parameter& p : parameters()) {
@@ -57,10 +64,14 @@ int main(int argc, char** argv) {
       run->add_flag(p.flag, p.help);
       continue;
     }
-    const char* type = p.rule.kind == Rule::Integer ? "INT" : p.rule.kind == Rule::Number ? "NUMBER"
-                       : p.rule.kind == Rule::Resolution ? "WxH" : p.rule.kind == Rule::EffectList ? "LIST" : "TEXT";
+    const char* type = p.rule.kind == Rule::Integer      ? "INT"
+                       : p.rule.kind == Rule::Number     ? "NUMBER"
+                       : p.rule.kind == Rule::Resolution ? "WxH"
+                       : p.rule.kind == Rule::EffectList ? "LIST"
+                                                         : "TEXT";
     auto* option = run->add_option(p.flag, texts[p.key], p.help)->type_name(type);
-    if (!p.fallback.is_null()) option->default_str(p.fallback.is_string() ? p.fallback.get<std::string>() : p.fallback.dump());
+    if (!p.fallback.is_null())
+      option->default_str(p.fallback.is_string() ? p.fallback.get<std::string>() : p.fallback.dump());
   }
   RunOptions o;
   run->add_option("--assets", o.assets, "folder with the scene assets (else SLC_ASSETS)");
@@ -69,8 +80,9 @@ int main(int argc, char** argv) {
   run->add_option("--images", o.images, "folder for the EXR images");
   run->add_flag("--validation", validation, "enable the Khronos validation layer");
 
-  auto* parameters_cmd = app.add_subcommand("parameters", "the table of run parameters (flag, plan field, record key, "
-                                                          "default, accepted values) as JSON");
+  auto* parameters_cmd = app.add_subcommand("parameters",
+                                            "the table of run parameters (flag, plan field, record key, "
+                                            "default, accepted values) as JSON");
   SweepOptions sw;
   auto* sweep_cmd = app.add_subcommand("sweep", "run every configuration of a plan (scripts/plans/)");
   sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required();
@@ -128,7 +140,9 @@ int main(int argc, char** argv) {
     }
     for (const Parameter& p : parameters())
       if (run->count(p.flag))
-        apply(o, p, p.rule.kind == Rule::Flag ? nlohmann::json(!p.fallback.get<bool>()) : checked_text(p, texts[p.key], p.flag));
+        apply(o, p,
+              p.rule.kind == Rule::Flag ? nlohmann::json(!p.fallback.get<bool>())
+                                        : checked_text(p, texts[p.key], p.flag));
     o.backends = {backend};
     std::vector<RunOptions> runs;
     for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;

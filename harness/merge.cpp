@@ -30,8 +30,8 @@ static json read_shard(const std::string& path) {
       throw Error(fmt::format("{}: {}: missing: not the results of a slcbench sweep", path, name));
     }
   if (plan_hash(r["plan"]["definition"]) != r["plan"]["hash"])
-    throw Error(fmt::format("{}: plan.hash: {}: does not match plan.definition (edited?)", path,
-                            r["plan"]["hash"].dump()));
+    throw Error(
+        fmt::format("{}: plan.hash: {}: does not match plan.definition (edited?)", path, r["plan"]["hash"].dump()));
   return r;
 }
 
@@ -55,8 +55,7 @@ size_t merge(const MergeOptions& m) {
       throw Error(fmt::format("{}: shard.count: {}: {} has {}", path, r["shard"]["count"].dump(), first_path,
                               first["shard"]["count"].dump()));
     auto [it, added] = seen_shards.emplace(r["shard"]["index"].get<int>(), path);
-    if (!added)
-      throw Error(fmt::format("{}: shard: {}: the same shard as {}", path, r["shard"].dump(), it->second));
+    if (!added) throw Error(fmt::format("{}: shard: {}: the same shard as {}", path, r["shard"].dump(), it->second));
   }
 
   std::string plan_path = first["plan"].value("path", first_path);
@@ -76,14 +75,17 @@ size_t merge(const MergeOptions& m) {
       if (it == position.end())
         throw Error(fmt::format("{}: runs[{}].config_id: \"{}\": not a configuration of the plan", path, k, id));
       if (!runs[it->second].is_null())
-        throw Error(fmt::format("{}: runs[{}].config_id: \"{}\": a duplicate (also in {})", path, k, id,
-                                source[it->second]));
+        throw Error(
+            fmt::format("{}: runs[{}].config_id: \"{}\": a duplicate (also in {})", path, k, id, source[it->second]));
       run["device"] = r["device"];
       runs[it->second] = run;
       source[it->second] = path;
     }
-    inputs.push_back({{"path", path}, {"shard", r["shard"]}, {"created", r.value("created", "")},
-                      {"device", r["device"].value("name", "")}, {"runs", r["runs"].size()}});
+    inputs.push_back({{"path", path},
+                      {"shard", r["shard"]},
+                      {"created", r.value("created", "")},
+                      {"device", r["device"].value("name", "")},
+                      {"runs", r["runs"].size()}});
   }
 
   int count = first["shard"]["count"].get<int>();
@@ -105,11 +107,16 @@ size_t merge(const MergeOptions& m) {
   char stamp[32];
   std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  json out = {{"schema_version", first["schema_version"]}, {"tool", first["tool"]}, {"created", stamp},
-              {"device", first["device"]}, {"plan", first["plan"]}, {"merged", inputs}, {"missing", missing},
+  json out = {{"schema_version", first["schema_version"]},
+              {"tool", first["tool"]},
+              {"created", stamp},
+              {"device", first["device"]},
+              {"plan", first["plan"]},
+              {"merged", inputs},
+              {"missing", missing},
               {"runs", merged}};
   write_file_atomic(m.out, out.dump(2) + "\n");
   return missing.size();
 }
 
-} // namespace slc
+}  // namespace slc

@@ -16,4 +16,4 @@ struct MergeOptions {
 // throws slc::Error (and writes nothing) on bad input.
 size_t merge(const MergeOptions& options);
 
-} // namespace slc
+}  // namespace slc

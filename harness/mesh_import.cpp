@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 // DIR/name, or DIR/<file name> when DIR is the asset's own folder (--assets .../sponza).
 // SOURCE (the mesh's "source" text) says where to get a missing file.
 static fs::path find_mesh_file(const Node& f, const fs::path& scene_dir, std::string assets,
-                        const std::string& source) {
+                               const std::string& source) {
   fs::path name = f.string();
   std::string hint = source.empty() ? "" : " It is " + source + ".";
   if (name.is_absolute()) {
@@ -36,8 +36,8 @@ static fs::path find_mesh_file(const Node& f, const fs::path& scene_dir, std::st
   }
   f.fail(f.v.dump() + " not found; looked for " + looked +
          ". Assets such as sponza and bunny come from the asset folder given by --assets DIR "
-         "or the SLC_ASSETS environment variable (DIR holds " + name.string() +
-         "; assets are never part of the project)." + hint);
+         "or the SLC_ASSETS environment variable (DIR holds " +
+         name.string() + "; assets are never part of the project)." + hint);
 }
 
 static std::string names_of(const std::vector<Material>& materials) {
@@ -48,34 +48,36 @@ static std::string names_of(const std::vector<Material>& materials) {
 
 float material_index(const Node& n, const std::vector<Material>& materials) {
   std::string name = n.string();
-  auto it = std::find_if(materials.begin(), materials.end(),
-                         [&](const Material& x) { return x.name == name; });
-  if (it == materials.end())
-    n.fail(n.v.dump() + " is not in materials (" + names_of(materials) + ")");
+  auto it = std::find_if(materials.begin(), materials.end(), [&](const Material& x) { return x.name == name; });
+  if (it == materials.end()) n.fail(n.v.dump() + " is not in materials (" + names_of(materials) + ")");
   return float(it - materials.begin());
 }
 
 // A mesh file's triangles. The scene material of each: the mesh's "material", or, with
 // "materials", the entry for the file's own material name, else the "*" entry.
-std::vector<Vertex> mesh_file(const Node& m, const std::vector<Material>& materials,
-                              const fs::path& scene_dir, const std::string& assets) {
+std::vector<Vertex> mesh_file(const Node& m, const std::vector<Material>& materials, const fs::path& scene_dir,
+                              const std::string& assets) {
   Node f = m.at("file");
   auto given_map = m.get("materials");
   auto given_one = m.get("material");
   if (given_map && given_one)
-    given_one->fail("give either material (one for the whole file) or materials (a map from "
-                    "the file's material names), not both");
+    given_one->fail(
+        "give either material (one for the whole file) or materials (a map from "
+        "the file's material names), not both");
   std::map<std::string, float> map;
   std::optional<float> single, rest;
   if (given_map) {
     Node mm = *given_map;
     if (!mm.v.is_object() || mm.v.empty())
-      mm.fail(mm.v.dump() + " must be an object from the file's material names (or \"*\" for "
+      mm.fail(mm.v.dump() +
+              " must be an object from the file's material names (or \"*\" for "
               "the rest) to scene materials");
     for (auto& [key, value] : mm.v.items()) {
       float index = material_index(mm.child(value, key), materials);
-      if (key == "*") rest = index;
-      else map[key] = index;
+      if (key == "*")
+        rest = index;
+      else
+        map[key] = index;
     }
   } else {
     single = material_index(m.at("material"), materials);
@@ -83,13 +85,11 @@ std::vector<Vertex> mesh_file(const Node& m, const std::vector<Material>& materi
   std::string source = m.get("source") ? m.at("source").string() : "";
   fs::path path = find_mesh_file(f, scene_dir, assets, source);
   Assimp::Importer importer;
-  const aiScene* ai = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_GenSmoothNormals |
-                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
-                         aiProcess_SortByPType);
+  const aiScene* ai = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_GenSmoothNormals |
+                                                           aiProcess_JoinIdenticalVertices |
+                                                           aiProcess_PreTransformVertices | aiProcess_SortByPType);
   if (!ai || (ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
-    f.fail(f.v.dump() + ": assimp cannot read " + path.string() + ": " +
-           importer.GetErrorString());
+    f.fail(f.v.dump() + ": assimp cannot read " + path.string() + ": " + importer.GetErrorString());
 
   // The file's material names; a map entry for a name the file lacks is a typo.
   std::vector<std::string> file_names(ai->mNumMaterials);
@@ -101,16 +101,15 @@ std::vector<Vertex> mesh_file(const Node& m, const std::vector<Material>& materi
   for (auto& [key, index] : map)
     if (std::find(file_names.begin(), file_names.end(), key) == file_names.end())
       given_map->child(given_map->v[key], key)
-          .fail("\"" + key + "\" is not a material of " + path.filename().string() + " (it has: " +
-                listed + ")");
+          .fail("\"" + key + "\" is not a material of " + path.filename().string() + " (it has: " + listed + ")");
   auto scene_material = [&](const aiMesh* mesh) {
     if (single) return *single;
-    const std::string& name = mesh->mMaterialIndex < file_names.size()
-                                  ? file_names[mesh->mMaterialIndex] : std::string();
+    const std::string& name =
+        mesh->mMaterialIndex < file_names.size() ? file_names[mesh->mMaterialIndex] : std::string();
     if (auto it = map.find(name); it != map.end()) return it->second;
     if (!rest)
-      given_map->fail("has no entry for \"" + name + "\", a material of " +
-                      path.filename().string() + ", and no \"*\" entry for the rest");
+      given_map->fail("has no entry for \"" + name + "\", a material of " + path.filename().string() +
+                      ", and no \"*\" entry for the rest");
     return *rest;
   };
 
@@ -155,4 +154,4 @@ void transform(std::vector<Vertex>& tris, const glm::mat4& m) {
     for (size_t i = 0; i < tris.size(); i += 3) std::swap(tris[i + 1], tris[i + 2]);
 }
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

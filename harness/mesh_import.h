@@ -15,4 +15,4 @@ std::vector<Vertex> mesh_file(const Node& m, const std::vector<Material>& materi
 // Normals go through the inverse transpose; a mirroring transform keeps the winding.
 void transform(std::vector<Vertex>& tris, const glm::mat4& m);
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

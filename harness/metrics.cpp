@@ -96,4 +96,4 @@ void TemporalStats::add(const float* image, size_t n) {
   running_mean_rmse.push_back(image_error(mean, *reference).rmse);
 }
 
-} // namespace slc
+}  // namespace slc

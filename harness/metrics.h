@@ -56,4 +56,4 @@ struct CountImages {
 VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int height, const FrameLayout& layout,
                     CountImages* images = nullptr);
 
-} // namespace slc
+}  // namespace slc

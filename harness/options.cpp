@@ -37,10 +37,14 @@ FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
 static Effects parse_effects(const std::vector<std::string>& names, const std::string& field) {
   Effects e{false, false, false};
   for (const std::string& item : names) {
-    if (item == "direct") e.direct = true;
-    else if (item == "diffuse") e.diffuse = true;
-    else if (item == "glossy") e.glossy = true;
-    else throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", field, item));
+    if (item == "direct")
+      e.direct = true;
+    else if (item == "diffuse")
+      e.diffuse = true;
+    else if (item == "glossy")
+      e.glossy = true;
+    else
+      throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", field, item));
   }
   return e;
 }
@@ -97,4 +101,4 @@ void check_options(const std::vector<RunOptions>& runs) {
   }
 }
 
-} // namespace slc
+}  // namespace slc

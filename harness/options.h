@@ -21,10 +21,10 @@ struct RunOptions {
   uint32_t seed = 1;
   std::string range = "stochastic", bounds = "ellipsoid", effects;
   int frames = 5, warmup = 1;
-  int seeds = 1;  // > 1: also the error of the K-seed mean image, K = 1, 2, 4, ... <= seeds
-  BackendOptions backend;  // the backends' own parameters given, by key
-  std::string images;  // folder for EXR images; empty: none
-  bool errors = true;  // compare against the exact (and the interleaved) reference
+  int seeds = 1;                    // > 1: also the error of the K-seed mean image, K = 1, 2, 4, ... <= seeds
+  BackendOptions backend;           // the backends' own parameters given, by key
+  std::string images;               // folder for EXR images; empty: none
+  bool errors = true;               // compare against the exact (and the interleaved) reference
   double time = 0;                  // --time: instant of the first timed frame, seconds
   std::optional<double> time_step;  // --time-step; default: the scene's frame_step (static scene: 0)
   bool per_frame_stats = false;     // --per-frame-stats: one stats frame after every timed frame
@@ -49,4 +49,4 @@ std::pair<int, int> parse_resolution(const std::string& text, const std::string&
 // device; throws slc::Error naming the option, plan field or scene field and the value.
 void check_options(const std::vector<RunOptions>& runs);
 
-} // namespace slc
+}  // namespace slc

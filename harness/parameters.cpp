@@ -15,8 +15,11 @@ constexpr double kIntMax = 2147483647;  // the fields are ints
 
 // The front end's parameters. Axes come first, in the order a plan's product nests them (the
 // scene outermost, the backend innermost), so runs keep one order; then the plan-wide values.
+// One row per parameter reads better than clang-format's one field per line.
+// clang-format off
 const std::vector<Parameter> kFrontend = {
-    {"resolution", "--resolution", "resolutions", "", {.kind = Rule::Resolution, .min = 1}, nullptr, "image size in pixels (default: the scene's)",
+    {"resolution", "--resolution", "resolutions", "", {.kind = Rule::Resolution, .min = 1}, nullptr,
+     "image size in pixels (default: the scene's)",
      [](RunOptions& o, const json& v) { std::tie(o.width, o.height) = parse_resolution(v, "resolution"); },
      [](const RunOptions& o) { return o.width ? json{{"width", *o.width}, {"height", *o.height}} : json(); }},
     {"rsm", "--rsm", "rsm", "rsm", {.kind = Rule::Integer, .min = 1, .max = kIntMax}, nullptr,
@@ -31,7 +34,8 @@ const std::vector<Parameter> kFrontend = {
      "override the GGX alpha of every glossy material, in (0, 1] (the GGX bound needs D to decrease with angle)",
      [](RunOptions& o, const json& v) { o.alpha = v.get<float>(); },
      [](const RunOptions& o) { return o.alpha ? json(*o.alpha) : json(); }},
-    {"error_bound", "--error-bound", "error_bounds", "delta", {.kind = Rule::Number, .min = 0, .above_min = true}, nullptr,
+    {"error_bound", "--error-bound", "error_bounds", "delta", {.kind = Rule::Number, .min = 0, .above_min = true},
+     nullptr,
      "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's",
      [](RunOptions& o, const json& v) { o.error_bound = v.get<float>(); },
      [](const RunOptions& o) { return o.error_bound ? json(*o.error_bound) : json(); }},
@@ -43,7 +47,8 @@ const std::vector<Parameter> kFrontend = {
      [](RunOptions& o, const json& v) { o.bounds = v; }, [](const RunOptions& o) { return json(o.bounds); }},
     {"seed", "--seed", "seeds", "seed", {.kind = Rule::Integer, .min = 0, .max = 4294967295.0}, 1,
      "seed of xi (of frame 0; frame k > 0 gets a hash of seed and k)",
-     [](RunOptions& o, const json& v) { o.seed = v.get<uint32_t>(); }, [](const RunOptions& o) { return json(o.seed); }},
+     [](RunOptions& o, const json& v) { o.seed = v.get<uint32_t>(); },
+     [](const RunOptions& o) { return json(o.seed); }},
 
     {"dmin", "--dmin", "dmin", nullptr, {.kind = Rule::Number, .min = 0, .above_min = true}, nullptr,
      "distance clamp in scene units (default: the scene's)",
@@ -58,9 +63,11 @@ const std::vector<Parameter> kFrontend = {
          if (("," + o.effects + ",").find("," + e + ",") != std::string::npos) names.push_back(e);
        return o.effects.empty() ? json() : names;
      }},
-    {"frames", "--frames", "frames", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 5, "timed frames",
+    {"frames", "--frames", "frames", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 5,
+     "timed frames",
      [](RunOptions& o, const json& v) { o.frames = v; }, [](const RunOptions& o) { return json(o.frames); }},
-    {"warmup", "--warmup", "warmup", nullptr, {.kind = Rule::Integer, .min = 0, .max = kIntMax}, 1, "untimed frames first",
+    {"warmup", "--warmup", "warmup", nullptr, {.kind = Rule::Integer, .min = 0, .max = kIntMax}, 1,
+     "untimed frames first",
      [](RunOptions& o, const json& v) { o.warmup = v; }, [](const RunOptions& o) { return json(o.warmup); }},
     {"seeds", "--seeds", "bias_seeds", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
      "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ...",
@@ -80,30 +87,38 @@ const std::vector<Parameter> kFrontend = {
      [](RunOptions& o, const json& v) { o.per_frame_stats = v; },
      [](const RunOptions& o) { return json(o.per_frame_stats); }},
 };
+// clang-format on
 
 std::string number_text(double x) { return fmt::format("{}", x); }
 
 // What RULE accepts, for messages and the help.
 std::string accepted(const Rule& r) {
   bool low = r.min > -HUGE_VAL, high = r.max < kIntMax;  // an int field's own limit goes unsaid
-  std::string range = low && high ? fmt::format("in {}{}, {}]", r.above_min ? "(" : "[", number_text(r.min), number_text(r.max))
-                      : low       ? fmt::format("{} {}", r.above_min ? ">" : ">=", number_text(r.min))
-                                  : "";
+  std::string range = low && high
+                          ? fmt::format("in {}{}, {}]", r.above_min ? "(" : "[", number_text(r.min), number_text(r.max))
+                      : low ? fmt::format("{} {}", r.above_min ? ">" : ">=", number_text(r.min))
+                            : "";
   switch (r.kind) {
-    case Rule::Integer: return "an integer" + (range.empty() ? "" : " " + range);
-    case Rule::Number: return "a finite number" + (range.empty() ? "" : " " + range);
+    case Rule::Integer:
+      return "an integer" + (range.empty() ? "" : " " + range);
+    case Rule::Number:
+      return "a finite number" + (range.empty() ? "" : " " + range);
     case Rule::Text: {
       std::string list;
-      for (size_t i = 0; i < r.choices.size(); ++i) list += (i ? (i + 1 == r.choices.size() ? " or " : ", ") : "") + r.choices[i];
+      for (size_t i = 0; i < r.choices.size(); ++i)
+        list += (i ? (i + 1 == r.choices.size() ? " or " : ", ") : "") + r.choices[i];
       return list;
     }
-    case Rule::Flag: return "true or false";
-    case Rule::Resolution: return "WxH with positive integers, e.g. 640x360";
-    case Rule::EffectList: return "a list of direct, diffuse, glossy";
+    case Rule::Flag:
+      return "true or false";
+    case Rule::Resolution:
+      return "WxH with positive integers, e.g. 640x360";
+    case Rule::EffectList:
+      return "a list of direct, diffuse, glossy";
   }
   return "";
 }
-} // namespace
+}  // namespace
 
 const std::vector<Parameter>& frontend_parameters() { return kFrontend; }
 
@@ -119,7 +134,7 @@ const std::vector<Parameter>& parameters() {
 json checked(const Parameter& p, const json& v, const std::string& where) {
   const Rule& r = p.rule;
   auto fail = [&]() -> json {
-    std::string shown = v.is_string()       ? v.get<std::string>()
+    std::string shown = v.is_string()         ? v.get<std::string>()
                         : v.is_number_float() ? fmt::format("{}", v.get<double>())  // nan, not JSON's null
                                               : v.dump();
     throw Error(fmt::format("{}: {}: must be {}", where, shown, accepted(r)));
@@ -183,8 +198,10 @@ json checked_text(const Parameter& p, const std::string& text, const std::string
 }
 
 void apply(RunOptions& o, const Parameter& p, const json& value) {
-  if (p.set) p.set(o, value);
-  else o.backend[p.key] = value;
+  if (p.set)
+    p.set(o, value);
+  else
+    o.backend[p.key] = value;
 }
 
 json value_of(const RunOptions& o, const Parameter& p) {
@@ -193,15 +210,20 @@ json value_of(const RunOptions& o, const Parameter& p) {
 }
 
 json parameters_json() {
-  static const std::map<Rule::Kind, const char*> kinds{{Rule::Integer, "integer"}, {Rule::Number, "number"},
-                                                       {Rule::Text, "text"},       {Rule::Flag, "flag"},
-                                                       {Rule::Resolution, "resolution"},
-                                                       {Rule::EffectList, "effects"}};
+  static const std::map<Rule::Kind, const char*> kinds{
+      {Rule::Integer, "integer"}, {Rule::Number, "number"},         {Rule::Text, "text"},
+      {Rule::Flag, "flag"},       {Rule::Resolution, "resolution"}, {Rule::EffectList, "effects"}};
   json rows = json::array();
   for (const Parameter& p : parameters()) {
-    json row = {{"key", p.key},   {"flag", p.flag},           {"plan", p.plan},
-                {"axis", p.axis != nullptr}, {"kind", kinds.at(p.rule.kind)}, {"accepts", accepted(p.rule)},
-                {"default", p.fallback}, {"help", p.help}, {"owner", p.set ? "frontend" : "backend"}};
+    json row = {{"key", p.key},
+                {"flag", p.flag},
+                {"plan", p.plan},
+                {"axis", p.axis != nullptr},
+                {"kind", kinds.at(p.rule.kind)},
+                {"accepts", accepted(p.rule)},
+                {"default", p.fallback},
+                {"help", p.help},
+                {"owner", p.set ? "frontend" : "backend"}};
     if (p.rule.min > -HUGE_VAL) row[p.rule.above_min ? "exclusive_minimum" : "minimum"] = p.rule.min;
     if (p.rule.max < kIntMax) row["maximum"] = p.rule.max;
     if (!p.rule.choices.empty()) row["choices"] = p.rule.choices;
@@ -211,4 +233,4 @@ json parameters_json() {
   return rows;
 }
 
-} // namespace slc
+}  // namespace slc

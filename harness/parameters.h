@@ -55,4 +55,4 @@ nlohmann::json value_of(const RunOptions& o, const Parameter& p);
 // The table itself, for `slcbench parameters` and the schema check.
 nlohmann::json parameters_json();
 
-} // namespace slc
+}  // namespace slc

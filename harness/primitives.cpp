@@ -6,7 +6,6 @@
 
 namespace slc::scene_detail {
 
-
 // Two triangles (0,1,2), (0,2,3): counter-clockwise seen from N's side when the corners are.
 static void add_quad(std::vector<Vertex>& out, const glm::vec3 c[4], glm::vec3 n, float material) {
   for (int i : {0, 1, 2, 0, 2, 3}) add(out, c[i], n, material);
@@ -22,11 +21,10 @@ std::vector<Vertex> quad(const Node& m, float material) {
   float size = std::max(glm::length(c[2] - c[0]), glm::length(c[3] - c[1]));
   corners.require(glm::length(area) > 1e-6f * size * size, "is degenerate (no area)");
   glm::vec3 n = glm::normalize(area);
-  for (int i = 1; i < 4; ++i)
-    corners.require(std::abs(glm::dot(c[i] - c[0], n)) <= 1e-4f * size, "is not planar");
-  corners.require(glm::dot(glm::cross(c[1] - c[0], c[2] - c[0]), n) > 0 &&
-                      glm::dot(glm::cross(c[2] - c[0], c[3] - c[0]), n) > 0,
-                  "is not convex");
+  for (int i = 1; i < 4; ++i) corners.require(std::abs(glm::dot(c[i] - c[0], n)) <= 1e-4f * size, "is not planar");
+  corners.require(
+      glm::dot(glm::cross(c[1] - c[0], c[2] - c[0]), n) > 0 && glm::dot(glm::cross(c[2] - c[0], c[3] - c[0]), n) > 0,
+      "is not convex");
   if (auto given = m.get("normal"))
     given->require(glm::dot(given->unit(), n) > 0.9999f,
                    "disagrees with the winding of corners, which gives " + show(n) +
@@ -61,8 +59,7 @@ std::vector<Vertex> sphere(const Node& m, float material) {
   int rings = std::max(2, segments / 2);
   auto normal = [&](int i, int j) {
     float theta = glm::pi<float>() * i / rings, phi = glm::two_pi<float>() * j / segments;
-    return glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta),
-                     std::sin(theta) * std::sin(phi));
+    return glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
   };
   std::vector<Vertex> out;
   for (int i = 0; i < rings; ++i)
@@ -89,8 +86,7 @@ std::vector<Vertex> torus(const Node& m, float material) {
   int segments = m.get("segments") ? m.at("segments").integer(3, kMaxSegments) : 64;
   int tube = m.get("tube_segments") ? m.at("tube_segments").integer(3, kMaxSegments) : 16;
   // Right-handed frame (x, y, z) with y the axis, so the winding above is kept.
-  glm::vec3 z = glm::normalize(glm::cross(std::abs(y.x) < 0.9f ? glm::vec3(1, 0, 0)
-                                                                : glm::vec3(0, 0, 1), y));
+  glm::vec3 z = glm::normalize(glm::cross(std::abs(y.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1), y));
   glm::vec3 x = glm::cross(y, z);
   auto at = [&](int i, int j, glm::vec3& n) {
     float u = glm::two_pi<float>() * i / segments, v = glm::two_pi<float>() * j / tube;
@@ -111,4 +107,4 @@ std::vector<Vertex> torus(const Node& m, float material) {
   return out;
 }
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

@@ -19,4 +19,4 @@ std::vector<Vertex> box(float material);
 std::vector<Vertex> sphere(const Node& m, float material);
 std::vector<Vertex> torus(const Node& m, float material);
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

@@ -14,8 +14,8 @@ json device_json(const Device& d) {
   return {{"name", i.name},
           {"type", i.type},
           {"driver", i.driver},
-          {"api_version", fmt::format("{}.{}.{}", VK_API_VERSION_MAJOR(i.api_version), VK_API_VERSION_MINOR(i.api_version),
-                                      VK_API_VERSION_PATCH(i.api_version))},
+          {"api_version", fmt::format("{}.{}.{}", VK_API_VERSION_MAJOR(i.api_version),
+                                      VK_API_VERSION_MINOR(i.api_version), VK_API_VERSION_PATCH(i.api_version))},
           {"index", i.index},
           {"timestamps", i.timestamps},
           {"geometry_shader", i.geometry_shader},
@@ -27,7 +27,6 @@ json device_json(const Device& d) {
 }
 
 extern const char* const kBuildCommit;  // build_commit.cpp, generated at build time
-
 
 json results_header(const Device& device) {
   char stamp[32];
@@ -68,7 +67,6 @@ static json time_stats(std::vector<double> v) {
   return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
 }
 
-
 json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& used,
                 const std::string& name, const Rendered& r) {
   json run;
@@ -79,15 +77,17 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
   json parameters = {{"tile_units", "sub-image pixels"}};  // of tile and cluster_tile
   for (const Parameter& p : slc::parameters()) {
     json v = value_of(used, p);
-    if (v.is_object()) parameters.update(v);  // the resolution: width and height
-    else parameters[p.key] = v;
+    if (v.is_object())
+      parameters.update(v);  // the resolution: width and height
+    else
+      parameters[p.key] = v;
   }
   run["parameters"] = parameters;
   if (scene.animation) {
     json targets = json::array();
     for (const Track& t : scene.animation->tracks) targets.push_back(t.name);
-    run["animation"] = {{"duration", scene.animation->duration}, {"frame_step", scene.animation->frame_step},
-                        {"targets", targets}};
+    run["animation"] = {
+        {"duration", scene.animation->duration}, {"frame_step", scene.animation->frame_step}, {"targets", targets}};
   }
   run["passes"] = r.passes;
   json owners = json::object();
@@ -119,19 +119,27 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
     const FrameRecord& fr = r.frames[k];
     json t(r.frame_times[k]);
     t["frame"] = frame_total[k], t["backend"] = backend_total[k];
-    json rec = {{"time", fr.time}, {"seed", fr.seed}, {"times_ms", t},
-                {"vpls", {{"generated", fr.vpls.vpls}, {"diffuse", fr.vpls.diffuse}, {"glossy", fr.vpls.glossy},
-                          {"texels_dropped", fr.vpls.texels_dropped}}}};
+    json rec = {{"time", fr.time},
+                {"seed", fr.seed},
+                {"times_ms", t},
+                {"vpls",
+                 {{"generated", fr.vpls.vpls},
+                  {"diffuse", fr.vpls.diffuse},
+                  {"glossy", fr.vpls.glossy},
+                  {"texels_dropped", fr.vpls.texels_dropped}}}};
     if (fr.stats) rec["stats"] = stats_json(*fr.stats);
     frames.push_back(rec);
   }
   run["frames"] = frames;
-  run["vpls"] = {{"generated", r.vpls.vpls}, {"diffuse", r.vpls.diffuse}, {"glossy", r.vpls.glossy},
-                 {"texels_dropped", r.vpls.texels_dropped}, {"slots", effects.diffuse || effects.glossy ? vpl_slots(settings, effects) : 0}};
+  run["vpls"] = {{"generated", r.vpls.vpls},
+                 {"diffuse", r.vpls.diffuse},
+                 {"glossy", r.vpls.glossy},
+                 {"texels_dropped", r.vpls.texels_dropped},
+                 {"slots", effects.diffuse || effects.glossy ? vpl_slots(settings, effects) : 0}};
   run["stats"] = stats_json(r.stats);
   run["memory_bytes"] = {{"frontend", r.frontend_memory}, {"backend", r.backend_memory}};
   run["backend_report"] = r.report;
   return run;
 }
 
-} // namespace slc
+}  // namespace slc

@@ -18,4 +18,4 @@ nlohmann::json error_json(const ImageError& error);
 nlohmann::json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects,
                           const RunOptions& used, const std::string& name, const Rendered& r);
 
-} // namespace slc
+}  // namespace slc

@@ -64,7 +64,8 @@ std::string reference_key(const Device& device, const Scene& scene, const FrameS
   }
   const DeviceInfo& d = device.info;
   return fmt::format(
-      "slcbench exact reference\nscene {}\nsize {}x{} rsm {} interleave {} dmin {:a}\neffects direct {} diffuse {} glossy "
+      "slcbench exact reference\nscene {}\nsize {}x{} rsm {} interleave {} dmin {:a}\neffects direct {} diffuse {} "
+      "glossy "
       "{}\nframe {:016x}\nvertices {} {:016x}\nmaterials {} {:016x}\ndevice {} | {} | Vulkan {:#x}\ncode {}\n",
       scene.name, s.width, s.height, s.rsm, s.interleave, s.dmin, effects.direct, effects.diffuse, effects.glossy,
       fnv1a(&frame, sizeof frame), scene.vertices.size(), vertices, scene.materials.size(), materials, d.name, d.driver,
@@ -89,7 +90,8 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   std::string stem = reference_cache_folder.empty() ? ""
-                     : fmt::format("{}/{}_{:016x}", reference_cache_folder, scene.name, fnv1a(key.data(), key.size()));
+                                                    : fmt::format("{}/{}_{:016x}", reference_cache_folder, scene.name,
+                                                                  fnv1a(key.data(), key.size()));
   Rendered r;
   // The key file is written last and renamed into place: present and equal means complete and current.
   if (!stem.empty() && std::filesystem::exists(stem + ".key") && read_text(stem + ".key") == key) {
@@ -113,4 +115,4 @@ const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings 
   return cache.emplace(key, std::move(r)).first->second;
 }
 
-} // namespace slc
+}  // namespace slc

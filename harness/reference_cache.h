@@ -28,4 +28,4 @@ ReferenceTime reference_time();
 // The exact reference of a configuration; SETTINGS' seed, delta and bound type do not matter.
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings settings, const Effects& effects);
 
-} // namespace slc
+}  // namespace slc

@@ -111,4 +111,4 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
   return r;
 }
 
-} // namespace slc
+}  // namespace slc

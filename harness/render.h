@@ -39,12 +39,12 @@ struct FrameRecord {  // one timed frame
 // Rendered output of one backend on one configuration (screen layout, RGBA, A = coverage).
 struct Rendered {
   std::vector<float> direct, indirect, final_image;
-  CountImages counts;  // of the stats frame
+  CountImages counts;                                      // of the stats frame
   std::vector<std::map<std::string, double>> frame_times;  // per timed frame: pass -> ms
   std::vector<FrameRecord> frames;                         // per timed frame, same order
-  std::vector<std::string> passes;     // timed passes, in order
-  std::map<std::string, PassOwner> owners;  // of each pass: the backend's time is that of its own
-  std::vector<std::string> pipelines;  // created by the front end (Frontend::pipelines)
+  std::vector<std::string> passes;                         // timed passes, in order
+  std::map<std::string, PassOwner> owners;                 // of each pass: the backend's time is that of its own
+  std::vector<std::string> pipelines;                      // created by the front end (Frontend::pipelines)
   VplCounts vpls;
   VplStats stats;
   uint64_t backend_memory = 0, frontend_memory = 0;
@@ -56,9 +56,10 @@ void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer
 // Throws slc::Error naming the option of a bad frame count or instant.
 void check_frames(int frames, int warmup, double time, double step);
 
-// Renders WARMUP + FRAMES timed frames along TIMELINE and, with STATS, one stats frame of frame 0. An animated scene is posed anew every frame (scene_at).
+// Renders WARMUP + FRAMES timed frames along TIMELINE and, with STATS, one stats frame of frame 0. An animated scene is
+// posed anew every frame (scene_at).
 Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
                 const std::string& backend, const BackendOptions& options, int frames, int warmup,
                 const Timeline& timeline = {}, bool stats = true);
 
-} // namespace slc
+}  // namespace slc

@@ -12,8 +12,8 @@ namespace slc {
 using nlohmann::json;
 
 // Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...
-static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects, const std::string& backend,
-                      const RunOptions& o, const Rendered& ref) {
+static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects,
+                      const std::string& backend, const RunOptions& o, const Rendered& ref) {
   json out = json::array();
   std::vector<double> sum(ref.indirect.size(), 0.0);
   std::vector<float> mean(ref.indirect.size());
@@ -29,7 +29,6 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
   }
   return out;
 }
-
 
 void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
@@ -83,7 +82,8 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
     add("indirect", r.indirect);
     add("final", r.final_image);
     add("counts", r.counts.all);
-    if (effects.diffuse && effects.glossy) add("counts_diffuse", r.counts.diffuse), add("counts_glossy", r.counts.glossy);
+    if (effects.diffuse && effects.glossy)
+      add("counts_diffuse", r.counts.diffuse), add("counts_glossy", r.counts.glossy);
 
     if (ref) {
       json err = {{"indirect", error_json(image_error(r.indirect, ref->indirect))},
@@ -104,9 +104,11 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
     run["images"] = paths;
     runs.push_back(run);
   }
-  if (pending) pending->insert(pending->end(), std::make_move_iterator(images.begin()), std::make_move_iterator(images.end()));
-  else write_images(images);
+  if (pending)
+    pending->insert(pending->end(), std::make_move_iterator(images.begin()), std::make_move_iterator(images.end()));
+  else
+    write_images(images);
   return runs;
 }
 
-} // namespace slc
+}  // namespace slc

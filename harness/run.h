@@ -22,4 +22,4 @@ std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options,
                                     std::vector<PendingImage>* pending = nullptr);
 void write_images(const std::vector<PendingImage>& images);
 
-} // namespace slc
+}  // namespace slc

@@ -101,8 +101,7 @@ static std::vector<std::string> effects(const Node& n) {
   std::vector<std::string> out;
   for (size_t i = 0; i < count; ++i) {
     std::string e = n[i].string();
-    n[i].require(e == "direct" || e == "diffuse" || e == "glossy",
-                 "is not an effect (direct, diffuse, glossy)");
+    n[i].require(e == "direct" || e == "diffuse" || e == "glossy", "is not an effect (direct, diffuse, glossy)");
     n[i].require(std::find(out.begin(), out.end(), e) == out.end(), "is listed twice");
     out.push_back(e);
   }
@@ -155,8 +154,8 @@ static fs::path resolve(const std::string& name) {
   std::sort(stems.begin(), stems.end());
   std::string names;
   for (const std::string& s : stems) names += " " + s;
-  throw Error(name + ": no such built-in scene (" + file.string() + " not found); built-in:" +
-              names + "; a path must contain '/' or end in .json");
+  throw Error(name + ": no such built-in scene (" + file.string() + " not found); built-in:" + names +
+              "; a path must contain '/' or end in .json");
 }
 
 Scene load_scene(const std::string& name_or_path, const std::string& assets_dir) {
@@ -240,4 +239,4 @@ bool has_glossy(const Scene& scene) {
   return false;
 }
 
-} // namespace slc
+}  // namespace slc

@@ -35,7 +35,7 @@ struct Vertex {
 
 struct RenderSettings {  // a scene's defaults; command-line options override them
   int width = 640, height = 360;
-  int rsm = 256;              // RSM is rsm x rsm texels
+  int rsm = 256;  // RSM is rsm x rsm texels
   int interleave = 8;
   float error_bound = 5e-4f;  // delta, irradiance units (W/m^2 in metre scenes)
   float dmin = 0.01f;         // distance clamp, scene units
@@ -50,8 +50,8 @@ struct Track {
   std::string name;  // as the file writes it: "light.position", "meshes[ring].rotation"...
   size_t mesh = 0;   // index into Scene::meshes (mesh targets only)
   Interpolation interpolation = Interpolation::linear;
-  std::vector<float> times;       // strictly increasing, in [0, duration]
-  std::vector<glm::vec3> values;  // rotation: x = angle in degrees; direction: unit
+  std::vector<float> times;           // strictly increasing, in [0, duration]
+  std::vector<glm::vec3> values;      // rotation: x = angle in degrees; direction: unit
   glm::vec3 axis{0, 1, 0}, pivot{0};  // rotation only: unit axis through pivot
 };
 
@@ -61,7 +61,7 @@ struct Animation {
   std::vector<Track> tracks;
 };
 
-struct MeshRange {  // a mesh of the file as a range of Scene::vertices
+struct MeshRange {   // a mesh of the file as a range of Scene::vertices
   std::string name;  // its "name", or empty
   size_t first = 0, count = 0;
 };
@@ -75,7 +75,7 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Vertex> vertices;  // triangle list, 3 per triangle
   RenderSettings defaults;
-  std::vector<std::string> effects;  // as the file declares them (direct, diffuse, glossy); empty: derived
+  std::vector<std::string> effects;        // as the file declares them (direct, diffuse, glossy); empty: derived
   glm::vec3 bounds_min{0}, bounds_max{0};  // of every vertex
   std::vector<MeshRange> meshes;           // in file order
   // Present when the file has "animation"; camera, light and vertices above are then the rest
@@ -111,4 +111,4 @@ Scene scene_at(const Scene& scene, double t);
 bool has_glossy(const Scene& scene);
 bool has_diffuse(const Scene& scene);
 
-} // namespace slc
+}  // namespace slc

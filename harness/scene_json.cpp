@@ -72,8 +72,7 @@ struct PathTracker : json::json_sax_t {
   // nlohmann's message is "[json.exception.parse_error.101] parse error at line L, column C:
   // why"; the id helps nobody and the position is written below, once.
   std::string why = t.message.substr(t.message.find("] ") + 2);
-  if (size_t c = why.find("column "); c != std::string::npos)
-    why = why.substr(why.find(": ", c) + 2);
+  if (size_t c = why.find("column "); c != std::string::npos) why = why.substr(why.find(": ", c) + 2);
   size_t line = 1, column = 0;
   for (size_t i = 0; i < std::min(t.position, text.size()); ++i) {
     if (text[i] == '\n') {
@@ -84,8 +83,8 @@ struct PathTracker : json::json_sax_t {
     }
   }
   std::string where = t.path().empty() ? "" : " in " + t.path();
-  throw Error(file + ": bad JSON at line " + std::to_string(line) + ", column " +
-              std::to_string(column) + where + ": " + why);
+  throw Error(file + ": bad JSON at line " + std::to_string(line) + ", column " + std::to_string(column) + where +
+              ": " + why);
 }
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

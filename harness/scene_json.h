@@ -92,9 +92,9 @@ struct Node {
   int integer(int min, int max = INT_MAX) const {
     if (!v.is_number_integer()) fail(v.dump() + " must be an integer");
     long long i = v.get<long long>();
-    require(i >= min && i <= max, max == INT_MAX ? "must be an integer >= " + std::to_string(min)
-                                                 : "must be an integer in [" + std::to_string(min) + ", " +
-                                                       std::to_string(max) + "]");
+    require(i >= min && i <= max,
+            max == INT_MAX ? "must be an integer >= " + std::to_string(min)
+                           : "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     return int(i);
   }
   std::string string() const {
@@ -137,4 +137,4 @@ struct Node {
 // Throws the error of unparsable TEXT from FILE: line, column and the field it was in.
 [[noreturn]] void fail_parse(const std::string& file, const std::string& text);
 
-} // namespace slc::scene_detail
+}  // namespace slc::scene_detail

@@ -22,15 +22,18 @@ constexpr float kBoundMargin = 1e-4f;  // relative inflation of every volume: fl
 constexpr float kDirMargin = 1e-6f;
 constexpr float kPosMargin = 4e-6f;
 
-template <class T> using vec3t = glm::vec<3, T>;
+template <class T>
+using vec3t = glm::vec<3, T>;
 
-template <class T> struct VplT {
+template <class T>
+struct VplT {
   vec3t<T> pos, normal, wi, flux, f0;
   T alpha = 1, cos_i = 1;
   int kind = SLC_KIND_DIFFUSE;
 };
 
-template <class T> VplT<T> unpack_vpl(const gpu::Vpl& v) {
+template <class T>
+VplT<T> unpack_vpl(const gpu::Vpl& v) {
   VplT<T> o;
   o.pos = vec3t<T>(glm::vec3(v.pos)), o.normal = vec3t<T>(glm::vec3(v.normal));
   o.wi = vec3t<T>(glm::vec3(v.wi)), o.flux = vec3t<T>(glm::vec3(v.flux));
@@ -51,11 +54,20 @@ inline float vpl_xi(uint32_t seed, uint32_t j) {
   return float((pcg_hash(j ^ pcg_hash(seed)) >> 8u) + 1u) * (1.0f / 16777216.0f);
 }
 
-template <class T> T safe_sqrt(T x) { return std::sqrt(std::max(x, T(0))); }
-template <class T> T max3(vec3t<T> v) { return std::max(v.x, std::max(v.y, v.z)); }
+template <class T>
+T safe_sqrt(T x) {
+  return std::sqrt(std::max(x, T(0)));
+}
+template <class T>
+T max3(vec3t<T> v) {
+  return std::max(v.x, std::max(v.y, v.z));
+}
 // A VPL whose flux has a NaN or infinite channel (degenerate geometry) carries no light: it
 // contributes 0 and reaches nothing. Tested per channel, since max3 may drop a NaN (GLSL's does).
-template <class T> bool finite_flux(vec3t<T> f) { return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z); }
+template <class T>
+bool finite_flux(vec3t<T> f) {
+  return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+}
 
 // GGX normal distribution D(h) from cos(h, n) [Walter07]; the denominator floor guards alpha -> 0.
 // k = cos^2 (a^2 - 1) + 1 = a^2 + (1 - a^2) sin^2, with sin^2 = (1 - cos)(1 + cos) >= 0: the
@@ -63,18 +75,21 @@ template <class T> bool finite_flux(vec3t<T> f) { return std::isfinite(f.x) && s
 // this one keeps k >= a^2, so D <= 1 / (pi a^2) as the bounds assume.
 // ggx_d_sin2 takes sin^2(h, n) directly: near the peak a float cosine resolves sin^2 only to
 // ~1e-7, which is 10% of alpha^2 at alpha 1e-3; |n x h|^2 keeps its relative precision.
-template <class T> T ggx_d_sin2(T sin2_h, T alpha) {
+template <class T>
+T ggx_d_sin2(T sin2_h, T alpha) {
   T a2 = alpha * alpha;
   T k = a2 + (T(1) - a2) * sin2_h;
   return a2 / (T(kPi) * std::max(k * k, T(1e-30)));
 }
-template <class T> T ggx_d(T cos_h, T alpha) {
+template <class T>
+T ggx_d(T cos_h, T alpha) {
   return ggx_d_sin2(std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
 }
 
 // G1(wi) / cos_i with Lambda = (-1 + sqrt(1 + a^2 tan^2)) / 2, multiplied through by cos_i:
 // finite at grazing incidence, so never form G1 and divide by a vanishing cosine.
-template <class T> T ggx_g1_over_cos(T cos_i, T alpha) {
+template <class T>
+T ggx_g1_over_cos(T cos_i, T alpha) {
   T a2 = alpha * alpha;
   return T(2) / (cos_i + safe_sqrt(a2 + (T(1) - a2) * cos_i * cos_i));
 }
@@ -82,17 +97,20 @@ template <class T> T ggx_g1_over_cos(T cos_i, T alpha) {
 // f * cos_b without Fresnel = D * G2 / (4 cos_a), G2 the height-correlated Smith term:
 // G2 / (4 cos_a cos_b) * cos_b = cos_b / (2 (cos_a sqrt(c_b^2 (1-a^2) + a^2) + cos_b sqrt(c_a^2 (1-a^2) + a^2))).
 // For cos_b > 0 the denominator is at least 2 cos_b alpha: finite as cos_a -> 0.
-template <class T> T ggx_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
+template <class T>
+T ggx_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
   T a2 = alpha * alpha;
   T la = cos_a * safe_sqrt(cos_b * cos_b * (T(1) - a2) + a2);
   T lb = cos_b * safe_sqrt(cos_a * cos_a * (T(1) - a2) + a2);
   return ggx_d_sin2(sin2_h, alpha) * cos_b / (T(2) * std::max(la + lb, T(1e-30)));
 }
-template <class T> T ggx_f_cos(T cos_a, T cos_b, T cos_h, T alpha) {
+template <class T>
+T ggx_f_cos(T cos_a, T cos_b, T cos_h, T alpha) {
   return ggx_f_cos_sin2(cos_a, cos_b, std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
 }
 
-template <class T> vec3t<T> fresnel_schlick(vec3t<T> f0, T cos_d) {
+template <class T>
+vec3t<T> fresnel_schlick(vec3t<T> f0, T cos_d) {
   T m = std::clamp(T(1) - cos_d, T(0), T(1));
   return f0 + (vec3t<T>(1) - f0) * (m * m * m * m * m);
 }
@@ -100,7 +118,8 @@ template <class T> vec3t<T> fresnel_schlick(vec3t<T> f0, T cos_d) {
 // Radiant intensity of the VPL towards unit w: I(w) = Phi f(wi, w) max(n.w, 0).
 // alpha is floored as in vpl_bounds (a smaller alpha would peak above the bound), and D takes
 // sin^2(h, n) = |n x h|^2, precise near the peak (see ggx_d_sin2).
-template <class T> vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
+template <class T>
+vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
   T cos_o = glm::dot(v.normal, w);
   if (!(cos_o > T(0)) || !finite_flux(v.flux)) return vec3t<T>(0);
   if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / T(kPi));
@@ -127,14 +146,15 @@ vec3t<T> surface_f_cos(vec3t<T> n, vec3t<T> l, vec3t<T> v, vec3t<T> kd, vec3t<T>
 
 // Unculled contribution c(z) of a VPL, with d^2 clamped at dmin^2. Also returns the
 // squared distance and Ibar(w) (max over RGB: the conservative scalar) for the RR test.
-template <class T> struct Contribution {
+template <class T>
+struct Contribution {
   vec3t<T> c;
   T d2, ibar;
 };
 
 template <class T>
-Contribution<T> vpl_contribution(const VplT<T>& v, vec3t<T> p, vec3t<T> n, vec3t<T> wv,
-                                 vec3t<T> kd, vec3t<T> f0, T alpha, T dmin) {
+Contribution<T> vpl_contribution(const VplT<T>& v, vec3t<T> p, vec3t<T> n, vec3t<T> wv, vec3t<T> kd, vec3t<T> f0,
+                                 T alpha, T dmin) {
   vec3t<T> dv = p - v.pos;
   T len2 = glm::dot(dv, dv);
   // d -> 0: the direction is undefined; take the VPL normal (the receiver's cosine then decides).
@@ -149,38 +169,53 @@ Contribution<T> vpl_contribution(const VplT<T>& v, vec3t<T> p, vec3t<T> n, vec3t
 
 // Russian roulette: survive iff xi < P(z) = min(Ibar / (delta d^2), 1), i.e. xi delta d^2 < Ibar.
 // The fixed-range mode passes xi = 1: accept iff d < sqrt(Ibar / delta).
-template <class T> bool rr_accept(T xi, T delta, T d2, T ibar) { return xi * delta * d2 < ibar; }
+template <class T>
+bool rr_accept(T xi, T delta, T d2, T ibar) {
+  return xi * delta * d2 < ibar;
+}
 
 // 1 / P(z) for survivors (unbiased); the fixed-range mode does not divide.
-template <class T> T rr_weight(T delta, T d2, T ibar, bool fixed_range) {
+template <class T>
+T rr_weight(T delta, T d2, T ibar, bool fixed_range) {
   return fixed_range ? T(1) : std::max(T(1), delta * d2 / ibar);
 }
 
 // c~(z) = c(z) / P(z) when the RR test passes, else 0.
-template <class T> vec3t<T> rr_estimate(const Contribution<T>& c, T xi, T delta, bool fixed_range, bool& accepted) {
+template <class T>
+vec3t<T> rr_estimate(const Contribution<T>& c, T xi, T delta, bool fixed_range, bool& accepted) {
   accepted = rr_accept(xi, delta, c.d2, c.ibar);
   return accepted ? c.c * rr_weight(delta, c.d2, c.ibar, fixed_range) : vec3t<T>(0);
 }
 
 // Diffuse VPL: accepted region d < R sqrt(cos theta), R = sqrt(Phibar_kd / (pi delta xi)).
 // Its tight bounding sphere (touching at theta = 54.74 deg): centre q + 3^(-3/4) R n, radius (4/27)^(1/4) R.
-template <class T> T diffuse_range(T flux_bar, T delta, T xi) {
+template <class T>
+T diffuse_range(T flux_bar, T delta, T xi) {
   return std::sqrt(flux_bar / (T(kPi) * delta * xi));
 }
-template <class T> T diffuse_sphere_offset(T range) { return T(0.43869133765083085) * range; }
-template <class T> T diffuse_sphere_radius(T range) { return T(0.62040323940139973) * range; }
+template <class T>
+T diffuse_sphere_offset(T range) {
+  return T(0.43869133765083085) * range;
+}
+template <class T>
+T diffuse_sphere_radius(T range) {
+  return T(0.62040323940139973) * range;
+}
 
 // GGX VPL range along the mirror direction: Ibar(w) <= Phibar Fmax G1/(4 cos_i) D(cos(theta/2)),
 // with Fmax = 1, so r = sqrt(Phibar G1/cos_i / (4 pi alpha^2 delta xi)).
-template <class T> T ggx_range(T flux_bar, T cos_i, T alpha, T delta, T xi) {
+template <class T>
+T ggx_range(T flux_bar, T cos_i, T alpha, T delta, T xi) {
   return std::sqrt(flux_bar * ggx_g1_over_cos(cos_i, alpha) / (T(4 * kPi) * alpha * alpha * delta * xi));
 }
 
 // The iso-surface of that bound is a prolate spheroid with a focus at q and its major axis along wr.
-template <class T> struct Spheroid {
+template <class T>
+struct Spheroid {
   T a, b, e;  // semi-major, semi-minor, eccentricity; centre = q + a e wr
 };
-template <class T> Spheroid<T> ggx_spheroid(T range, T alpha) {
+template <class T>
+Spheroid<T> ggx_spheroid(T range, T alpha) {
   T a2 = alpha * alpha;
   Spheroid<T> s;
   s.a = range * (T(1) + a2) / T(2);
@@ -189,10 +224,14 @@ template <class T> Spheroid<T> ggx_spheroid(T range, T alpha) {
   return s;
 }
 
-template <class T> vec3t<T> mirror_dir(vec3t<T> wi, vec3t<T> n) { return T(2) * glm::dot(n, wi) * n - wi; }
+template <class T>
+vec3t<T> mirror_dir(vec3t<T> wi, vec3t<T> n) {
+  return T(2) * glm::dot(n, wi) * n - wi;
+}
 
 // Orthonormal basis around unit z [Duff et al. 2017, JCGT]: branchless and continuous.
-template <class T> void orthonormal_basis(vec3t<T> z, vec3t<T>& x, vec3t<T>& y) {
+template <class T>
+void orthonormal_basis(vec3t<T> z, vec3t<T>& x, vec3t<T>& y) {
   T sign = z.z >= T(0) ? T(1) : T(-1);
   T a = T(-1) / (sign + z.z);
   T b = z.x * z.y * a;
@@ -255,7 +294,8 @@ gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool 
 }
 
 // Spot light falloff: 1 inside the beam, linear in the angle down to 0 at the cutoff.
-template <class T> T spot_falloff(T cos_theta, T beam, T cutoff) {
+template <class T>
+T spot_falloff(T cos_theta, T beam, T cutoff) {
   T theta = std::acos(std::clamp(cos_theta, T(-1), T(1)));
   return std::clamp((cutoff - theta) / std::max(cutoff - beam, T(1e-6)), T(0), T(1));
 }
@@ -271,4 +311,4 @@ inline bool inside_bounds(const gpu::VplBounds& b, glm::vec3 p) {
   return glm::dot(d, d) <= b.sphere.w * b.sphere.w;
 }
 
-} // namespace slc
+}  // namespace slc

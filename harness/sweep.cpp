@@ -20,10 +20,12 @@ namespace slc {
 
 using nlohmann::json;
 
-template <class T> static std::vector<T> axis(const json& plan, const std::string& path, const char* key, std::vector<T> fallback) {
+template <class T>
+static std::vector<T> axis(const json& plan, const std::string& path, const char* key, std::vector<T> fallback) {
   if (!plan.contains(key)) return fallback;
   const json& v = plan[key];
-  if (!v.is_array() || v.empty()) throw Error(fmt::format("{}: {}: {}: must be a non-empty array", path, key, v.dump()));
+  if (!v.is_array() || v.empty())
+    throw Error(fmt::format("{}: {}: {}: must be a non-empty array", path, key, v.dump()));
   std::vector<T> out;
   for (size_t i = 0; i < v.size(); ++i) {
     try {
@@ -130,11 +132,11 @@ std::string config_id(const RunOptions& o) {
   for (const Parameter& p : parameters()) {
     if (!p.axis) continue;
     json v = value_of(o, p);
-    std::string text = v.is_null()                         ? "default"
-                       : v.is_string()                     ? v.get<std::string>()
-                       : v.is_object()                     ? fmt::format("{}x{}", int(v["width"]), int(v["height"]))
-                       : p.rule.kind == Rule::Number       ? fmt::format("{}", v.get<float>())
-                                                           : v.dump();
+    std::string text = v.is_null()                   ? "default"
+                       : v.is_string()               ? v.get<std::string>()
+                       : v.is_object()               ? fmt::format("{}x{}", int(v["width"]), int(v["height"]))
+                       : p.rule.kind == Rule::Number ? fmt::format("{}", v.get<float>())
+                                                     : v.dump();
     if (v.is_null() && p.rule.kind == Rule::Resolution) text = "defaultxdefault";
     id += "|" + std::string(p.axis) + text;
   }
@@ -195,8 +197,8 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
     if (const auto& scene = scenes[o.scene]) {
       FrameSettings s = frame_settings(*scene, o);
       Effects e = effects_for(*scene, o);
-      key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin,
-                        e.direct, e.diffuse, e.glossy, alpha, o.time);
+      key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin, e.direct,
+                        e.diffuse, e.glossy, alpha, o.time);
       uint64_t pairs = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
                        std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy));
       cost = std::max<uint64_t>(1, pairs * frames_rendered(o) / uint64_t(s.interleave * s.interleave));
@@ -276,9 +278,10 @@ int sweep(Device& device, const SweepOptions& s) {
     // Another plan's or another shard's runs must not be mixed into this one.
     json was = {previous.value(json::json_pointer("/plan/hash"), json()), previous.value("shard", json())};
     if (was != json{results["plan"]["hash"], results["shard"]})
-      throw Error(fmt::format("{}: --resume: plan.hash {}, shard {}: written by another plan or shard than {} "
-                              "(plan.hash {}, shard {})", s.out, was[0].dump(), was[1].dump(), s.plan,
-                              results["plan"]["hash"].dump(), results["shard"].dump()));
+      throw Error(fmt::format(
+          "{}: --resume: plan.hash {}, shard {}: written by another plan or shard than {} "
+          "(plan.hash {}, shard {})",
+          s.out, was[0].dump(), was[1].dump(), s.plan, results["plan"]["hash"].dump(), results["shard"].dump()));
     results["runs"] = previous["runs"];
   }
   set_reference_cache(std::filesystem::path(s.out).parent_path().string() + "/cache");
@@ -320,4 +323,4 @@ int sweep(Device& device, const SweepOptions& s) {
   return failed;
 }
 
-} // namespace slc
+}  // namespace slc

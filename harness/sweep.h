@@ -37,4 +37,4 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count);
 // Runs the plan (the runs of options.shard); returns the number of runs that failed.
 int sweep(Device& device, const SweepOptions& options);
 
-} // namespace slc
+}  // namespace slc

@@ -10,13 +10,13 @@
 namespace slc {
 
 void vk_fail(const char* call, VkResult result, const char* file, int line) {
-  const char* what = result == VK_ERROR_OUT_OF_DEVICE_MEMORY ? "out of device memory"
-                     : result == VK_ERROR_OUT_OF_HOST_MEMORY ? "out of host memory"
-                     : result == VK_ERROR_DEVICE_LOST        ? "the device was lost"
+  const char* what = result == VK_ERROR_OUT_OF_DEVICE_MEMORY    ? "out of device memory"
+                     : result == VK_ERROR_OUT_OF_HOST_MEMORY    ? "out of host memory"
+                     : result == VK_ERROR_DEVICE_LOST           ? "the device was lost"
                      : result == VK_ERROR_INITIALIZATION_FAILED ? "initialization failed"
-                     : result == VK_ERROR_FEATURE_NOT_PRESENT ? "a required feature is missing"
+                     : result == VK_ERROR_FEATURE_NOT_PRESENT   ? "a required feature is missing"
                      : result == VK_ERROR_EXTENSION_NOT_PRESENT ? "a required extension is missing"
-                                                              : "Vulkan error";
+                                                                : "Vulkan error";
   throw Error(fmt::format("Vulkan: {} (VkResult {}) in {} at {}:{}", what, int(result), call, file, line));
 }
 
@@ -55,11 +55,20 @@ static DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   info.index = index;
   info.name = props.properties.deviceName;
   switch (props.properties.deviceType) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: info.type = "discrete"; break;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: info.type = "integrated"; break;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: info.type = "cpu"; break;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: info.type = "virtual"; break;
-    default: info.type = "other";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      info.type = "discrete";
+      break;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      info.type = "integrated";
+      break;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      info.type = "cpu";
+      break;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      info.type = "virtual";
+      break;
+    default:
+      info.type = "other";
   }
   info.driver = fmt::format("{} {}", driver.driverName, driver.driverInfo);
   info.api_version = props.properties.apiVersion;
@@ -92,8 +101,9 @@ static VkInstance create_instance(bool validation, Device* device) {
     bool found = false;
     for (auto& l : available) found |= strcmp(l.layerName, "VK_LAYER_KHRONOS_validation") == 0;
     if (!found)
-      throw Error("validation requested but VK_LAYER_KHRONOS_validation is not installed "
-                  "(Debian package vulkan-validationlayers)");
+      throw Error(
+          "validation requested but VK_LAYER_KHRONOS_validation is not installed "
+          "(Debian package vulkan-validationlayers)");
     layers.push_back("VK_LAYER_KHRONOS_validation");
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
@@ -111,8 +121,10 @@ static VkInstance create_instance(bool validation, Device* device) {
   if (validation && device) {
     device->validation_messages = new uint32_t(0);
     VkDebugUtilsMessengerCreateInfoEXT messenger{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+    messenger.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger.messageType =
+        VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
     messenger.pfnUserCallback = debug_callback;
     messenger.pUserData = device->validation_messages;
     auto create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT");
@@ -150,16 +162,21 @@ Device create_device(const std::string& selector, bool validation) {
   for (uint32_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], i));
   int chosen = -1;
   if (selector.empty()) {
-    for (auto& i : infos) if (chosen < 0 && i.type == "discrete") chosen = int(i.index);
-    for (auto& i : infos) if (chosen < 0 && i.name.find("llvmpipe") != std::string::npos) chosen = int(i.index);
+    for (auto& i : infos)
+      if (chosen < 0 && i.type == "discrete") chosen = int(i.index);
+    for (auto& i : infos)
+      if (chosen < 0 && i.name.find("llvmpipe") != std::string::npos) chosen = int(i.index);
     if (chosen < 0) chosen = 0;
   } else if (selector.find_first_not_of("0123456789") == std::string::npos) {
     chosen = atoi(selector.c_str());
     if (chosen >= int(infos.size()))
-      throw Error(fmt::format("--device: {}: no such device index (there are {}; see `slcbench devices`)", selector, infos.size()));
+      throw Error(fmt::format("--device: {}: no such device index (there are {}; see `slcbench devices`)", selector,
+                              infos.size()));
   } else {
-    for (auto& i : infos) if (chosen < 0 && i.name.find(selector) != std::string::npos) chosen = int(i.index);
-    if (chosen < 0) throw Error(fmt::format("--device: {}: no device name contains it (see `slcbench devices`)", selector));
+    for (auto& i : infos)
+      if (chosen < 0 && i.name.find(selector) != std::string::npos) chosen = int(i.index);
+    if (chosen < 0)
+      throw Error(fmt::format("--device: {}: no device name contains it (see `slcbench devices`)", selector));
   }
   device.physical = devices[chosen];
   device.info = infos[chosen];
@@ -177,7 +194,8 @@ Device create_device(const std::string& selector, bool validation) {
   vkGetPhysicalDeviceQueueFamilyProperties(device.physical, &family_count, families.data());
   device.family = UINT32_MAX;
   for (uint32_t i = 0; i < family_count && device.family == UINT32_MAX; ++i)
-    if ((families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT)) device.family = i;
+    if ((families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) && (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT))
+      device.family = i;
   if (device.family == UINT32_MAX) throw Error(fmt::format("device {}: no graphics+compute queue", device.info.name));
 
   VkPhysicalDeviceFeatures2 supported{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
@@ -206,7 +224,8 @@ Device create_device(const std::string& selector, bool validation) {
   info.ppEnabledExtensionNames = extensions.data();
   VK_CHECK(vkCreateDevice(device.physical, &info, nullptr, &device.device));
   vkGetDeviceQueue(device.device, device.family, 0, &device.queue);
-  device.push_descriptor_set = (PFN_vkCmdPushDescriptorSetKHR)vkGetDeviceProcAddr(device.device, "vkCmdPushDescriptorSetKHR");
+  device.push_descriptor_set =
+      (PFN_vkCmdPushDescriptorSetKHR)vkGetDeviceProcAddr(device.device, "vkCmdPushDescriptorSetKHR");
 
   VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -230,7 +249,8 @@ void destroy_device(Device& device) {
     vkDestroyDevice(device.device, nullptr);
   }
   if (device.messenger) {
-    auto destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(device.instance, "vkDestroyDebugUtilsMessengerEXT");
+    auto destroy =
+        (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(device.instance, "vkDestroyDebugUtilsMessengerEXT");
     destroy(device.instance, device.messenger, nullptr);
   }
   if (device.instance) vkDestroyInstance(device.instance, nullptr);
@@ -251,10 +271,11 @@ static VkDeviceMemory allocate(Device& device, VkMemoryRequirements req, VkMemor
   heap = device.memory.memoryTypes[info.memoryTypeIndex].heapIndex;
   uint64_t heap_size = device.memory.memoryHeaps[heap].size;
   if (device.heap_used[heap] + req.size > heap_size)
-    throw Error(fmt::format("device memory: {:.1f} MiB more would exceed memory heap {} of {} ({:.1f} MiB, {:.1f} MiB "
-                            "in use): use a smaller resolution, RSM or node buffer",
-                            double(req.size) / (1 << 20), heap, device.info.name, double(heap_size) / (1 << 20),
-                            double(device.heap_used[heap]) / (1 << 20)));
+    throw Error(
+        fmt::format("device memory: {:.1f} MiB more would exceed memory heap {} of {} ({:.1f} MiB, {:.1f} MiB "
+                    "in use): use a smaller resolution, RSM or node buffer",
+                    double(req.size) / (1 << 20), heap, device.info.name, double(heap_size) / (1 << 20),
+                    double(device.heap_used[heap]) / (1 << 20)));
   VkDeviceMemory memory;
   VkResult result = vkAllocateMemory(device.device, &info, nullptr, &memory);
   if (result != VK_SUCCESS)
@@ -272,15 +293,17 @@ Buffer create_buffer(Device& device, VkDeviceSize size, bool host) {
   buffer.size = size;
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size;
-  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-               VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
-               VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
+  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+               VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
+               VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
   VK_CHECK(vkCreateBuffer(device.device, &info, nullptr, &buffer.buffer));
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(device.device, buffer.buffer, &req);
   try {
-    buffer.memory = allocate(device, req, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                               : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, buffer.heap);
+    buffer.memory = allocate(device, req,
+                             host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                  : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                             buffer.heap);
   } catch (...) {
     vkDestroyBuffer(device.device, buffer.buffer, nullptr);
     throw;
@@ -452,7 +475,8 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, st
 
   VkVertexInputBindingDescription vertex_binding{0, state.vertex_stride, VK_VERTEX_INPUT_RATE_VERTEX};
   std::vector<VkVertexInputAttributeDescription> attributes;
-  for (uint32_t i = 0; i < state.vertex_attributes; ++i) attributes.push_back({i, 0, VK_FORMAT_R32G32B32A32_SFLOAT, i * 16});
+  for (uint32_t i = 0; i < state.vertex_attributes; ++i)
+    attributes.push_back({i, 0, VK_FORMAT_R32G32B32A32_SFLOAT, i * 16});
   VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   if (state.vertex_stride) {
     vertex_input.vertexBindingDescriptionCount = 1;
@@ -484,7 +508,8 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, st
     b.colorWriteMask = 0xf;
     if (state.additive_blend) {
       b.blendEnable = VK_TRUE;
-      b.srcColorBlendFactor = b.dstColorBlendFactor = b.srcAlphaBlendFactor = b.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+      b.srcColorBlendFactor = b.dstColorBlendFactor = b.srcAlphaBlendFactor = b.dstAlphaBlendFactor =
+          VK_BLEND_FACTOR_ONE;
       b.colorBlendOp = b.alphaBlendOp = VK_BLEND_OP_ADD;
     }
   }
@@ -527,7 +552,8 @@ void destroy_pipeline(Device& device, Pipeline& pipeline) {
 void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::initializer_list<Resource> resources,
           const void* push) {
   if (resources.size() != pipeline.bindings.size())
-    throw Error(fmt::format("internal: pipeline takes {} resources, {} given", pipeline.bindings.size(), resources.size()));
+    throw Error(
+        fmt::format("internal: pipeline takes {} resources, {} given", pipeline.bindings.size(), resources.size()));
   std::vector<VkDescriptorBufferInfo> buffers(resources.size());
   std::vector<VkDescriptorImageInfo> images(resources.size());
   std::vector<VkWriteDescriptorSet> writes;
@@ -652,11 +678,11 @@ std::vector<TimedPass> timer_read(Device& device, GpuTimer& timer) {
   std::vector<uint64_t> ticks(timer.passes.size() * 2);
   std::vector<TimedPass> times = timer.passes;
   if (ticks.empty()) return times;
-  VK_CHECK(vkGetQueryPoolResults(device.device, timer.pool, 0, uint32_t(ticks.size()), ticks.size() * 8, ticks.data(), 8,
-                                 VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  VK_CHECK(vkGetQueryPoolResults(device.device, timer.pool, 0, uint32_t(ticks.size()), ticks.size() * 8, ticks.data(),
+                                 8, VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
   for (size_t i = 0; i < times.size(); ++i)
     times[i].ms = double(ticks[2 * i + 1] - ticks[2 * i]) * device.info.timestamp_period * 1e-6;
   return times;
 }
 
-} // namespace slc
+}  // namespace slc

@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#define VK_CHECK(call)                                                   \
-  do {                                                                   \
-    VkResult result_ = (call);                                           \
+#define VK_CHECK(call)                                                           \
+  do {                                                                           \
+    VkResult result_ = (call);                                                   \
     if (result_ != VK_SUCCESS) slc::vk_fail(#call, result_, __FILE__, __LINE__); \
   } while (0)
 
@@ -39,7 +39,7 @@ struct Device {
   VkFence fence = VK_NULL_HANDLE;
   VkPhysicalDeviceMemoryProperties memory{};
   DeviceInfo info;
-  bool conservative_raster = false;   // VK_EXT_conservative_rasterization enabled
+  bool conservative_raster = false;         // VK_EXT_conservative_rasterization enabled
   uint32_t* validation_messages = nullptr;  // counted by the debug callback; tests require 0
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_set = nullptr;
   // Bytes allocated per memory heap, so a request beyond a heap fails with a clear message
@@ -105,8 +105,8 @@ struct GraphicsState {
   bool depth_test = false, depth_write = false;
   VkCullModeFlags cull = VK_CULL_MODE_NONE;
   bool additive_blend = false;
-  bool conservative = false;       // VK_EXT_conservative_rasterization overestimate
-  uint32_t vertex_stride = 0;      // 0: no vertex input; else vec4 attributes at 0, 16, ...
+  bool conservative = false;   // VK_EXT_conservative_rasterization overestimate
+  uint32_t vertex_stride = 0;  // 0: no vertex input; else vec4 attributes at 0, 16, ...
   uint32_t vertex_attributes = 0;
 };
 Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, std::vector<VkDescriptorType> bindings,
@@ -158,4 +158,4 @@ void timer_end(VkCommandBuffer cmd, GpuTimer& timer);
 // Each pass of the last frame, in order, with its owner and milliseconds.
 std::vector<TimedPass> timer_read(Device& device, GpuTimer& timer);
 
-} // namespace slc
+}  // namespace slc

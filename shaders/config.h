@@ -6,15 +6,18 @@
 #ifdef __cplusplus
 #include <glm/glm.hpp>
 namespace gpu {
-using glm::vec4; using glm::uvec4; using glm::mat4; using uint = unsigned int;
+using glm::mat4;
+using glm::uvec4;
+using glm::vec4;
+using uint = unsigned int;
 #endif
 
-#define SLC_GROUP_1D 64            // threads per group of 1-D compute passes
-#define SLC_GROUP_2D 8             // 8x8 threads per group of per-pixel compute passes
-#define SLC_COMPACT_THREADS 256    // candidate slots per group of the VPL compaction passes
+#define SLC_GROUP_1D 64          // threads per group of 1-D compute passes
+#define SLC_GROUP_2D 8           // 8x8 threads per group of per-pixel compute passes
+#define SLC_COMPACT_THREADS 256  // candidate slots per group of the VPL compaction passes
 #define SLC_KIND_DIFFUSE 0
 #define SLC_KIND_GLOSSY 1
-#define SLC_ALPHA_MIN 1e-4         // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
+#define SLC_ALPHA_MIN 1e-4  // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
 
 // The counts buffer: [0] VPLs, [1] diffuse, [2] glossy, [3] texels that made no VPL, then from
 // SLC_COUNT_SUBSETS the first VPL index of each of the N^2 interleave subsets and the total:
@@ -57,8 +60,8 @@ struct GSample {
   vec4 normal_mat;  // xyz unit normal, w material index
 };
 
-#define SLC_FLAG_FIXED_RANGE 1     // FrameData.vpl.z: conventional culling, xi = 1, no division
-#define SLC_FLAG_SPHERE_BOUNDS 2   // FrameData.vpl.z: glossy VPLs bounded by the sphere of max range
+#define SLC_FLAG_FIXED_RANGE 1    // FrameData.vpl.z: conventional culling, xi = 1, no division
+#define SLC_FLAG_SPHERE_BOUNDS 2  // FrameData.vpl.z: glossy VPLs bounded by the sphere of max range
 
 // Everything a frame's passes share; one host-written storage buffer at binding 0 of every pass.
 struct FrameData {
@@ -79,6 +82,6 @@ struct FrameData {
 };
 
 #ifdef __cplusplus
-} // namespace gpu
+}  // namespace gpu
 #endif
 #endif

@@ -27,7 +27,8 @@ void main() {
     vec3 l = frame.light_pos.xyz - s.p;
     float dist = length(l);
     vec3 wl = l / dist;
-    vec3 intensity = frame.light_intensity.rgb * spot_falloff(dot(-wl, frame.light_dir.xyz), frame.spot.x, frame.spot.y);
+    float falloff = spot_falloff(dot(-wl, frame.light_dir.xyz), frame.spot.x, frame.spot.y);
+    vec3 intensity = frame.light_intensity.rgb * falloff;
     vec4 clip = frame.light_view_proj * vec4(s.p, 1.0);
     float visible = 0.0;
     if (clip.w > 0.0) {

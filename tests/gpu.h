@@ -61,4 +61,4 @@ inline bool all_finite(const std::vector<float>& v) {
   return true;
 }
 
-} // namespace slc::test
+}  // namespace slc::test

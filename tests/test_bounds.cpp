@@ -25,8 +25,8 @@ using VplD = slc::VplT<double>;
 struct Rng {
   std::mt19937_64 g;
   explicit Rng(uint64_t seed) : g(seed) {}
-  double u() { return double(g() >> 11) * 0x1.0p-53; }              // [0, 1)
-  double u01() { return double((g() >> 11) + 1) * 0x1.0p-53; }      // (0, 1]
+  double u() { return double(g() >> 11) * 0x1.0p-53; }          // [0, 1)
+  double u01() { return double((g() >> 11) + 1) * 0x1.0p-53; }  // (0, 1]
   double range(double lo, double hi) { return lo + (hi - lo) * u(); }
   double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
   dvec3 unit() {
@@ -65,7 +65,8 @@ VplF make_vpl(Rng& r, int kind, dvec3 pos, double alpha, double cos_i, double fl
   return v;
 }
 
-template <class T> slc::Contribution<T> contrib_at(const slc::VplT<T>& v, glm::vec<3, T> p, T dmin) {
+template <class T>
+slc::Contribution<T> contrib_at(const slc::VplT<T>& v, glm::vec<3, T> p, T dmin) {
   // Receiver facing the VPL; only d2 and ibar matter for the acceptance test.
   glm::vec<3, T> w = p - v.pos;
   T l = glm::length(w);
@@ -85,12 +86,12 @@ bool finite_bounds(const gpu::VplBounds& b) {
 
 struct BoundsCase {
   const char* name;
-  int kind;                  // SLC_KIND_DIFFUSE, SLC_KIND_GLOSSY, or 2: alternate
-  double alpha_lo, alpha_hi; // log-uniform
-  double cos_i;              // < 0: uniform in (0, 1]
-  double xi;                 // < 0: slc::vpl_xi
-  double flux_lo, flux_hi;   // log-uniform flux magnitude (times alpha^2 for glossy VPLs)
-  double scale;              // scene scale s: positions, extent, dmin times s, delta over s^2
+  int kind;                   // SLC_KIND_DIFFUSE, SLC_KIND_GLOSSY, or 2: alternate
+  double alpha_lo, alpha_hi;  // log-uniform
+  double cos_i;               // < 0: uniform in (0, 1]
+  double xi;                  // < 0: slc::vpl_xi
+  double flux_lo, flux_hi;    // log-uniform flux magnitude (times alpha^2 for glossy VPLs)
+  double scale;               // scene scale s: positions, extent, dmin times s, delta over s^2
 };
 
 const BoundsCase kCases[] = {
@@ -113,7 +114,7 @@ constexpr double kExtent = 10, kDelta = 0.1, kDmin = 1e-3;
 struct Tally {
   long samples = 0, accepted = 0, violations = 0;
   int spheroids = 0, clamped = 0;  // VPLs whose volume is a spheroid / the scene ball
-  double worst = 0;  // largest normalized distance (1 = on the volume) of a violating point
+  double worst = 0;                // largest normalized distance (1 = on the volume) of a violating point
 };
 
 double bounds_excess(const gpu::VplBounds& b, fvec3 p) {
@@ -158,8 +159,8 @@ Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, 
       if (!slc::inside_bounds(b, p)) {
         double e = bounds_excess(b, p);
         if (t.violations < 5)
-          std::printf("  violation %s kind %d alpha %.3g cos_i %.3g xi %.3g: |p-q| %.9g, excess %.9g\n",
-                      c.name, kind, alpha, cos_i, double(xi), glm::length(dv), e);
+          std::printf("  violation %s kind %d alpha %.3g cos_i %.3g xi %.3g: |p-q| %.9g, excess %.9g\n", c.name, kind,
+                      alpha, cos_i, double(xi), glm::length(dv), e);
         ++t.violations;
         t.worst = std::max(t.worst, e);
       }
@@ -206,15 +207,19 @@ TEST_P(Conservative, AcceptedPointsInsideBounds) {
   const int n_vpl = 100, n_per_vpl = 10000;  // 10^6 points per case
   Tally t = run_case(c, sphere_mode, n_vpl, n_per_vpl, 1234 + 17 * std::get<0>(GetParam()));
   std::printf("  %-14s %-9s samples %ld accepted %ld violations %ld worst %.6g (VPLs: %d spheroids, %d scene balls)\n",
-              c.name, sphere_mode ? "sphere" : "ellipsoid", t.samples, t.accepted, t.violations, t.worst,
-              t.spheroids, t.clamped);
+              c.name, sphere_mode ? "sphere" : "ellipsoid", t.samples, t.accepted, t.violations, t.worst, t.spheroids,
+              t.clamped);
   EXPECT_GE(t.samples, long(n_vpl) * n_per_vpl);
   EXPECT_GT(t.accepted, 1000) << "too few accepted samples: the test has no teeth";
   // Most volumes must be real (not the scene ball), and ellipsoid mode must make spheroids.
   // HugeFlux exists to reach the clamp to the scene ball.
-  if (std::string(c.name) == "HugeFlux") EXPECT_GT(t.clamped, n_vpl / 2);
-  else EXPECT_LT(t.clamped, n_vpl / 2);
-  if (!sphere_mode && c.kind != SLC_KIND_DIFFUSE) { EXPECT_GT(t.spheroids, n_vpl / 10); }
+  if (std::string(c.name) == "HugeFlux")
+    EXPECT_GT(t.clamped, n_vpl / 2);
+  else
+    EXPECT_LT(t.clamped, n_vpl / 2);
+  if (!sphere_mode && c.kind != SLC_KIND_DIFFUSE) {
+    EXPECT_GT(t.spheroids, n_vpl / 10);
+  }
   EXPECT_EQ(t.violations, 0) << "accepted points outside the culling volume, worst " << t.worst;
 }
 
@@ -247,7 +252,9 @@ TEST(Tightness, DiffuseSphereTouchesAtMagicAngle) {
       EXPECT_LE(e, 1e-9 * R) << "theta " << th;
       if (e > worst) worst = e, worst_th = th;
       // Strictly inside away from the touching angle.
-      if (std::abs(th - theta_star) > 1e-2) { EXPECT_LT(e, -1e-6 * R) << "theta " << th; }
+      if (std::abs(th - theta_star) > 1e-2) {
+        EXPECT_LT(e, -1e-6 * R) << "theta " << th;
+      }
     }
     EXPECT_NEAR(worst_th, theta_star, 1e-4);
   }
@@ -260,7 +267,8 @@ double spheroid_scale(double d, double th, double a, double b, double e) {
   return std::sqrt(std::pow((x - a * e) / a, 2) + std::pow(y / b, 2));
 }
 
-template <class T> double worst_spheroid_error(double alpha_d, Rng& r, int n) {
+template <class T>
+double worst_spheroid_error(double alpha_d, Rng& r, int n) {
   const T alpha = T(alpha_d), cos_i = T(r.u01()), flux = T(r.log_range(1e-2, 1e2));
   const T delta = T(0.3), xi = T(r.u01());
   T range = slc::ggx_range(flux, cos_i, alpha, delta, xi);
@@ -335,7 +343,8 @@ TEST(Tightness, GgxBoundHolds) {
     if (!(glm::dot(w, v.normal) > 0)) continue;
     double ibar = slc::max3(slc::vpl_intensity(v, w));
     double theta = std::atan2(glm::length(glm::cross(w, wr)), glm::dot(w, wr));
-    double bound = slc::max3(v.flux) * slc::ggx_g1_over_cos(v.cos_i, alpha) / 4 * slc::ggx_d(std::cos(theta / 2), alpha);
+    double bound =
+        slc::max3(v.flux) * slc::ggx_g1_over_cos(v.cos_i, alpha) / 4 * slc::ggx_d(std::cos(theta / 2), alpha);
     ++checked;
     if (!(ibar <= bound * (1 + 1e-9))) ++violations, worst = std::max(worst, ibar / bound);
     tightest = std::max(tightest, ibar / bound);
@@ -381,7 +390,9 @@ TEST(G1OverCos, FiniteAtGrazing) {
       EXPECT_TRUE(std::isfinite(g) && g > 0) << c << " " << alpha;
       EXPECT_TRUE(std::isfinite(gf) && gf > 0) << c << " " << alpha;
       EXPECT_LE(g, 2 / alpha * (1 + 1e-12));  // the limit 2 / alpha at cos_i = 0
-      if (c == 0) { EXPECT_NEAR(g, 2 / alpha, 1e-12 * 2 / alpha); }
+      if (c == 0) {
+        EXPECT_NEAR(g, 2 / alpha, 1e-12 * 2 / alpha);
+      }
     }
   }
 }
@@ -406,17 +417,22 @@ TEST(HardCases, BoundsFinite) {
             for (float delta : deltas)
               for (float extent : {1e-3f, 10.f, 1e4f})
                 for (bool sphere : {false, true}) {
-                  VplF v = make_vpl(r, kind, dvec3(r.range(-1, 1), 2, 3) * double(extent), 0.5, std::max(double(cos_i), 1e-7), 1);
+                  VplF v = make_vpl(r, kind, dvec3(r.range(-1, 1), 2, 3) * double(extent), 0.5,
+                                    std::max(double(cos_i), 1e-7), 1);
                   v.alpha = alpha, v.cos_i = cos_i;
                   v.flux = fvec3(flux, flux * 0.5f, flux * 0.25f);
                   gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, sphere);
                   ++n;
-                  ASSERT_TRUE(finite_bounds(b)) << "kind " << kind << " flux " << flux << " alpha " << alpha << " cos_i "
-                                                << cos_i << " xi " << xi << " delta " << delta << " extent " << extent;
+                  ASSERT_TRUE(finite_bounds(b))
+                      << "kind " << kind << " flux " << flux << " alpha " << alpha << " cos_i " << cos_i << " xi " << xi
+                      << " delta " << delta << " extent " << extent;
                   EXPECT_GE(b.sphere.w, 0.f);
                   // A sphere is clamped to the scene ball (a spheroid needle may be longer).
-                  const float ball = extent * (1 + slc::kBoundMargin) + slc::kPosMargin * (slc::max3(glm::abs(v.pos)) + extent);
-                  if (b.axis.w == 0.f) { EXPECT_LE(b.sphere.w, ball * (1 + 1e-6f)); }
+                  const float ball =
+                      extent * (1 + slc::kBoundMargin) + slc::kPosMargin * (slc::max3(glm::abs(v.pos)) + extent);
+                  if (b.axis.w == 0.f) {
+                    EXPECT_LE(b.sphere.w, ball * (1 + 1e-6f));
+                  }
                   if (!(flux > 0) || !std::isfinite(flux)) {
                     EXPECT_EQ(b.sphere.w, 0.f) << "flux " << flux;
                     EXPECT_EQ(b.axis.w, 0.f);
@@ -424,7 +440,9 @@ TEST(HardCases, BoundsFinite) {
                     EXPECT_NEAR(b.sphere.w, ball, 1e-5 * extent);
                   }
                   // A zero-radius volume contains no point but (at most) its centre.
-                  if (b.sphere.w == 0.f) { EXPECT_FALSE(slc::inside_bounds(b, glm::vec3(v.pos) + glm::vec3(extent))); }
+                  if (b.sphere.w == 0.f) {
+                    EXPECT_FALSE(slc::inside_bounds(b, glm::vec3(v.pos) + glm::vec3(extent)));
+                  }
                 }
   EXPECT_GT(n, 10000);
 }
@@ -441,24 +459,27 @@ TEST(HardCases, ContributionFinite) {
           slc::orthonormal_basis(v.normal, t1, t2);
           const float dmin = 1e-3f;
           std::vector<fvec3> pts = {
-              v.pos,                                   // d = 0
-              v.pos + 1e-30f * v.normal,               // d -> 0
-              v.pos + 0.5f * wr,                       // mirror direction (alpha 1e-4: the peak)
-              v.pos + 1e-4f * wr,                      // inside dmin along the peak
+              v.pos,                                                 // d = 0
+              v.pos + 1e-30f * v.normal,                             // d -> 0
+              v.pos + 0.5f * wr,                                     // mirror direction (alpha 1e-4: the peak)
+              v.pos + 1e-4f * wr,                                    // inside dmin along the peak
               v.pos + 0.5f * glm::normalize(t1 + 1e-6f * v.normal),  // grazing
-              v.pos + 0.5f * t1,                       // tangent
-              v.pos - 0.5f * v.wi,                     // opposite wi (h = 0 if it got through)
+              v.pos + 0.5f * t1,                                     // tangent
+              v.pos - 0.5f * v.wi,                                   // opposite wi (h = 0 if it got through)
               v.pos + glm::vec3(float(r.u()), float(r.u()), float(r.u())),
           };
           for (fvec3 p : pts) {
             fvec3 nz = r.u() < 0.5 ? -v.normal : fvec3(r.unit());
             fvec3 wv = fvec3(r.unit());
             slc::Contribution<float> c = slc::vpl_contribution(v, p, nz, wv, fvec3(0.8f), fvec3(0.5f), alpha, dmin);
-            for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isfinite(c.c[k]) && c.c[k] >= 0) << kind << " " << alpha << " " << cos_i;
+            for (int k = 0; k < 3; ++k)
+              EXPECT_TRUE(std::isfinite(c.c[k]) && c.c[k] >= 0) << kind << " " << alpha << " " << cos_i;
             EXPECT_TRUE(std::isfinite(c.ibar) && c.ibar >= 0);
             EXPECT_GE(c.d2, dmin * dmin);
             float wgt = slc::rr_weight(0.1f, c.d2, c.ibar, false);
-            if (slc::rr_accept(0.5f, 0.1f, c.d2, c.ibar)) { EXPECT_TRUE(std::isfinite(wgt)) << wgt; }
+            if (slc::rr_accept(0.5f, 0.1f, c.d2, c.ibar)) {
+              EXPECT_TRUE(std::isfinite(wgt)) << wgt;
+            }
           }
         }
 }
@@ -485,7 +506,7 @@ TEST(Xi, InUnitIntervalAndUniform) {
   double chi2 = 0, expect = N / 16.0;
   for (long b : bins) chi2 += (b - expect) * (b - expect) / expect;
   std::printf("  xi: mean %.5f chi2(15 dof) %.4f min %.3g max %.7f\n", sum / N, chi2, double(lo), double(hi));
-  EXPECT_LT(chi2, 60);  // p ~ 1e-7 for 15 degrees of freedom
+  EXPECT_LT(chi2, 60);     // p ~ 1e-7 for 15 degrees of freedom
   EXPECT_GT(hi, 0.9999f);  // the whole of (0, 1] is reached
   EXPECT_LT(lo, 1e-4f);
 }
@@ -526,7 +547,8 @@ TEST(RussianRoulette, UnbiasedOverXi) {
       // delta such that P(z) = 0.05 .. 0.5 at the point (beyond the deterministic range).
       double P = 0.05 + 0.45 * trial / 3;
       float delta = float(c0.ibar / (P * c0.d2));
-      slc::Contribution<float> c = slc::vpl_contribution(v, fvec3(dvec3(v.pos) + w), nz, nz, fvec3(0.7f), fvec3(0.04f), 0.5f, dmin);
+      slc::Contribution<float> c =
+          slc::vpl_contribution(v, fvec3(dvec3(v.pos) + w), nz, nz, fvec3(0.7f), fvec3(0.04f), 0.5f, dmin);
       ASSERT_GT(slc::max3(c.c), 0.f);
       ASSERT_LT(c.ibar / (delta * c.d2), 1.f);  // not always accepted: the roulette matters
       dvec3 sum(0);
@@ -611,7 +633,8 @@ TEST(ScaleInvariance, BoundsAndContributionScale) {
         EXPECT_NEAR(cs.d2 / (s * s) / c.d2, 1, 1e-12);
         EXPECT_NEAR(cs.ibar, c.ibar, 1e-9 * c.ibar);
         EXPECT_EQ(slc::rr_accept(double(xi), double(delta), c.d2, c.ibar),
-                  slc::rr_accept(double(xi), double(delta) / (s * s), cs.d2, cs.ibar) ) << "borderline?";
+                  slc::rr_accept(double(xi), double(delta) / (s * s), cs.d2, cs.ibar))
+            << "borderline?";
         for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(cs.c[ch] * s * s, c.c[ch], 1e-9 * c.c[ch]);
         // Float: away from the horizons, where I ~ cos_o turns 1e-7 of rounding into any ratio.
         dvec3 wdir = glm::normalize(p - dvec3(v.pos));

@@ -38,7 +38,6 @@ struct Rng {
   }
 };
 
-
 glm::vec3 volume_point(const gpu::VplBounds& b, glm::vec3 u) {
   if (b.axis.w == 0) return glm::vec3(b.sphere) + b.sphere.w * u;
   glm::vec3 axis(b.axis), t1, t2;
@@ -85,7 +84,7 @@ void check_assignment(const std::string& conservative) {
     int kind = i % 6;
     glm::vec3 c = target + glm::vec3(rng.range(-2.5f, 2.5f), rng.range(-2, 2), rng.range(-3, 3));
     float r = rng.log_range(0.03f, 2.5f);
-    if (kind == 4) c = eye + rng.range(-0.5f, 0.5f) * rng.unit(), r = rng.range(0.6f, 3);          // around the camera
+    if (kind == 4) c = eye + rng.range(-0.5f, 0.5f) * rng.unit(), r = rng.range(0.6f, 3);  // around the camera
     if (kind == 5) c = eye - forward * rng.range(0.5f, 4) + 0.5f * rng.unit(), r = rng.range(0.1f, 2);  // behind it
     if (i == 11) c = eye + forward * 0.12f, r = 0.05f;  // cut by the near plane
     if (kind == 1 || kind == 2 || kind == 3) {
@@ -157,8 +156,8 @@ void check_assignment(const std::string& conservative) {
   auto require = [&](size_t j, size_t c, glm::vec3 p) {
     ++required;
     if (!has[j][c] && ++missing <= 10)
-      ADD_FAILURE() << "VPL " << j << " (kind " << j % 6 << ") missing from cluster " << c << " at point ("
-                    << p.x << ", " << p.y << ", " << p.z << ")";
+      ADD_FAILURE() << "VPL " << j << " (kind " << j % 6 << ") missing from cluster " << c << " at point (" << p.x
+                    << ", " << p.y << ", " << p.z << ")";
   };
   const int s = 5;
   for (size_t j = 0; j + 1 < bounds.size(); ++j) {
@@ -175,7 +174,10 @@ void check_assignment(const std::string& conservative) {
             float z = slice_depth(k + (a / (s * s) + 0.5f) / s);
             glm::vec3 view((2 * x / width - 1) * f.proj.x * z, -(2 * y / height - 1) * f.proj.y * z, -z);
             glm::vec3 p(to_world * glm::vec4(view, 1));
-            if (inside_bounds(bounds[j], p)) { require(j, c, p); break; }
+            if (inside_bounds(bounds[j], p)) {
+              require(j, c, p);
+              break;
+            }
           }
         }
     // Volume samples, located by their projection.
@@ -188,7 +190,8 @@ void check_assignment(const std::string& conservative) {
       if (!(z > near * 1.001f) || z > far) continue;
       float x = (view.x / (z * f.proj.x) + 1) * 0.5f * width, y = (-view.y / (z * f.proj.y) + 1) * 0.5f * height;
       if (!(x >= 0 && x < width && y >= 0 && y < height)) continue;
-      uint32_t k = std::min(uint32_t(std::floor(std::log(z / near) / std::log(far / near) * grid.slices)), grid.slices - 1);
+      uint32_t k =
+          std::min(uint32_t(std::floor(std::log(z / near) / std::log(far / near) * grid.slices)), grid.slices - 1);
       require(j, grid.index(subset, uint32_t(x / side), uint32_t(y / side), k), p);
     }
   }
@@ -198,7 +201,8 @@ void check_assignment(const std::string& conservative) {
               (unsigned long long)report["list_entries"]);
 
   destroy_timer(d, timer);
-  for (Buffer* b : {&frame, &samples, &materials, &vpls, &bounds_buf, &count_buf, &shading, &stats}) destroy_buffer(d, *b);
+  for (Buffer* b : {&frame, &samples, &materials, &vpls, &bounds_buf, &count_buf, &shading, &stats})
+    destroy_buffer(d, *b);
 }
 
 TEST(Clustered, AssignmentIsConservativeEmulated) { check_assignment("emulated"); }
@@ -238,13 +242,13 @@ TEST_P(ClusteredImage, EqualsUnculled) {
   EXPECT_LT(err, 1e-5);
   ASSERT_EQ(clustered.counts.all.size(), unculled.counts.all.size());
   size_t differ = 0;
-  for (size_t i = 2; i < clustered.counts.all.size(); i += 4) differ += clustered.counts.all[i] != unculled.counts.all[i];
+  for (size_t i = 2; i < clustered.counts.all.size(); i += 4)
+    differ += clustered.counts.all[i] != unculled.counts.all[i];
   EXPECT_EQ(differ, 0u) << "pixels whose accepted count differs from unculled";
   EXPECT_LT(clustered.stats.all.vpls_per_pixel, unculled.stats.all.vpls_per_pixel);
   std::printf("[ %s N=%d %s ] rel rmse %.3g, VPLs/pixel %.1f (unculled %.1f), %s\n", c.scene.c_str(), c.interleave,
               c.sphere_bounds ? "sphere" : "ellipsoid", err, clustered.stats.all.vpls_per_pixel,
-              unculled.stats.all.vpls_per_pixel,
-              clustered.report.dump().c_str());
+              unculled.stats.all.vpls_per_pixel, clustered.report.dump().c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ClusteredImage,
@@ -254,7 +258,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ClusteredImage,
                          [](const testing::TestParamInfo<Case>& i) {
                            std::string name = i.param.scene + "_n" + std::to_string(i.param.interleave) +
                                               (i.param.sphere_bounds ? "_sphere" : "_ellipsoid");
-                           for (char& ch : name) if (ch == '-') ch = '_';
+                           for (char& ch : name)
+                             if (ch == '-') ch = '_';
                            return name;
                          });
 
@@ -340,4 +345,4 @@ TEST(Clustered, MemoryIsBoundedAtFullHd) {
   EXPECT_LE(p->memory_bytes(), 16u << 20);
 }
 
-} // namespace
+}  // namespace

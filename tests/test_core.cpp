@@ -120,8 +120,9 @@ TEST(Core, StochasticMeanConvergesToReference) {
     std::printf("[core] stochastic K %4.0f: rmse %.4g, mean rel bias %+.4f%%\n", c.k[i], c.rmse[i], 100 * c.bias[i]);
   double slope = log_log_slope(c.k, c.rmse);
   double sigma = c.frame_bias_std / std::sqrt(c.k.back());
-  std::printf("[core] stochastic log-log slope of rmse over K: %.3f; one frame's bias std %.2f%%, so %.3f%% at K = %.0f\n",
-              slope, 100 * c.frame_bias_std, 100 * sigma, c.k.back());
+  std::printf(
+      "[core] stochastic log-log slope of rmse over K: %.3f; one frame's bias std %.2f%%, so %.3f%% at K = %.0f\n",
+      slope, 100 * c.frame_bias_std, 100 * sigma, c.k.back());
   EXPECT_GT(slope, -0.65);
   EXPECT_LT(slope, -0.35);
   EXPECT_LT(c.rmse.back(), 0.125 * c.rmse.front());  // ~1/16 expected at K = 256
@@ -230,7 +231,8 @@ TEST(Core, DifferentSeedsDifferentImages) {
     ++covered;
     differ += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
   }
-  std::printf("[core] seeds 1 and 2: %zu of %zu xi equal, %zu of %zu pixels differ\n", same_xi, ba.size(), differ, covered);
+  std::printf("[core] seeds 1 and 2: %zu of %zu xi equal, %zu of %zu pixels differ\n", same_xi, ba.size(), differ,
+              covered);
   EXPECT_GT(differ, covered / 2);
 }
 
@@ -273,7 +275,8 @@ void expect_bounds_match(const std::string& scene_name, bool fixed_range, bool s
       }
   }
   std::printf("[core] %s%s%s: %zu VPLs (%zu spheroids), max rel diff of GPU bounds vs C++ %.3g\n", scene_name.c_str(),
-              fixed_range ? ", fixed range" : "", sphere_bounds ? ", sphere bounds" : "", vpls.size(), spheroids, worst);
+              fixed_range ? ", fixed range" : "", sphere_bounds ? ", sphere bounds" : "", vpls.size(), spheroids,
+              worst);
 }
 
 TEST(Core, GpuBoundsEqualCpp) {
@@ -283,4 +286,4 @@ TEST(Core, GpuBoundsEqualCpp) {
   expect_bounds_match("glossy-ring", false, true);
 }
 
-} // namespace
+}  // namespace

@@ -49,8 +49,8 @@ TEST(Tracks, LinearAndSmoothAtKeysBetweenAndOutside) {
 
 TEST(Tracks, DirectionsStayUnitAndTurnAtConstantRate) {
   for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
-    Track t = track(Track::Target::light_direction, i, {0, 1, 2},
-                    {{1, 0, 0}, {0, 1, 0}, glm::normalize(glm::vec3(0, 1, 1))});
+    Track t =
+        track(Track::Target::light_direction, i, {0, 1, 2}, {{1, 0, 0}, {0, 1, 0}, glm::normalize(glm::vec3(0, 1, 1))});
     for (int k = 0; k <= 200; ++k) {
       float time = 2.0f * k / 200;
       glm::vec3 d = track_value(t, time);
@@ -158,8 +158,9 @@ TEST_P(AnimatedScene, EveryFrameEqualsAFreshRenderOfItsInstant) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Dynamic, AnimatedScene, ::testing::Values("cornell-box-swing", "glossy-ring-turning"),
-                         [](const auto& info) { return info.param == "cornell-box-swing" ? std::string("Swing")
-                                                                                           : std::string("Turning"); });
+                         [](const auto& info) {
+                           return info.param == "cornell-box-swing" ? std::string("Swing") : std::string("Turning");
+                         });
 
 static nlohmann::json run_one(RunOptions o) {
   std::vector<nlohmann::json> runs = run_all(device(), o);
@@ -241,8 +242,10 @@ TEST(Dynamic, TemporalMetricsOfAStaticScene) {
     EXPECT_FALSE(std::count(r["passes"].begin(), r["passes"].end(), "upload")) << "no upload for a static scene";
     bool exact = r["backend"] == "reference";
     for (int k = 1; k < 8; ++k) {
-      if (exact) EXPECT_EQ(flicker[k].get<double>(), 0) << k;
-      else EXPECT_GT(flicker[k].get<double>(), 1e-3) << k;
+      if (exact)
+        EXPECT_EQ(flicker[k].get<double>(), 0) << k;
+      else
+        EXPECT_GT(flicker[k].get<double>(), 1e-3) << k;
     }
     if (exact) {
       EXPECT_LT(rmse[7].get<double>(), 1e-6);

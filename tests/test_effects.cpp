@@ -98,7 +98,8 @@ TEST(Effects, ForcingAddsAndRemovesPasses) {
 
   r = run_record("glossy-ring", "diffuse");
   EXPECT_EQ(r["parameters"]["effects"], json({"diffuse"}));
-  EXPECT_EQ(r["pipelines"], json({"raster", "vpl_generate:diffuse", "vpl_compact", "vpl_bounds:sphere", "interleave", "resolve"}));
+  EXPECT_EQ(r["pipelines"],
+            json({"raster", "vpl_generate:diffuse", "vpl_compact", "vpl_bounds:sphere", "interleave", "resolve"}));
   EXPECT_FALSE(has(r["passes"], "direct"));
   EXPECT_FALSE(r["times_ms"].contains("direct"));
   EXPECT_EQ(r["vpls"]["glossy"], 0);
@@ -116,7 +117,7 @@ TEST(Effects, ForcingAddsAndRemovesPasses) {
   // Indirect only: no direct-light pipeline; a scene's declared effects yield to --effects.
   r = run_record("roughness-plane", "glossy");
   EXPECT_EQ(r["pipelines"], json({"raster", "vpl_generate:glossy", "vpl_compact", "vpl_bounds:sphere+spheroid",
-                                   "interleave", "resolve"}));
+                                  "interleave", "resolve"}));
   EXPECT_THROW(run_record("cornell-box", "direct,shiny"), Error);
 }
 
@@ -175,11 +176,11 @@ struct Wall {
 
 // The room of cornell-empty.json, written out here independently of the loader.
 std::vector<Wall> room() {
-  return {{{-1, -1, -1}, {2, 0, 0}, {0, 0, 2}, {0, 1, 0}, "white"},   // floor
-          {{-1, 1, -1}, {2, 0, 0}, {0, 0, 2}, {0, -1, 0}, "white"},   // ceiling
-          {{-1, -1, -1}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}, "white"},   // back
-          {{1, -1, -1}, {0, 2, 0}, {0, 0, 2}, {-1, 0, 0}, "green"},   // x = +1
-          {{-1, -1, -1}, {0, 2, 0}, {0, 0, 2}, {1, 0, 0}, "red"}};    // x = -1
+  return {{{-1, -1, -1}, {2, 0, 0}, {0, 0, 2}, {0, 1, 0}, "white"},  // floor
+          {{-1, 1, -1}, {2, 0, 0}, {0, 0, 2}, {0, -1, 0}, "white"},  // ceiling
+          {{-1, -1, -1}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}, "white"},  // back
+          {{1, -1, -1}, {0, 2, 0}, {0, 0, 2}, {-1, 0, 0}, "green"},  // x = +1
+          {{-1, -1, -1}, {0, 2, 0}, {0, 0, 2}, {1, 0, 0}, "red"}};   // x = -1
 }
 
 glm::dvec3 albedo(const Scene& scene, const std::string& name) {
@@ -242,8 +243,8 @@ Frontend front_only(const Scene& scene, const FrameSettings& s) {
 
 // Pixels of a 256 x 256 image on every wall, at least MARGIN from the room's edges.
 std::vector<Probe> probes(const std::vector<gpu::GSample>& samples, int width, double margin) {
-  const int pixels[][2] = {{128, 128}, {128, 75}, {170, 110}, {128, 232}, {70, 225},
-                           {14, 128},  {238, 140}, {128, 22}, {190, 20}};
+  const int pixels[][2] = {{128, 128}, {128, 75},  {170, 110}, {128, 232}, {70, 225},
+                           {14, 128},  {238, 140}, {128, 22},  {190, 20}};
   std::vector<Probe> out;
   for (auto& xy : pixels) {
     const gpu::GSample& g = samples[size_t(xy[1]) * width + xy[0]];
@@ -278,14 +279,16 @@ TEST(Radiometry, VplSumMatchesQuadratureOfOneBounce) {
     glm::dvec3 sum(0);
     for (auto& v : vpls)
       sum += vpl_contribution(unpack_vpl<double>(v), p.p, p.n, glm::normalize(eye - p.p), glm::dvec3(m.diffuse),
-                              glm::dvec3(m.f0), std::max(double(m.alpha), SLC_ALPHA_MIN), double(s.dmin)).c;
+                              glm::dvec3(m.f0), std::max(double(m.alpha), SLC_ALPHA_MIN), double(s.dmin))
+                 .c;
     glm::dvec3 q = quadrature(scene, p.p, p.n, glm::dvec3(m.diffuse), s.dmin, 500);
     if (getenv("SLC_VERBOSE"))
-      fmt::print("probe ({}, {}) at ({:.3f}, {:.3f}, {:.3f}): VPL sum / quadrature {:.5f} {:.5f} {:.5f}\n", p.x, p.y, p.p.x,
-                 p.p.y, p.p.z, sum.x / q.x, sum.y / q.y, sum.z / q.z);
+      fmt::print("probe ({}, {}) at ({:.3f}, {:.3f}, {:.3f}): VPL sum / quadrature {:.5f} {:.5f} {:.5f}\n", p.x, p.y,
+                 p.p.x, p.p.y, p.p.z, sum.x / q.x, sum.y / q.y, sum.z / q.z);
     for (int c = 0; c < 3; ++c)
-      EXPECT_NEAR(sum[c] / q[c], 1, 0.02) << fmt::format("pixel ({}, {}) at ({:.3f}, {:.3f}, {:.3f}) channel {}: VPL sum {:.6g}, quadrature {:.6g}",
-                                                         p.x, p.y, p.p.x, p.p.y, p.p.z, c, sum[c], q[c]);
+      EXPECT_NEAR(sum[c] / q[c], 1, 0.02)
+          << fmt::format("pixel ({}, {}) at ({:.3f}, {:.3f}, {:.3f}) channel {}: VPL sum {:.6g}, quadrature {:.6g}",
+                         p.x, p.y, p.p.x, p.p.y, p.p.z, c, sum[c], q[c]);
   }
 }
 
@@ -303,7 +306,9 @@ TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   int checked = 0;
   for (int y = 1; y < s.height - 1; ++y)
     for (int x = 1; x < s.width - 1; ++x) {
-      auto at = [&](int xx, int yy) { return glm::dvec3(glm::make_vec3(&r.indirect[4 * (size_t(yy) * s.width + xx)])); };
+      auto at = [&](int xx, int yy) {
+        return glm::dvec3(glm::make_vec3(&r.indirect[4 * (size_t(yy) * s.width + xx)]));
+      };
       const gpu::GSample& g = samples[size_t(y) * s.width + x];
       if (!(g.pos_depth.w > 0) || g.normal_mat.z < 0.5) continue;  // the back wall
       if (std::abs(g.pos_depth.x) > 0.6 || std::abs(g.pos_depth.y) > 0.6) continue;
@@ -321,7 +326,8 @@ TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   const Material& white = scene.materials[size_t(samples[i].normal_mat.w)];
   glm::dvec3 q = quadrature(scene, p, n, glm::dvec3(white.diffuse), s.dmin, 300);
   glm::dvec3 gpu = glm::make_vec3(&r.indirect[4 * i]);
-  if (getenv("SLC_VERBOSE")) fmt::print("GPU reference / quadrature {:.5f} {:.5f} {:.5f}\n", gpu.x / q.x, gpu.y / q.y, gpu.z / q.z);
+  if (getenv("SLC_VERBOSE"))
+    fmt::print("GPU reference / quadrature {:.5f} {:.5f} {:.5f}\n", gpu.x / q.x, gpu.y / q.y, gpu.z / q.z);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(gpu[c] / q[c], 1, 0.05) << "channel " << c;
 }
 
@@ -357,11 +363,12 @@ TEST_P(AssetScene, RendersFiniteWithEveryBackend) {
     EXPECT_GT(r.vpls.glossy, 0u);
     EXPECT_GT(r.vpls.diffuse, 0u);
     double lit = 0;
-    for (size_t i = 0; i < r.final_image.size(); i += 4) lit += r.final_image[i] + r.final_image[i + 1] + r.final_image[i + 2];
+    for (size_t i = 0; i < r.final_image.size(); i += 4)
+      lit += r.final_image[i] + r.final_image[i + 1] + r.final_image[i + 2];
     EXPECT_GT(lit, 0);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Assets, AssetScene, ::testing::Values("sponza", "bunny"));
 
-} // namespace
+}  // namespace

@@ -54,7 +54,8 @@ TEST(Frontend, VplFluxSumsToTheSpotFlux) {
   double beam = glm::radians(double(l.beam_deg)), cutoff = glm::radians(double(l.cutoff_deg));
   for (int c = 0; c < 3; ++c) {
     double expected = analytic_flux(l.intensity[c], beam, cutoff);
-    EXPECT_NEAR(sum[c] / expected, 1.0, 0.005) << "channel " << c << ": VPLs " << sum[c] << " W, analytic " << expected << " W";
+    EXPECT_NEAR(sum[c] / expected, 1.0, 0.005)
+        << "channel " << c << ": VPLs " << sum[c] << " W, analytic " << expected << " W";
   }
 }
 
@@ -78,7 +79,8 @@ TEST(Frontend, ReferenceMatchesCpuOracle) {
     glm::dvec3 sum(0);
     for (auto& v : vpls)
       sum += vpl_contribution(unpack_vpl<double>(v), p, n, glm::normalize(eye - p), glm::dvec3(m.diffuse),
-                              glm::dvec3(m.f0), std::max(double(m.alpha), SLC_ALPHA_MIN), double(s.dmin)).c;
+                              glm::dvec3(m.f0), std::max(double(m.alpha), SLC_ALPHA_MIN), double(s.dmin))
+                 .c;
     glm::dvec3 gpu(glm::vec3(shading[i]));
     num += glm::dot(gpu - sum, gpu - sum), den += glm::dot(sum, sum);
   }
@@ -96,8 +98,9 @@ class BadInput : public ::testing::TestWithParam<CliCase> {};
 
 TEST_P(BadInput, FailsCleanly) {
   namespace fs = std::filesystem;
-  fs::path dir = fs::temp_directory_path() / ("slc_bad_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                              "_" + std::to_string(getpid()));
+  fs::path dir =
+      fs::temp_directory_path() /
+      ("slc_bad_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string out = (dir / "r.json").string(), images = (dir / "img").string(), log = (dir / "log.txt").string();
@@ -116,7 +119,8 @@ TEST_P(BadInput, FailsCleanly) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cli, BadInput,
-    ::testing::Values(CliCase{"--resolution 0x36", "--resolution: 0x36"}, CliCase{"--resolution 64", "--resolution: 64"},
+    ::testing::Values(CliCase{"--resolution 0x36", "--resolution: 0x36"},
+                      CliCase{"--resolution 64", "--resolution: 64"},
                       CliCase{"--backend nope --resolution 16x16 --rsm 4", "--backend: nope"},
                       CliCase{"--device 99 --resolution 16x16 --rsm 4", "--device: 99"},
                       CliCase{"--device nosuchgpu --resolution 16x16 --rsm 4", "--device: nosuchgpu"},
@@ -160,7 +164,8 @@ TEST_P(BadValueBeforeDevice, IsReportedBeforeAnyDeviceWork) {
     cmd = fmt::format("\"{}\" run {} --device nosuchgpu --out {} > {} 2>&1", SLC_BIN, GetParam().args, out, log);
   } else {
     std::ofstream((dir / "plan.json").string()) << GetParam().plan;
-    cmd = fmt::format("\"{}\" sweep {} --device nosuchgpu --out {} > {} 2>&1", SLC_BIN, (dir / "plan.json").string(), out, log);
+    cmd = fmt::format("\"{}\" sweep {} --device nosuchgpu --out {} > {} 2>&1", SLC_BIN, (dir / "plan.json").string(),
+                      out, log);
   }
   int status = std::system(cmd.c_str());
   std::ifstream file(log);
@@ -182,8 +187,7 @@ INSTANTIATE_TEST_SUITE_P(
         EarlyCase{"--backend tiled --tile 200", "", "--tile: 200"},
         EarlyCase{"--backend all --cluster-tile 5000", "", "--cluster-tile: 5000"},
         EarlyCase{"--backend clustered --conservative maybe", "", "--conservative: maybe"},
-        EarlyCase{"--seeds 0", "", "--seeds: 0"},
-        EarlyCase{"--frames 0", "", "--frames: 0"},
+        EarlyCase{"--seeds 0", "", "--seeds: 0"}, EarlyCase{"--frames 0", "", "--frames: 0"},
         EarlyCase{"--scene cornell-box --scene " SLC_SOURCE_DIR "/tests/data/scenes/nan.json", "", "nan.json"},
         EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "error_bounds": [0.01, -1]})", "-1"},
         EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "tile": 1000})", "plan.json: tile: 1000"},

@@ -40,7 +40,8 @@ static_assert(sizeof(MirrorIn) == 14 * 16 && sizeof(MirrorOut) == 20 * 16);
 
 // The C++ twin of math_mirror.comp's main(), line for line, in T (float: the mirror; double:
 // the conditioning estimate below).
-template <class T> MirrorOut evaluate(const MirrorIn& m) {
+template <class T>
+MirrorOut evaluate(const MirrorIn& m) {
   using V = slc::vec3t<T>;
   slc::VplT<T> v = slc::unpack_vpl<T>(m.vpl);
   T alpha = m.vpl.normal.w, cos_i = m.vpl.wi.w, xi = m.more.x, delta = m.kd.w, dmin = m.p.w;
@@ -50,24 +51,30 @@ template <class T> MirrorOut evaluate(const MirrorIn& m) {
   auto out = [](V a, T w) { return vec4(glm::vec3(a), float(w)); };
   MirrorOut r{};
   r.o[0] = vec4(slc::vpl_xi(m.ids.x, m.ids.y), float(slc::ggx_d(T(m.scalars.x), alpha)),
-                float(slc::ggx_g1_over_cos(cos_i, alpha)), float(slc::ggx_f_cos(cos_i, T(m.scalars.y), T(m.scalars.x), alpha)));
-  r.o[1] = out(slc::fresnel_schlick(V(vec3(m.vpl.f0)), T(m.scalars.z)), slc::spot_falloff(T(m.scalars.w), T(m.more.z), T(m.more.w)));
+                float(slc::ggx_g1_over_cos(cos_i, alpha)),
+                float(slc::ggx_f_cos(cos_i, T(m.scalars.y), T(m.scalars.x), alpha)));
+  r.o[1] = out(slc::fresnel_schlick(V(vec3(m.vpl.f0)), T(m.scalars.z)),
+               slc::spot_falloff(T(m.scalars.w), T(m.more.z), T(m.more.w)));
   V dv = p - v.pos;
   V w = glm::dot(dv, dv) > T(0) ? glm::normalize(dv) : v.normal;
   T flux_bar = m.more.y;
   r.o[2] = out(slc::vpl_intensity(v, w), slc::diffuse_range(flux_bar, delta, xi));
-  r.o[3] = out(slc::surface_f_cos(n, -w, wv, kd, f0, T(m.n.w)), slc::ggx_range(flux_bar, cos_i, std::max(alpha, amin), delta, xi));
+  r.o[3] = out(slc::surface_f_cos(n, -w, wv, kd, f0, T(m.n.w)),
+               slc::ggx_range(flux_bar, cos_i, std::max(alpha, amin), delta, xi));
   slc::Contribution<T> c = slc::vpl_contribution(v, p, n, wv, kd, f0, T(m.n.w), dmin);
   r.o[4] = out(c.c, c.d2);
   bool ok, ok_fixed;
   r.o[5] = out(slc::rr_estimate(c, xi, delta, false, ok), c.ibar);
-  r.o[6] = out(slc::rr_estimate(c, T(1), delta, true, ok_fixed), ok ? slc::rr_weight(delta, c.d2, c.ibar, false) : T(0));
+  r.o[6] =
+      out(slc::rr_estimate(c, T(1), delta, true, ok_fixed), ok ? slc::rr_weight(delta, c.d2, c.ibar, false) : T(0));
   gpu::VplBounds b = slc::vpl_bounds(v, xi, delta, extent, (flags & 2u) != 0);
-  r.o[7] = vec4(float(slc::rr_accept(xi, delta, c.d2, c.ibar)), float(ok_fixed), float(slc::inside_bounds(b, vec3(m.p))),
-                float(ok_fixed ? slc::rr_weight(delta, c.d2, c.ibar, true) : T(0)));
+  r.o[7] =
+      vec4(float(slc::rr_accept(xi, delta, c.d2, c.ibar)), float(ok_fixed), float(slc::inside_bounds(b, vec3(m.p))),
+           float(ok_fixed ? slc::rr_weight(delta, c.d2, c.ibar, true) : T(0)));
   T range = slc::diffuse_range(flux_bar, delta, xi);
   slc::Spheroid<T> s = slc::ggx_spheroid(T(r.o[3].w), std::max(alpha, amin));
-  r.o[8] = vec4(float(slc::diffuse_sphere_offset(range)), float(slc::diffuse_sphere_radius(range)), float(s.a), float(s.b));
+  r.o[8] =
+      vec4(float(slc::diffuse_sphere_offset(range)), float(slc::diffuse_sphere_radius(range)), float(s.a), float(s.b));
   r.o[9] = vec4(float(s.e), float(slc::inside_bounds(b, vec3(m.probe))), float(ok), 0);
   r.bounds = b;
   return r;
@@ -115,7 +122,10 @@ struct Rng {
     double z = 2 * u() - 1, phi = 2 * slc::kPi * u(), r = std::sqrt(std::max(0.0, 1 - z * z));
     return {r * std::cos(phi), r * std::sin(phi), z};
   }
-  template <class T> T pick(std::initializer_list<T> l) { return l.begin()[next() % l.size()]; }
+  template <class T>
+  T pick(std::initializer_list<T> l) {
+    return l.begin()[next() % l.size()];
+  }
 };
 
 // Unit vector at cosine C from unit Z.
@@ -150,7 +160,8 @@ std::vector<MirrorIn> make_inputs() {
                 if (flux == kZero) rgb = glm::vec3(0);
                 if (flux == kNaNFlux) rgb[channel] = kNaN;
                 if (flux == kInfFlux) rgb[channel] = kInf;
-                glm::vec3 f0 = kind == SLC_KIND_GLOSSY ? glm::vec3(float(r.u()), float(r.u()), float(r.u())) : glm::vec3(0);
+                glm::vec3 f0 =
+                    kind == SLC_KIND_GLOSSY ? glm::vec3(float(r.u()), float(r.u()), float(r.u())) : glm::vec3(0);
                 m.vpl.pos = vec4(glm::vec3(q), float(kind));
                 m.vpl.normal = vec4(glm::vec3(nq), alpha);
                 m.vpl.wi = vec4(glm::vec3(wi), cos_i);
@@ -175,7 +186,8 @@ std::vector<MirrorIn> make_inputs() {
                   nz = glm::normalize(t - 1e-6 * u);
                 }
                 if (rec == kBehind) nz = r.unit();  // either side
-                glm::dvec3 wv = r.u() < 0.2 ? glm::normalize(glm::cross(nz, r.unit()) + 1e-6 * nz) : around(nz, r.u(), r);
+                glm::dvec3 wv =
+                    r.u() < 0.2 ? glm::normalize(glm::cross(nz, r.unit()) + 1e-6 * nz) : around(nz, r.u(), r);
                 m.p = vec4(glm::vec3(p), float(0.01 * s));
                 m.n = vec4(glm::vec3(nz), r.pick({1e-4f, 1e-3f, 0.1f, 1.f}));
                 m.wv = vec4(glm::vec3(wv), extent);
@@ -255,12 +267,12 @@ std::array<vec4, 10> conditioning(const MirrorIn& m, Rng& r) {
 
 struct Stat {
   std::string name;
-  double max_rel = 0;       // max |glsl - c++| / max(|glsl|, |c++|, floor)
-  double max_rel_well = 0;  // the same over well-conditioned values (allowance under 1e-5)
+  double max_rel = 0;                               // max |glsl - c++| / max(|glsl|, |c++|, floor)
+  double max_rel_well = 0;                          // the same over well-conditioned values (allowance under 1e-5)
   size_t worst = 0, compared = 0, conditioned = 0;  // conditioned: rel > 1e-5, within the allowance
 };
 
-} // namespace
+}  // namespace
 
 TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
   std::vector<MirrorIn> in = make_inputs();
@@ -298,14 +310,17 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
   };
   auto compare = [&](size_t i, const std::string& name, float g, float c, double floor, double allowance) {
     ++values;
-    if (!std::isfinite(g) || !std::isfinite(c)) return fail(i, name + " not finite: glsl " + std::to_string(g) + ", c++ " + std::to_string(c));
+    if (!std::isfinite(g) || !std::isfinite(c))
+      return fail(i, name + " not finite: glsl " + std::to_string(g) + ", c++ " + std::to_string(c));
     double scale = std::max({std::abs(double(g)), std::abs(double(c)), floor});
     double rel = std::abs(double(g) - double(c)) / scale;
     Stat& s = stat(name);
     ++s.compared;
     if (rel > s.max_rel) s.max_rel = rel, s.worst = i;
-    if (2 * allowance <= kTol * scale) s.max_rel_well = std::max(s.max_rel_well, rel);
-    else if (rel > kTol) ++s.conditioned;
+    if (2 * allowance <= kTol * scale)
+      s.max_rel_well = std::max(s.max_rel_well, rel);
+    else if (rel > kTol)
+      ++s.conditioned;
     if (std::abs(double(g) - double(c)) > kTol * scale + 2 * allowance)
       fail(i, name + ": glsl " + std::to_string(g) + " c++ " + std::to_string(c) + " rel " + std::to_string(rel) +
                   " allowance " + std::to_string(2 * allowance / scale));
@@ -327,7 +342,10 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
     for (auto [xi, slot, name] : {std::tuple{double(m.more.x), 0, "rr_accept"}, std::tuple{1.0, 1, "fixed_accept"}}) {
       bool differs = g.o[7][slot] != c.o[7][slot] || (slot == 0 && g.o[9].z != c.o[9].z);
       if (!differs) continue;
-      if (std::abs(xi * delta * d2 - ibar) <= margin) { ++decision_skips, skip[slot] = true; continue; }
+      if (std::abs(xi * delta * d2 - ibar) <= margin) {
+        ++decision_skips, skip[slot] = true;
+        continue;
+      }
       fail(i, std::string(name) + " differs");
     }
     if (g.o[9].z != g.o[7].x || c.o[9].z != c.o[7].x) fail(i, "rr_estimate's accepted flag differs from rr_accept");
@@ -339,8 +357,12 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
       for (int l = 0; l < 4; ++l) {
         if (k == 7 && l < 3) continue;  // decisions: above and below
         if (k == 9 && l > 0) continue;
-        if ((k == 5 && l < 3) || (k == 6 && l == 3)) { if (skip[0]) continue; }
-        if ((k == 6 && l < 3) || (k == 7 && l == 3)) { if (skip[1]) continue; }
+        if ((k == 5 && l < 3) || (k == 6 && l == 3)) {
+          if (skip[0]) continue;
+        }
+        if ((k == 6 && l < 3) || (k == 7 && l == 3)) {
+          if (skip[1]) continue;
+        }
         double floor = 1e-30;
         if (rgb && l < 3) floor = std::max(1e-30, 1e-6 * vmax);
         if ((k == 1 && l == 3) || (k == 9 && l == 0)) floor = 1e-6;  // spot falloff, eccentricity: in [0, 1]
@@ -370,7 +392,10 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
       if (gi == ci) continue;
       double semi = cb.axis.w > 0 ? cb.shape.y : cb.sphere.w;
       double slack = 1e-4 + 8 * 1.2e-7 * (pos_mag + extent) / std::max(semi, 1e-30);
-      if (std::abs(level(cb, pt) - 1) <= slack) { ++inside_skips; continue; }
+      if (std::abs(level(cb, pt) - 1) <= slack) {
+        ++inside_skips;
+        continue;
+      }
       fail(i, "inside_bounds differs, level " + std::to_string(level(cb, pt)));
     }
   }
@@ -386,21 +411,26 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
       for (int k = 0; k < 14; ++k) std::printf("  in[%d] %.9g %.9g %.9g %.9g\n", k, a[k].x, a[k].y, a[k].z, a[k].w);
       for (int k = 0; k < 16; ++k) {
         vec4 x = (&gpu_out[i].o[0])[k], y = (&c.o[0])[k];
-        std::printf("  out[%2d] glsl %.9g %.9g %.9g %.9g\n          c++  %.9g %.9g %.9g %.9g\n", k, x.x, x.y, x.z, x.w, y.x, y.y, y.z, y.w);
+        std::printf("  out[%2d] glsl %.9g %.9g %.9g %.9g\n          c++  %.9g %.9g %.9g %.9g\n", k, x.x, x.y, x.z, x.w,
+                    y.x, y.y, y.z, y.w);
       }
     }
   }
 
   double worst = 0;
-  std::printf("[mirror] %zu inputs, %zu values compared; decisions within the margin: rr %zu, inside %zu\n",
-              in.size(), values, decision_skips, inside_skips);
+  std::printf("[mirror] %zu inputs, %zu values compared; decisions within the margin: rr %zu, inside %zu\n", in.size(),
+              values, decision_skips, inside_skips);
   double worst_well = 0;
   size_t conditioned = 0;
   for (const Stat& s : stats) {
-    std::printf("[mirror] %-24s max rel diff %.3g (input %zu), well-conditioned %.3g, %zu of %zu past 1e-5 within the allowance\n",
-                s.name.c_str(), s.max_rel, s.worst, s.max_rel_well, s.conditioned, s.compared);
+    std::printf(
+        "[mirror] %-24s max rel diff %.3g (input %zu), well-conditioned %.3g, %zu of %zu past 1e-5 within the "
+        "allowance\n",
+        s.name.c_str(), s.max_rel, s.worst, s.max_rel_well, s.conditioned, s.compared);
     worst = std::max(worst, s.max_rel), worst_well = std::max(worst_well, s.max_rel_well), conditioned += s.conditioned;
   }
-  std::printf("[mirror] max rel diff over all outputs: %.3g; well-conditioned: %.3g; %zu values past 1e-5 within the conditioning allowance\n",
-              worst, worst_well, conditioned);
+  std::printf(
+      "[mirror] max rel diff over all outputs: %.3g; well-conditioned: %.3g; %zu values past 1e-5 within the "
+      "conditioning allowance\n",
+      worst, worst_well, conditioned);
 }

@@ -21,12 +21,18 @@ using nlohmann::json;
 static json other_value(const Parameter& p) {
   const Rule& r = p.rule;
   switch (r.kind) {
-    case Rule::Integer: return json(int64_t(std::max(r.min, 0.0)) + 3);
-    case Rule::Number: return r.max <= 1 ? json(0.25) : json(std::max(r.min, 0.0) + 1.5);
-    case Rule::Text: return json(r.choices.back() == p.fallback ? r.choices.front() : r.choices.back());
-    case Rule::Flag: return json(!p.fallback.get<bool>());
-    case Rule::Resolution: return json("33x17");
-    case Rule::EffectList: return json::array({"glossy", "direct"});
+    case Rule::Integer:
+      return json(int64_t(std::max(r.min, 0.0)) + 3);
+    case Rule::Number:
+      return r.max <= 1 ? json(0.25) : json(std::max(r.min, 0.0) + 1.5);
+    case Rule::Text:
+      return json(r.choices.back() == p.fallback ? r.choices.front() : r.choices.back());
+    case Rule::Flag:
+      return json(!p.fallback.get<bool>());
+    case Rule::Resolution:
+      return json("33x17");
+    case Rule::EffectList:
+      return json::array({"glossy", "direct"});
   }
   return json();
 }
@@ -48,8 +54,10 @@ TEST(Parameters, RunOptionsDefaultsAreTheTablesDefaults) {
   RunOptions o;
   for (const Parameter& p : frontend_parameters()) EXPECT_EQ(value_of(o, p), p.fallback) << p.key;
   for (const Parameter& p : parameters())
-    if (p.fallback.is_null()) continue;
-    else EXPECT_NO_THROW(checked(p, p.fallback, p.key)) << p.key << ": the default must pass its own check";
+    if (p.fallback.is_null())
+      continue;
+    else
+      EXPECT_NO_THROW(checked(p, p.fallback, p.key)) << p.key << ": the default must pass its own check";
 }
 
 TEST(Parameters, EveryParameterReachesARunFromTheCommandLineAndThePlan) {
@@ -75,7 +83,9 @@ TEST(Parameters, ABadValueNamesTheFieldTheValueAndWhatIsAccepted) {
   for (const Parameter& p : parameters()) {
     const Rule& r = p.rule;
     json bad = r.kind == Rule::Integer      ? json(int64_t(r.min) - 1)
-               : r.kind == Rule::Number     ? json(r.max < HUGE_VAL ? r.max + 1 : r.min > -HUGE_VAL ? r.min - 1 : NAN)
+               : r.kind == Rule::Number     ? json(r.max < HUGE_VAL    ? r.max + 1
+                                                   : r.min > -HUGE_VAL ? r.min - 1
+                                                                       : NAN)
                : r.kind == Rule::Text       ? json("nope")
                : r.kind == Rule::Flag       ? json(1)
                : r.kind == Rule::Resolution ? json("0x16")

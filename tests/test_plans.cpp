@@ -74,11 +74,11 @@ TEST(Plans, EveryShippedPlanExpands) {
 // scripts/plans/README.md, "Cost model": seconds on a 2-core lavapipe machine (measured with
 // other builds running beside it, so an idle machine is faster).
 struct CostModel {
-  double run = 0.3;          // per run: front end, pipelines, backend, read-backs, results
-  double frame = 0.03;       // per render: G-buffer, RSM, VPLs, bounds, resolve at these sizes
-  double pixel_vpl = 2.5e-8; // per pixel and VPL slot the backend evaluates
-  std::map<std::string, double> evaluated{{"reference", 1}, {"unculled", 1}, {"tiled", 0.3},
-                                          {"splatting", 0.3}, {"clustered", 1}};
+  double run = 0.3;           // per run: front end, pipelines, backend, read-backs, results
+  double frame = 0.03;        // per render: G-buffer, RSM, VPLs, bounds, resolve at these sizes
+  double pixel_vpl = 2.5e-8;  // per pixel and VPL slot the backend evaluates
+  std::map<std::string, double> evaluated{
+      {"reference", 1}, {"unculled", 1}, {"tiled", 0.3}, {"splatting", 0.3}, {"clustered", 1}};
   std::map<std::string, double> vpl{{"splatting", 3e-5}, {"clustered", 1e-4}};  // per VPL slot (proxies)
   double reference_renders = 1;  // the frame alone: a reference has no stats frame
   double analyze_and_report = 30;
@@ -125,7 +125,7 @@ TEST(Plans, TheCostModelCountsEachReferenceOnce) {
   EXPECT_EQ(c.runs, 2u);
   EXPECT_EQ(c.references, 2u);
   double pv = 1e4 * 100 * m.pixel_vpl;  // cornell-box: diffuse VPLs only
-  double renders = 2;  // the timed frame and the stats frame
+  double renders = 2;                   // the timed frame and the stats frame
   double tiled = m.run + renders * (m.frame + pv / 4 * m.evaluated["tiled"]);
   double unculled = m.run + renders * (m.frame + pv / 4);
   double expected = tiled + unculled + m.reference_renders * (pv + pv / 4);

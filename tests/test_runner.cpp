@@ -199,7 +199,8 @@ TEST(Sweep, AFailedConfigurationIsRecordedAndTheSweepGoesOn) {
   // fails and the first must be given back (or the side is beyond the device's image limit).
   int side = int(std::sqrt(0.75 * double(device().info.device_local_bytes) / 16.0));
   std::ofstream(plan) << R"({"scenes": ["cornell-box"], "backends": ["unculled"],
-    "resolutions": ["32x24", ")" << side << "x" << side << R"(", "24x16"], "rsm": [8],
+    "resolutions": ["32x24", ")"
+                      << side << "x" << side << R"(", "24x16"], "rsm": [8],
     "frames": 1, "warmup": 0, "errors": false})";
   SweepOptions options{plan, (dir / "r.json").string(), "", ""};
   std::vector<uint64_t> heaps(std::begin(device().heap_used), std::end(device().heap_used));
@@ -241,7 +242,8 @@ TEST(ReferenceCache, KeyCoversEveryInputOfTheExactSum) {
       {"light cutoff", [](Scene& c, FrameSettings&, Effects&) { c.light.cutoff_deg -= 1; }},
       {"light beam", [](Scene& c, FrameSettings&, Effects&) { c.light.beam_deg -= 1; }},
       {"light position", [](Scene& c, FrameSettings&, Effects&) { c.light.position.x += 0.01f; }},
-      {"light direction", [](Scene& c, FrameSettings&, Effects&) {
+      {"light direction",
+       [](Scene& c, FrameSettings&, Effects&) {
          c.light.direction = glm::normalize(c.light.direction + glm::vec3(0.01f, 0, 0));
        }},
       {"camera fov", [](Scene& c, FrameSettings&, Effects&) { c.camera.fov_deg += 1; }},
@@ -255,7 +257,8 @@ TEST(ReferenceCache, KeyCoversEveryInputOfTheExactSum) {
       {"material alpha", [](Scene& c, FrameSettings&, Effects&) { material_with(c, false).alpha *= 0.5f; }},
       {"a vertex", [](Scene& c, FrameSettings&, Effects&) { c.vertices[7].pos.y += 1e-4f; }},
       {"a normal", [](Scene& c, FrameSettings&, Effects&) { c.vertices[7].normal.x += 1e-4f; }},
-      {"a triangle's material", [](Scene& c, FrameSettings&, Effects&) { c.vertices[0].material = 1 - c.vertices[0].material; }},
+      {"a triangle's material",
+       [](Scene& c, FrameSettings&, Effects&) { c.vertices[0].material = 1 - c.vertices[0].material; }},
       {"scene bounds", [](Scene& c, FrameSettings&, Effects&) { c.bounds_max.x += 1; }},
       {"resolution", [](Scene&, FrameSettings& f, Effects&) { f.width += 1; }},
       {"RSM", [](Scene&, FrameSettings& f, Effects&) { f.rsm += 1; }},

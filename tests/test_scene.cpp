@@ -25,8 +25,7 @@ std::string error_of(const std::string& path, const std::string& assets = "") {
   return "(no error)";
 }
 
-void expect_error(const std::string& path, const std::vector<std::string>& parts,
-                  const std::string& assets = "") {
+void expect_error(const std::string& path, const std::vector<std::string>& parts, const std::string& assets = "") {
   std::string message = error_of(path, assets);
   for (const std::string& part : parts)
     EXPECT_NE(message.find(part), std::string::npos) << "\"" << part << "\" not in: " << message;
@@ -38,8 +37,8 @@ std::string variant_of(const std::string& file, const std::string& pointer, cons
   std::ifstream in(file);
   json j = json::parse(in);
   j[json::json_pointer(pointer)] = value;
-  std::string path = testing::TempDir() + testing::UnitTest::GetInstance()->current_test_info()->name() +
-                     "-variant.json";
+  std::string path =
+      testing::TempDir() + testing::UnitTest::GetInstance()->current_test_info()->name() + "-variant.json";
   std::ofstream(path) << j.dump(1);
   return path;
 }
@@ -49,9 +48,7 @@ std::string variant(const std::string& pointer, const json& value) {
   return variant_of(kData + "valid.json", pointer, value);
 }
 
-glm::vec3 geometric_normal(const slc::Vertex* t) {
-  return glm::cross(t[1].pos - t[0].pos, t[2].pos - t[0].pos);
-}
+glm::vec3 geometric_normal(const slc::Vertex* t) { return glm::cross(t[1].pos - t[0].pos, t[2].pos - t[0].pos); }
 
 // Counter-clockwise seen from the front: the winding's normal is on the vertex normals' side.
 void expect_ccw(const slc::Scene& s) {
@@ -78,8 +75,7 @@ float hit(const slc::Scene& s, glm::vec3 o, glm::vec3 d) {
     glm::vec3 q = o - t[0].pos, r = glm::cross(q, e1);
     float u = glm::dot(q, p) / det, v = glm::dot(d, r) / det, dist = glm::dot(e2, r) / det;
     bool front = glm::dot(geometric_normal(t), d) < 0;
-    if (u >= 0 && v >= 0 && u + v <= 1 && dist > 0 && front && (best < 0 || dist < best))
-      best = dist;
+    if (u >= 0 && v >= 0 && u + v <= 1 && dist > 0 && front && (best < 0 || dist < best)) best = dist;
   }
   return best;
 }
@@ -131,8 +127,7 @@ TEST(Scene, SpotConeLandsOnGeometry) {
   for (const char* name : {"cornell-box", "cornell-empty", "glossy-ring", "roughness-plane"}) {
     slc::Scene s = slc::load_scene(name);
     glm::vec3 d = s.light.direction;
-    glm::vec3 t = glm::normalize(glm::cross(d, std::abs(d.x) < 0.9f ? glm::vec3(1, 0, 0)
-                                                                     : glm::vec3(0, 0, 1)));
+    glm::vec3 t = glm::normalize(glm::cross(d, std::abs(d.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1)));
     glm::vec3 b = glm::cross(d, t);
     float c = glm::radians(s.light.cutoff_deg);
     EXPECT_GT(hit(s, s.light.position, d), 0) << name;
@@ -149,15 +144,12 @@ TEST(Scene, SpotConeLandsOnGeometry) {
 
 TEST(Scene, SphereAndMirroredBoxFaceOutward) {
   json mirror = {{-1, 0, 0, 3}, {0, 2, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
-  slc::Scene s = slc::load_scene(
-      variant("/meshes/0", {{"type", "box"}, {"material", "grey"}, {"transform", mirror}}));
+  slc::Scene s = slc::load_scene(variant("/meshes/0", {{"type", "box"}, {"material", "grey"}, {"transform", mirror}}));
   ASSERT_EQ(s.vertices.size(), 3u * (12 + 8 * 2 * 3));  // box + sphere with 8 x 4 cells
   expect_ccw(s);
-  for (size_t i = 0; i < 36; ++i)
-    EXPECT_GT(glm::dot(s.vertices[i].normal, s.vertices[i].pos - glm::vec3(3, 0, 0)), 0);
+  for (size_t i = 0; i < 36; ++i) EXPECT_GT(glm::dot(s.vertices[i].normal, s.vertices[i].pos - glm::vec3(3, 0, 0)), 0);
   for (size_t i = 36; i < s.vertices.size(); ++i)
-    EXPECT_NEAR(glm::dot(s.vertices[i].normal, s.vertices[i].pos - glm::vec3(0, 0.5f, 0)), 0.25f,
-                1e-5);
+    EXPECT_NEAR(glm::dot(s.vertices[i].normal, s.vertices[i].pos - glm::vec3(0, 0.5f, 0)), 0.25f, 1e-5);
 }
 
 TEST(Scene, ObjFixtureLoads) {
@@ -171,10 +163,8 @@ TEST(Scene, ObjFixtureLoads) {
 
 // A mesh that is not next to the scene is looked up in the asset folder.
 TEST(Scene, MeshFromAssetFolder) {
-  std::string path =
-      variant("/meshes/0", {{"type", "mesh"}, {"material", "grey"}, {"file", "tiny.obj"}});
-  expect_error(path, {"variant.json", "meshes[0].file", "\"tiny.obj\"", "--assets DIR",
-                      "SLC_ASSETS"});
+  std::string path = variant("/meshes/0", {{"type", "mesh"}, {"material", "grey"}, {"file", "tiny.obj"}});
+  expect_error(path, {"variant.json", "meshes[0].file", "\"tiny.obj\"", "--assets DIR", "SLC_ASSETS"});
   EXPECT_EQ(slc::load_scene(path, kData).vertices.size(), 6u + 8 * 2 * 3 * 3);
 }
 
@@ -182,10 +172,8 @@ TEST(Scene, MeshFromAssetFolder) {
 TEST(Scene, BunnyPlyFromAssets) {
   std::string assets = SLC_SOURCE_DIR "/../shared/assets";
   if (!std::filesystem::exists(assets + "/bunny/bun_zipper_res4.ply")) GTEST_SKIP() << assets;
-  slc::Scene s = slc::load_scene(variant("/meshes/0", {{"type", "mesh"},
-                                                       {"material", "grey"},
-                                                       {"file", "bunny/bun_zipper_res4.ply"}}),
-                                 assets);
+  slc::Scene s = slc::load_scene(
+      variant("/meshes/0", {{"type", "mesh"}, {"material", "grey"}, {"file", "bunny/bun_zipper_res4.ply"}}), assets);
   EXPECT_EQ(s.vertices.size(), 3u * (948 + 48));  // the bunny and the sphere
   for (const slc::Vertex& v : s.vertices) ASSERT_NEAR(glm::length(v.normal), 1, 1e-5);
 }
@@ -212,8 +200,7 @@ TEST(Scene, ScaleScene) {
 TEST(Scene, HasGlossyOnlyWhenUsed) {
   EXPECT_TRUE(slc::has_glossy(slc::load_scene(kData + "valid.json")));
   // The metal material still exists, but no triangle uses it.
-  EXPECT_FALSE(slc::has_glossy(slc::load_scene(
-      variant("/meshes/1", {{"type", "box"}, {"material", "grey"}}))));
+  EXPECT_FALSE(slc::has_glossy(slc::load_scene(variant("/meshes/1", {{"type", "box"}, {"material", "grey"}}))));
 }
 
 TEST(SceneErrors, Names) {
@@ -234,12 +221,11 @@ TEST(SceneErrors, Fixtures) {
       {"nan.json", {"nan.json", "meshes[1].radius", "\"nan\"", "finite number"}},
       {"negative-radius.json", {"negative-radius.json", "meshes[1].radius: -1 must be > 0"}},
       {"alpha.json", {"alpha.json", "materials.metal.alpha", "1.5", "D to decrease"}},
-      {"unknown-material.json",
-       {"unknown-material.json", "meshes[0].material", "\"blue\"", "grey"}},
+      {"unknown-material.json", {"unknown-material.json", "meshes[0].material", "\"blue\"", "grey"}},
       {"unknown-type.json", {"unknown-type.json", "meshes[1].type: \"cone\" is not a type"}},
       {"missing-mesh.json",
-       {"missing-mesh.json", "meshes[2].file", "bunny/no-such-bunny.ply",
-        "tests/data/scenes/bunny/no-such-bunny.ply", "--assets DIR", "SLC_ASSETS"}},
+       {"missing-mesh.json", "meshes[2].file", "bunny/no-such-bunny.ply", "tests/data/scenes/bunny/no-such-bunny.ply",
+        "--assets DIR", "SLC_ASSETS"}},
       {"garbage-mesh.json", {"garbage-mesh.json", "meshes[2].file", "garbage.ply"}},
   };
   for (const Case& c : cases) {
@@ -254,8 +240,8 @@ TEST(SceneErrors, Values) {
     json value;
     std::string message;
   };
-  json torus = {{"type", "torus"},       {"material", "grey"},   {"center", {0, 0, 0}},
-                {"axis", {0, 1, 0}},      {"major_radius", 0.5}, {"minor_radius", 1}};
+  json torus = {{"type", "torus"},   {"material", "grey"},  {"center", {0, 0, 0}},
+                {"axis", {0, 1, 0}}, {"major_radius", 0.5}, {"minor_radius", 1}};
   const Case cases[] = {
       {"/extra", 1, "extra: unknown field"},
       {"/camera/fov_deg", 180, "camera.fov_deg: 180 must be in (0, 180)"},
@@ -291,9 +277,11 @@ TEST(SceneErrors, Values) {
       {"/meshes/0/normal", {0, -1, 0}, "meshes[0].normal: [0,-1,0] disagrees with the winding"},
       {"/meshes/0/corners/2", {1, 0.5, -1}, "meshes[0].corners: "},
       {"/meshes/0/corners/2", {-1, 0, 1}, "is degenerate"},
-      {"/meshes/0/transform", {{1, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}},
+      {"/meshes/0/transform",
+       {{1, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}},
        "meshes[0].transform: [[1,0,0,0],[0,0,0,0],[0,0,1,0],[0,0,0,1]] is singular"},
-      {"/meshes/0/transform", {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 1, 1}},
+      {"/meshes/0/transform",
+       {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 1, 1}},
        "meshes[0].transform[3]: [0,0,1,1] must be [0, 0, 0, 1]"},
       {"/meshes/1", torus, "meshes[1].minor_radius: 1 must be < major_radius"},
   };
@@ -326,8 +314,7 @@ const slc::Scene* asset_scene(const std::string& name, std::string& why) {
 
 size_t triangles_with(const slc::Scene& s, const std::string& material) {
   size_t n = 0;
-  for (size_t i = 0; i < s.vertices.size(); i += 3)
-    n += s.materials[size_t(s.vertices[i].material)].name == material;
+  for (size_t i = 0; i < s.vertices.size(); i += 3) n += s.materials[size_t(s.vertices[i].material)].name == material;
   return n;
 }
 
@@ -367,9 +354,9 @@ TEST(Scene, RoughnessPlaneLobesReachTheWallInView) {
 TEST(Scene, FileMaterialsMapToSceneMaterials) {
   slc::Scene s = slc::load_scene(kData + "material-map.json");
   ASSERT_EQ(s.vertices.size(), 3u * 6);
-  EXPECT_EQ(triangles_with(s, "red"), 2u);    // stone
-  EXPECT_EQ(triangles_with(s, "metal"), 2u);  // gold
-  EXPECT_EQ(triangles_with(s, "grey"), 2u);   // cloth, by "*"
+  EXPECT_EQ(triangles_with(s, "red"), 2u);             // stone
+  EXPECT_EQ(triangles_with(s, "metal"), 2u);           // gold
+  EXPECT_EQ(triangles_with(s, "grey"), 2u);            // cloth, by "*"
   for (size_t i = 0; i < s.vertices.size(); i += 3) {  // square k spans x in [k, k + 1]
     float x = (s.vertices[i].pos.x + s.vertices[i + 1].pos.x + s.vertices[i + 2].pos.x) / 3;
     const char* expected = x < 1 ? "red" : x < 2 ? "metal" : "grey";
@@ -397,8 +384,7 @@ TEST(SceneErrors, MaterialMap) {
   expect_error(with({{"gold", "metal"}, {"*", "purple"}}), {"meshes[0].materials.*", "\"purple\""});
   expect_error(with({{"glod", "metal"}, {"*", "grey"}}),
                {"meshes[0].materials.glod", "not a material of three-materials.obj", "stone", "gold", "cloth"});
-  expect_error(with({{"gold", "metal"}, {"stone", "red"}}),
-               {"meshes[0].materials", "no entry for \"cloth\"", "\"*\""});
+  expect_error(with({{"gold", "metal"}, {"stone", "red"}}), {"meshes[0].materials", "no entry for \"cloth\"", "\"*\""});
   expect_error(with({{"*", "grey"}}, true), {"meshes[0].material", "not both"});
   expect_error(with(json::object()), {"meshes[0].materials: {} must be an object"});
   expect_error(with("grey"), {"meshes[0].materials: \"grey\" must be an object"});
@@ -420,11 +406,13 @@ TEST(SceneErrors, Effects) {
 // A missing asset names the file, the folders looked in, how to set the folder, and where the
 // file comes from.
 TEST(SceneErrors, MissingAssetSaysWhereToGetIt) {
-  expect_error("sponza", {"sponza.json", "meshes[0].file", "sponza/sponza.obj", "/no/such/dir/sponza/sponza.obj",
-                          "--assets DIR", "SLC_ASSETS", "casual-effects.com", "shared/assets/sponza", "README.txt"},
+  expect_error("sponza",
+               {"sponza.json", "meshes[0].file", "sponza/sponza.obj", "/no/such/dir/sponza/sponza.obj", "--assets DIR",
+                "SLC_ASSETS", "casual-effects.com", "shared/assets/sponza", "README.txt"},
                "/no/such/dir");
-  expect_error("bunny", {"bunny.json", "meshes[1].file", "bunny/bun_zipper.ply", "--assets DIR", "SLC_ASSETS",
-                         "Stanford", "shared/assets/bunny"},
+  expect_error("bunny",
+               {"bunny.json", "meshes[1].file", "bunny/bun_zipper.ply", "--assets DIR", "SLC_ASSETS", "Stanford",
+                "shared/assets/bunny"},
                "/no/such/dir");
 }
 
@@ -468,7 +456,7 @@ TEST(Scene, Bunny) {
   EXPECT_EQ(slc::load_scene("bunny", asset_dir() + "/bunny").vertices.size(), s->vertices.size());
 }
 
-} // namespace
+}  // namespace
 
 // Animated scenes: the built-in variants, and one clear error per bad animation block.
 const std::string kScenes = SLC_SOURCE_DIR "/scenes/";
@@ -515,9 +503,11 @@ TEST(SceneErrors, Animation) {
   };
   const std::string ring = kScenes + "glossy-ring-turning.json", swing = kScenes + "cornell-box-swing.json";
   json track0 = json::parse(std::ifstream(ring))["animation"]["tracks"][0];
-  json camera = {{"duration", 1}, {"frame_step", 0.1},
+  json camera = {{"duration", 1},
+                 {"frame_step", 0.1},
                  {"tracks", {{{"target", "camera.origin"}, {"keys", {{0, {0, 0, 0}}, {1, {0, 1, 3}}}}}}}};
-  json translation = {{"duration", 1}, {"frame_step", 0.1},
+  json translation = {{"duration", 1},
+                      {"frame_step", 0.1},
                       {"tracks", {{{"target", "meshes[x].translation"}, {"keys", {{0, {1, 2}}}}}}}};
   const Case cases[] = {
       {ring, "/animation/loop", true, "animation.loop: unknown field"},
@@ -543,15 +533,24 @@ TEST(SceneErrors, Animation) {
       {ring, "/animation/tracks/0/keys/1/0", "nan", "animation.tracks[0].keys[1][0]: \"nan\" must be a finite number"},
       {ring, "/animation/tracks/0/keys/1", {4}, "animation.tracks[0].keys[1]: [4] must be [time, value]"},
       {ring, "/animation/tracks/0/keys/1", {4, 360, 1}, "animation.tracks[0].keys[1]: [4,360,1] must be [time, value]"},
-      {ring, "/animation/tracks/0/keys/1/1", {1, 2, 3},
+      {ring,
+       "/animation/tracks/0/keys/1/1",
+       {1, 2, 3},
        "animation.tracks[0].keys[1][1]: [1,2,3] must be a number (degrees about axis)"},
-      {ring, "/animation/tracks/0/keys/1/1", 1e300, "animation.tracks[0].keys[1][1]: 1e+300 is not a finite 32-bit float"},
-      {swing, "/animation/tracks/0/keys/1/1/0", "nan", "animation.tracks[0].keys[1][1][0]: \"nan\" must be a finite number"},
+      {ring, "/animation/tracks/0/keys/1/1", 1e300,
+       "animation.tracks[0].keys[1][1]: 1e+300 is not a finite 32-bit float"},
+      {swing, "/animation/tracks/0/keys/1/1/0", "nan",
+       "animation.tracks[0].keys[1][1][0]: \"nan\" must be a finite number"},
       {swing, "/animation/tracks/0/keys/1/1", {0, 0, 0}, "animation.tracks[0].keys[1][1]: [0,0,0] must not be zero"},
-      {swing, "/animation/tracks/0/keys/1/1", {0.5, 1, 0},
+      {swing,
+       "/animation/tracks/0/keys/1/1",
+       {0.5, 1, 0},
        "animation.tracks[0].keys[1][1]: [0.5,1,0] is opposite the previous key's direction"},
       {swing, "/animation/tracks/0/axis", {0, 1, 0}, "animation.tracks[0].axis: unknown field"},
-      {swing, "/animation/tracks/0/keys/1/1", {0.5, -1}, "animation.tracks[0].keys[1][1]: [0.5,-1] must have 3 elements"},
+      {swing,
+       "/animation/tracks/0/keys/1/1",
+       {0.5, -1},
+       "animation.tracks[0].keys[1][1]: [0.5,-1] must have 3 elements"},
       {kData + "valid.json", "/animation", translation,
        "animation.tracks[0].target: \"meshes[x].translation\": no mesh is named \"x\" (named meshes: none"},
       {kData + "valid.json", "/animation", camera, "animation at t = 0: camera.origin [0, 0, 0] equals camera.target"},

@@ -39,8 +39,8 @@ TEST(Shard, ParsesKOfNAndRefusesAnythingElse) {
   EXPECT_EQ(s.index, 2);
   EXPECT_EQ(s.count, 8);
   EXPECT_EQ(parse_shard("1/1").count, 1);
-  for (std::string bad : {"0/3", "4/3", "a/b", "1/0", "3", "", "/", "1/", "/3", "-1/3", "+1/3", " 1/3", "1/3x",
-                          "1.5/3", "1/99999999999999999999"}) {
+  for (std::string bad : {"0/3", "4/3", "a/b", "1/0", "3", "", "/", "1/", "/3", "-1/3", "+1/3", " 1/3", "1/3x", "1.5/3",
+                          "1/99999999999999999999"}) {
     try {
       parse_shard(bad);
       ADD_FAILURE() << "accepted: " << bad;
@@ -137,7 +137,9 @@ struct Shards {
                 {"runs", json::array()}};
       for (size_t i = 0; i < runs.size(); ++i)
         if (shard[i] == k)
-          r["runs"].push_back({{"scene", runs[i].scene}, {"backend", runs[i].backends[0]}, {"status", "ok"},
+          r["runs"].push_back({{"scene", runs[i].scene},
+                               {"backend", runs[i].backends[0]},
+                               {"status", "ok"},
                                {"config_id", config_id(runs[i])}});
       write(k, r);
     }

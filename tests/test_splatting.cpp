@@ -78,7 +78,10 @@ TEST(Splatting, ProxyMeshCircumscribesUnitSphere) {
     ASSERT_LT(i, proxy.vertices.size());
     mesh.push_back(proxy.vertices[i]);
   }
-  struct Plane { glm::dvec3 n; double d; };
+  struct Plane {
+    glm::dvec3 n;
+    double d;
+  };
   std::vector<Plane> planes;
   for (size_t i = 0; i < mesh.size(); i += 3) {
     glm::dvec3 a(mesh[i]), b(mesh[i + 1]), c(mesh[i + 2]);
@@ -168,4 +171,4 @@ TEST(Splatting, CameraInsideAndVolumesBehind) {
   expect_situation_and_equality(ring, s, "ring small delta");
 }
 
-} // namespace
+}  // namespace

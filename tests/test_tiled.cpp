@@ -93,7 +93,7 @@ Comparison expect_same(const Frame& tiled, const Frame& unculled, const std::str
   return c;
 }
 
-} // namespace
+}  // namespace
 
 // Test 1 and 3: equal images and accepted counts, both scenes, both bounds, N = 1 and 8, both ranges.
 TEST(TiledGpu, MatchesUnculled) {
@@ -335,7 +335,7 @@ gpu::VplBounds random_volume(Rng& r, const Tile& t, Place place, bool glossy, bo
   return vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, sphere);
 }
 
-} // namespace
+}  // namespace
 
 // Test 2: whenever a point lies in both the volume and a sub-frustum (sampled from either
 // side), the tile test says "intersects".
@@ -350,7 +350,8 @@ TEST(TileCull, Conservative) {
     gpu::VplBounds b = random_volume(r, t, place, glossy, sphere, alpha);
     if (!(b.sphere.w > 0)) continue;
     if (b.axis.w > 0) b = with_test_space(b, t.view, t.eye);
-    glm::vec2 depth_a = tile_depth_range(t.depth[0].x, t.depth[0].y), depth_b = tile_depth_range(t.depth[1].x, t.depth[1].y);
+    glm::vec2 depth_a = tile_depth_range(t.depth[0].x, t.depth[0].y),
+              depth_b = tile_depth_range(t.depth[1].x, t.depth[1].y);
     TileFrustum frustum = tile_frustum(t.slopes);
     glm::bvec2 hit = tile_test(b, t.view, frustum, depth_a, depth_b, true);
     ASSERT_EQ(tile_test(b, t.view, frustum, depth_a, depth_b, false), glm::bvec2(hit.x, false));
@@ -375,9 +376,9 @@ TEST(TileCull, Conservative) {
   // Meaningful: many intersecting pairs, and many rejected ones.
   EXPECT_GT(witnessed, trials / 5);
   EXPECT_GT(rejected, trials / 5);
-  printf("  %zu tile/volume pairs: %zu with a witness point, %zu rejected, %zu missed\n", trials, witnessed, rejected, missed);
+  printf("  %zu tile/volume pairs: %zu with a witness point, %zu rejected, %zu missed\n", trials, witnessed, rejected,
+         missed);
 }
-
 
 // The far-plane rotation: the stretched far face is perpendicular to z in test space, and on
 // Half-Z's thin depth slabs the rotated AABB is smaller and rejects more than the unrotated
@@ -423,8 +424,10 @@ TEST(TileCull, RotationTightens) {
   }
   ASSERT_GT(count, 15000u);
   double mean_ratio = std::exp(log_ratio / double(count));
-  printf("  %zu spheroid/tile pairs: AABB volume rotated / unrotated (geometric mean) %.3f; pass rotated %zu, "
-         "unrotated %zu, witnessed %zu\n", count, mean_ratio, pass_rotated, pass_plain, witnessed);
+  printf(
+      "  %zu spheroid/tile pairs: AABB volume rotated / unrotated (geometric mean) %.3f; pass rotated %zu, "
+      "unrotated %zu, witnessed %zu\n",
+      count, mean_ratio, pass_rotated, pass_plain, witnessed);
   EXPECT_LT(mean_ratio, 0.5);
   EXPECT_LT(pass_rotated, pass_plain);
   EXPECT_EQ(missed, 0u);

@@ -26,4 +26,4 @@ inline gpu::VplBounds spheroid_volume(glm::vec3 centre, glm::vec3 axis, float a,
   return o;
 }
 
-} // namespace slc::test
+}  // namespace slc::test

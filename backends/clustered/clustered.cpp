@@ -62,16 +62,20 @@ struct Clustered : Backend {
     std::string conservative = o.at("conservative");
     if (conservative == "ext") {
       if (!device.conservative_raster)
-        throw Error(fmt::format("--conservative ext: device {} has no VK_EXT_conservative_rasterization "
-                                "(use emulated or auto)", device.info.name));
+        throw Error(
+            fmt::format("--conservative ext: device {} has no VK_EXT_conservative_rasterization "
+                        "(use emulated or auto)",
+                        device.info.name));
     } else if (conservative == "emulated") {
       emulated = true;
     } else {
       emulated = !device.conservative_raster;  // auto
     }
     if (emulated && !device.info.geometry_shader)
-      throw Error(fmt::format("clustered: device {} has neither VK_EXT_conservative_rasterization nor geometry "
-                              "shaders for the emulation", device.info.name));
+      throw Error(
+          fmt::format("clustered: device {} has neither VK_EXT_conservative_rasterization nor geometry "
+                      "shaders for the emulation",
+                      device.info.name));
     if (!device.info.fragment_atomics)
       throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics", device.info.name));
     tile_side = o.at("cluster_tile");
@@ -84,9 +88,10 @@ struct Clustered : Backend {
     uint64_t whole = (largest + 31) / 32 * 32;  // one batch for the largest subset
     batch = batch_size ? batch_size : uint32_t(std::clamp<uint64_t>(std::min(fits, whole), 32, 1u << 20));
     if (grid.clusters() * (batch / 32) * 4 > device.info.max_storage_buffer_range)
-      throw Error(fmt::format("clustered: {} clusters x {} VPLs exceed the device's maxStorageBufferRange ({} MiB); "
-                              "raise --cluster-tile or lower --cluster-slices", grid.clusters(), batch,
-                              device.info.max_storage_buffer_range >> 20));
+      throw Error(
+          fmt::format("clustered: {} clusters x {} VPLs exceed the device's maxStorageBufferRange ({} MiB); "
+                      "raise --cluster-tile or lower --cluster-slices",
+                      grid.clusters(), batch, device.info.max_storage_buffer_range >> 20));
     batches = uint32_t(std::max<uint64_t>((largest + batch - 1) / batch, 1));
 
     std::vector<glm::vec4> m = cluster_proxy_mesh();
@@ -190,7 +195,7 @@ struct Clustered : Backend {
   }
 };
 
-} // namespace
+}  // namespace
 
 ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& given) {
   BackendOptions o = backend_options(given, layout);
@@ -200,17 +205,24 @@ ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& given)
 }
 
 const std::vector<Parameter> kClusteredParameters = {
-    {.key = "cluster_tile", .flag = "--cluster-tile", .plan = "cluster_tile",
-     .rule = {.kind = Rule::Integer, .min = 0, .max = 1024}, .fallback = 0,
+    {.key = "cluster_tile",
+     .flag = "--cluster-tile",
+     .plan = "cluster_tile",
+     .rule = {.kind = Rule::Integer, .min = 0, .max = 1024},
+     .fallback = 0,
      .help = "clustered: froxel tile side in sub-image pixels (N x that in screen pixels; 0: as --tile 0)",
-     .resolve = [](const nlohmann::json& v, const FrameLayout& l) {
-       return v == 0 ? nlohmann::json(default_tile(l.interleave)) : v;
-     }},
-    {.key = "cluster_slices", .flag = "--cluster-slices", .plan = "cluster_slices",
-     .rule = {.kind = Rule::Integer, .min = 1, .max = 1024}, .fallback = 16,
+     .resolve = resolve_tile},
+    {.key = "cluster_slices",
+     .flag = "--cluster-slices",
+     .plan = "cluster_slices",
+     .rule = {.kind = Rule::Integer, .min = 1, .max = 1024},
+     .fallback = 16,
      .help = "clustered: exponential depth slices"},
-    {.key = "conservative", .flag = "--conservative", .plan = "conservative",
-     .rule = {.kind = Rule::Text, .choices = {"ext", "emulated", "auto"}}, .fallback = "auto",
+    {.key = "conservative",
+     .flag = "--conservative",
+     .plan = "conservative",
+     .rule = {.kind = Rule::Text, .choices = {"ext", "emulated", "auto"}},
+     .fallback = "auto",
      .help = "clustered: conservative rasterization: the extension, emulated in a geometry shader, or auto (the "
              "extension where the device has it)"},
 };
@@ -231,10 +243,9 @@ std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& b
   for (size_t i = 0; i < lists.size(); ++i)
     for (uint32_t w = 0; w < per_cluster; ++w)
       for (uint32_t bit = 0; bit < 32; ++bit)
-        if (words[i * per_cluster + w] >> bit & 1u)
-          lists[i].push_back(first + w * 32 + bit);
+        if (words[i * per_cluster + w] >> bit & 1u) lists[i].push_back(first + w * 32 + bit);
   destroy_buffer(device, masks);
   return lists;
 }
 
-} // namespace slc
+}  // namespace slc

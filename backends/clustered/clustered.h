@@ -30,4 +30,4 @@ ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& option
 // subset s is VPL counts[SLC_COUNT_SUBSETS + s] + r. Waits for the device.
 std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend);
 
-} // namespace slc
+}  // namespace slc

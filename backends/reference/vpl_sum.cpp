@@ -28,10 +28,10 @@ struct VplSum : Backend {
   }
   uint64_t memory_bytes() const override { return 0; }
 };
-} // namespace
+}  // namespace
 
 std::unique_ptr<Backend> create_vpl_sum(Device& device, const FrameLayout& layout, bool exact) {
   return std::make_unique<VplSum>(device, layout, exact);
 }
 
-} // namespace slc
+}  // namespace slc

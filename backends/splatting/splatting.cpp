@@ -34,17 +34,20 @@ struct Splatting : Backend {
   FrameLayout layout;
   uint32_t proxy_indices = 0;
   Buffer vertices, indices, args;  // the indexed proxy mesh; VkDrawIndexedIndirectCommand per subset
-  Image target;       // RGBA32F, shading layout: the blended sum
+  Image target;                    // RGBA32F, shading layout: the blended sum
   Pipeline draw_args, splat, splat_stats;
 
   Splatting(Device& d, const FrameLayout& l) : device(d), layout(l) {
     VkFormatProperties props;
     vkGetPhysicalDeviceFormatProperties(device.physical, VK_FORMAT_R32G32B32A32_SFLOAT, &props);
     if (!(props.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT))
-      throw Error(fmt::format("splatting: device {} cannot blend into R32G32B32A32_SFLOAT render targets "
-                              "(VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT)", device.info.name));
+      throw Error(
+          fmt::format("splatting: device {} cannot blend into R32G32B32A32_SFLOAT render targets "
+                      "(VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT)",
+                      device.info.name));
     if (!device.info.fragment_atomics)
-      throw Error(fmt::format("splatting: device {} lacks fragmentStoresAndAtomics (per-pixel counts)", device.info.name));
+      throw Error(
+          fmt::format("splatting: device {} lacks fragmentStoresAndAtomics (per-pixel counts)", device.info.name));
 
     SplatProxy proxy = splat_proxy_mesh();
     proxy_indices = uint32_t(proxy.indices.size());
@@ -104,8 +107,10 @@ struct Splatting : Backend {
     for (uint32_t by = 0; by < n; ++by)
       for (uint32_t bx = 0; bx < n; ++bx) {
         uint32_t subset = bx + n * by;
-        VkRect2D rect{{int32_t(bx * layout.sub_width), int32_t(by * layout.sub_height)}, {layout.sub_width, layout.sub_height}};
-        VkViewport viewport{float(rect.offset.x), float(rect.offset.y), float(layout.sub_width), float(layout.sub_height), 0, 1};
+        VkRect2D rect{{int32_t(bx * layout.sub_width), int32_t(by * layout.sub_height)},
+                      {layout.sub_width, layout.sub_height}};
+        VkViewport viewport{
+            float(rect.offset.x), float(rect.offset.y), float(layout.sub_width), float(layout.sub_height), 0, 1};
         vkCmdSetViewport(cmd, 0, 1, &viewport);
         vkCmdSetScissor(cmd, 0, 1, &rect);
         vkCmdPushConstants(cmd, p.layout, p.stages, 0, sizeof(subset), &subset);
@@ -131,10 +136,10 @@ struct Splatting : Backend {
   }
 };
 
-} // namespace
+}  // namespace
 
 std::unique_ptr<Backend> create_splatting(Device& device, const FrameLayout& layout, const BackendOptions&) {
   return std::make_unique<Splatting>(device, layout);
 }
 
-} // namespace slc
+}  // namespace slc

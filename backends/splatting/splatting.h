@@ -17,4 +17,4 @@ struct SplatProxy {
   std::vector<uint32_t> indices;  // 3 per face
 };
 SplatProxy splat_proxy_mesh();
-}
+}  // namespace slc

@@ -168,4 +168,4 @@ inline glm::bvec2 tile_test(const gpu::VplBounds& b, const glm::mat4& view, cons
   return hit;
 }
 
-} // namespace slc
+}  // namespace slc

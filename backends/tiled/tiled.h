@@ -10,4 +10,4 @@ extern const std::vector<Parameter> kTiledParameters;  // tile
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                       uint32_t batch = 0);
 
-}
+}  // namespace slc

@@ -223,7 +223,12 @@ void BM_tile_test(benchmark::State& state) {
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(kBatch));
   state.counters["hits_per_test"] = double(hits) / double(std::max<size_t>(iteration * kBatch, 1));
 }
-BENCHMARK(BM_tile_test)->ArgNames({"glossy", "alpha_milli"})->Args({0, 1000})->Args({1, 10})->Args({1, 100})->Args({1, 300});
+BENCHMARK(BM_tile_test)
+    ->ArgNames({"glossy", "alpha_milli"})
+    ->Args({0, 1000})
+    ->Args({1, 10})
+    ->Args({1, 100})
+    ->Args({1, 300});
 
 // ---- point test --------------------------------------------------------------------------
 
@@ -242,10 +247,11 @@ void BM_inside_bounds(benchmark::State& state) {
     for (size_t i = 0; i < kBatch; ++i) inside += inside_bounds(b[i], points[i]);
   benchmark::DoNotOptimize(inside);
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(kBatch));
-  state.counters["inside_fraction"] = double(inside) / double(std::max<int64_t>(int64_t(state.iterations()) * int64_t(kBatch), 1));
+  state.counters["inside_fraction"] =
+      double(inside) / double(std::max<int64_t>(int64_t(state.iterations()) * int64_t(kBatch), 1));
 }
 BENCHMARK(BM_inside_bounds)->ArgName("glossy")->Arg(0)->Arg(1);
 
-} // namespace
+}  // namespace
 
 BENCHMARK_MAIN();

@@ -39,7 +39,8 @@ Config config_from_env() {
   if (const char* r = std::getenv("SLC_BENCH_RSM")) {
     char* end = nullptr;
     long n = std::strtol(r, &end, 10);
-    if (!*r || *end || n < 1 || n > 8192) throw Error(std::string("SLC_BENCH_RSM: ") + r + ": must be an integer in [1, 8192]");
+    if (!*r || *end || n < 1 || n > 8192)
+      throw Error(std::string("SLC_BENCH_RSM: ") + r + ": must be an integer in [1, 8192]");
     c.rsm = int(n);
   }
   return c;
@@ -67,8 +68,10 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
       render_frame(device, f, *backend, timer, false);
       double backend_ms = 0;
       for (const TimedPass& p : timer_read(device, timer)) {
-        if (p.owner == PassOwner::Backend) backend_ms += p.ms, pass_ms[p.name] += p.ms;
-        else frontend_ms += p.ms;
+        if (p.owner == PassOwner::Backend)
+          backend_ms += p.ms, pass_ms[p.name] += p.ms;
+        else
+          frontend_ms += p.ms;
       }
       state.SetIterationTime(backend_ms * 1e-3);
     }
@@ -92,7 +95,7 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
   destroy_frontend(f);
 }
 
-} // namespace
+}  // namespace
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
