@@ -55,8 +55,9 @@ int main(int argc, char** argv) {
   run->add_option("--scene", scenes, "built-in scene name or path to a scene JSON (repeat for several)")
       ->capture_default_str();
   std::string backend = "reference";
-  run->add_option("--backend", backend, "reference | unculled | tiled | splatting | clustered | all")
-      ->capture_default_str();
+  std::string backend_help;
+  for (const std::string& name : backend_names()) backend_help += name + " | ";
+  run->add_option("--backend", backend, backend_help + "all")->capture_default_str();
   // Every parameter of the table: its text as given, checked after parsing (a flag: present or not).
   std::map<std::string, std::string> texts;
   for (const Parameter& p : parameters()) {
