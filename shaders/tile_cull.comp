@@ -36,6 +36,49 @@ shared uint list_b[WORDS];  // sub-frustum B: depths [min2, max], pixels beyond 
 const uint FLOAT_INF_BITS = 0x7f800000u;
 const uint NO_PIXEL = 0xffffffffu;  // a thread's pixel slot beyond the tile or the sub-image
 
+struct Culling {
+  uint first;  // the subset's first VPL
+  TileFrustum frustum;
+  vec2 depth_a, depth_b;
+  bool has_b;
+};
+
+// Culls candidates [batch, batch + size) of the subset into the two lists (cleared first).
+void cull_batch(Culling t, uint batch, uint size) {
+  uint tid = gl_LocalInvocationIndex;
+  for (uint w = tid; w < (size + 31) / 32; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
+  barrier();
+  for (uint c = tid; c < size; c += THREADS) {
+    uint j = t.first + batch + c;
+    vec4 sphere = spheres[j];
+    if (sphere.w == 0.0) continue;  // radius 0: the VPL reaches nothing
+    bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
+    if (sphere.w < 0.0 && (hit.x || hit.y)) hit = spheroid_test(bounds[j], hit, t.frustum.slopes, t.depth_a, t.depth_b);
+    if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
+    if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
+  }
+  barrier();
+}
+
+// Adds the batch's VPLs of one pixel's list (B beyond HALF_Z) to SUM, in ascending order: VPL j of
+// the subset is bit j - START of the lists.
+void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, float half_z, uint start, uint size) {
+  if (!(depth > 0.0)) return;
+  bool in_b = depth > half_z;
+  bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
+  for (uint w = 0; w < (size + 31) / 32; ++w) {
+    uint bits = in_b ? list_b[w] : list_a[w];
+    for (; bits != 0u; bits &= bits - 1u) {
+      uint j = start + w * 32 + findLSB(bits);
+      Vpl v = vpls[j];
+      Contribution c = surface_contribution(s, v, frame.culling.y);
+      bool ok;
+      sum += rr_estimate(c, v.flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
+      if (STATS == 1) counted = count_vpl(counted, v, ok);
+    }
+  }
+}
+
 void main() {
   uint n = frame.screen.z, tid = gl_LocalInvocationIndex;
   uvec2 sub_size = frame.shading.zw;
@@ -98,39 +141,18 @@ void main() {
   }
 
   uint subset = SLC_COUNT_SUBSETS + sub.x + n * sub.y, stride = n * n;
-  uint first = counts[subset], subset_count = counts[subset + 1] - first;
-  bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
-  for (uint batch = 0; batch < subset_count; batch += BATCH) {
-    uint size = min(BATCH, subset_count - batch), words = (size + 31) / 32;
-    for (uint w = tid; w < words; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
-    barrier();
-    for (uint c = tid; c < size; c += THREADS) {
-      uint j = first + batch + c;
-      vec4 sphere = spheres[j];
-      if (sphere.w == 0.0) continue;  // radius 0: the VPL reaches nothing
-      bvec2 hit = sphere_test(sphere, frustum, depth_a, depth_b, has_b);
-      if (sphere.w < 0.0 && (hit.x || hit.y)) hit = spheroid_test(bounds[j], hit, frustum.slopes, depth_a, depth_b);
-      if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
-      if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
-    }
-    barrier();
-    for (uint i = 0; i < PIXELS; ++i) {
-      if (!(depth[i] > 0.0)) continue;
-      bool in_b = depth[i] > half_z;
-      for (uint w = 0; w < words; ++w) {
-        uint bits = in_b ? list_b[w] : list_a[w];
-        for (; bits != 0u; bits &= bits - 1u) {
-          uint j = first + batch + w * 32 + findLSB(bits);
-          Vpl v = vpls[j];
-          Contribution c = surface_contribution(surface[i], v, frame.culling.y);
-          bool ok;
-          sum[i] += rr_estimate(c, vpls[j].flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
-          if (STATS == 1) counted[i] = count_vpl(counted[i], v, ok);
-        }
-      }
-    }
+  uint first = counts[subset], subset_count = counts[subset + 1] - first, batch = 0;
+  Culling culling = Culling(first, frustum, depth_a, depth_b, has_b);
+  // The last batch (for most tiles the only one) runs after the loop, not in it: on lavapipe a
+  // barrier is a coroutine suspend, and with every batch inside a loop around barriers this
+  // pass ran 1.3x slower (640x360), the loop's state apparently kept in the coroutine frame.
+  for (; batch + BATCH < subset_count; batch += BATCH) {
+    cull_batch(culling, batch, BATCH);
+    for (uint i = 0; i < PIXELS; ++i) shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, BATCH);
     barrier();  // the lists are read before the next batch clears them
   }
+  cull_batch(culling, batch, subset_count - batch);
+  for (uint i = 0; i < PIXELS; ++i) shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, subset_count - batch);
 
   for (uint i = 0; i < PIXELS; ++i) {
     if (index[i] == NO_PIXEL) continue;
