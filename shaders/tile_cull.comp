@@ -148,11 +148,13 @@ void main() {
   // pass ran 1.3x slower (640x360), the loop's state apparently kept in the coroutine frame.
   for (; batch + BATCH < subset_count; batch += BATCH) {
     cull_batch(culling, batch, BATCH);
-    for (uint i = 0; i < PIXELS; ++i) shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, BATCH);
+    for (uint i = 0; i < PIXELS; ++i)
+      shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, BATCH);
     barrier();  // the lists are read before the next batch clears them
   }
   cull_batch(culling, batch, subset_count - batch);
-  for (uint i = 0; i < PIXELS; ++i) shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, subset_count - batch);
+  for (uint i = 0; i < PIXELS; ++i)
+    shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, subset_count - batch);
 
   for (uint i = 0; i < PIXELS; ++i) {
     if (index[i] == NO_PIXEL) continue;
