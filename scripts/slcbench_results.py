@@ -79,7 +79,8 @@ METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
 # Parameters that do not change the problem a method solves: the method's own fields, the
 # error bound (the curve's parameter) and what only changes timing or extra outputs.
 NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "per_frame_stats",
-                                    "time_step", "tile", "cluster_tile", "cluster_slices", "conservative"}
+                                    "time_step", "tile", "cluster_tile", "cluster_slices", "conservative",
+                                    "errors"}
 BACKEND_ORDER = ["tiled", "clustered", "splatting", "unculled", "reference"]
 CULLING = ("tiled", "clustered", "splatting")
 # Tokuyoshi & Harada 2017, tiled culling on a GTX 970, 1920x1080, 65536 VPLs, glossy VPLs.
