@@ -34,7 +34,7 @@ FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
   return s;
 }
 
-static Effects parse_effects(const std::vector<std::string>& names, const std::string& field) {
+Effects parse_effects(const std::vector<std::string>& names, const std::string& field) {
   Effects e{false, false, false};
   for (const std::string& item : names) {
     if (item == "direct")
@@ -47,6 +47,13 @@ static Effects parse_effects(const std::vector<std::string>& names, const std::s
       throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", field, item));
   }
   return e;
+}
+
+std::string effect_names(const Effects& e) {
+  std::string names;
+  for (auto [on, name] : {std::pair{e.direct, "direct"}, {e.diffuse, "diffuse"}, {e.glossy, "glossy"}})
+    if (on) names += (names.empty() ? "" : ",") + std::string(name);
+  return names;
 }
 
 Effects effects_for(const Scene& scene, const RunOptions& o) {
@@ -66,9 +73,7 @@ RunOptions resolved_options(const Scene& scene, RunOptions o) {
   o.width = s.width, o.height = s.height, o.rsm = s.rsm, o.interleave = s.interleave;
   o.error_bound = s.delta, o.dmin = s.dmin;
   o.time_step = o.time_step.value_or(scene.animation ? scene.animation->frame_step : 0.0);
-  o.effects.clear();
-  for (auto [on, name] : {std::pair{e.direct, "direct"}, {e.diffuse, "diffuse"}, {e.glossy, "glossy"}})
-    if (on) o.effects += (o.effects.empty() ? "" : ",") + std::string(name);
+  o.effects = effect_names(e);
   o.backend = backend_options(o.backend, frame_layout(s, e));
   return o;
 }

@@ -41,6 +41,11 @@ Effects effects_for(const Scene& scene, const RunOptions& options);
 // backends' options resolved: the values a run uses and records.
 RunOptions resolved_options(const Scene& scene, RunOptions o);
 
+// Effect NAMES (direct, diffuse, glossy) as Effects; FIELD names the option or scene field of an
+// unknown one in the message. The one check of effect names.
+Effects parse_effects(const std::vector<std::string>& names, const std::string& field);
+// "direct,diffuse,glossy" or the part of it that E renders, in that order.
+std::string effect_names(const Effects& e);
 // "a,b,c" as {"a", "b", "c"}.
 std::vector<std::string> split_commas(const std::string& text);
 // "WxH" with positive integers; FIELD names the option or plan field in the message.

@@ -10,7 +10,6 @@ namespace slc {
 using nlohmann::json;
 
 namespace {
-const std::vector<std::string> kEffects{"direct", "diffuse", "glossy"};
 constexpr double kIntMax = 2147483647;  // the fields are ints
 
 // The front end's parameters. Axes come first, in the order a plan's product nests them (the
@@ -57,12 +56,7 @@ const std::vector<Parameter> kFrontend = {
     {"effects", "--effects", "effects", nullptr, {.kind = Rule::EffectList}, nullptr,
      "comma list of direct, diffuse, glossy (default: what the scene's materials call for)",
      [](RunOptions& o, const json& v) { o.effects = v; },
-     [](const RunOptions& o) {
-       json names = json::array();  // in the order of kEffects, whatever order they were given in
-       for (const std::string& e : kEffects)
-         if (("," + o.effects + ",").find("," + e + ",") != std::string::npos) names.push_back(e);
-       return o.effects.empty() ? json() : names;
-     }},
+     [](const RunOptions& o) { return o.effects.empty() ? json() : json(split_commas(o.effects)); }},
     {"frames", "--frames", "frames", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 5,
      "timed frames",
      [](RunOptions& o, const json& v) { o.frames = v; }, [](const RunOptions& o) { return json(o.frames); }},
@@ -158,7 +152,7 @@ json checked(const Parameter& p, const json& v, const std::string& where) {
       parse_resolution(v, where);
       return v;
     case Rule::EffectList: {
-      // "a,b" from the command line, ["a", "b"] from a plan: kept as "a,b".
+      // "a,b" from the command line, ["a", "b"] from a plan: kept as "a,b", in the order of effect_names.
       std::vector<std::string> names;
       if (v.is_array()) {
         for (const json& e : v) {
@@ -170,13 +164,7 @@ json checked(const Parameter& p, const json& v, const std::string& where) {
       } else {
         return fail();
       }
-      std::string joined;
-      for (const std::string& n : names) {
-        if (std::find(kEffects.begin(), kEffects.end(), n) == kEffects.end())
-          throw Error(fmt::format("{}: {}: unknown effect (direct, diffuse, glossy)", where, n));
-        joined += (joined.empty() ? "" : ",") + n;
-      }
-      return joined;
+      return effect_names(parse_effects(names, where));
     }
   }
   return fail();
