@@ -433,6 +433,16 @@ def test_perfcheck():
                 if "times_ms" in x:
                     x["times_ms"]["frame"]["min"] *= 1.4
         assert variant(all_slower).returncode == 0
+        # A parameter a later version records (in every new run, in no baseline run) leaves the match
+        # as it was; a changed value of a parameter both record is another configuration.
+        def added_parameter(d):
+            for x in d["runs"]:
+                if "parameters" in x:
+                    x["parameters"]["added_later"] = 7
+        r = variant(added_parameter)
+        assert r.returncode == 0 and "missing" not in r.stdout, r.stdout
+        r = variant(lambda d: tiled(d)["parameters"].update(rsm=tiled(d)["parameters"]["rsm"] + 1))
+        assert r.returncode == 1 and "missing" in r.stdout, r.stdout
         # Timing-only parameters do not break the match; new runs are fine.
         r = variant(lambda d: d["runs"].append(dict(copy.deepcopy(tiled(d)), scene="new-scene")))
         assert r.returncode == 0 and "new" in r.stdout, r.stdout
