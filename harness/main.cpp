@@ -126,11 +126,12 @@ int main(int argc, char** argv) {
       if (!shard.empty()) sw.shard = parse_shard(shard);
       std::vector<RunOptions> runs = expand_plan(sw.plan);
       for (RunOptions& r : runs) r.assets = sw.assets;
-      check_options(runs);  // a bad plan or scene value fails before any device work
+      SceneFiles scenes;             // each scene file read once, here
+      check_options(runs, &scenes);  // a bad plan or scene value fails before any device work
       Device d = create_device(device, validation);
       int failed = 0;
       try {
-        failed = sweep(d, sw);
+        failed = sweep(d, sw, &scenes);
       } catch (...) {
         destroy_device(d);
         throw;
@@ -147,14 +148,15 @@ int main(int argc, char** argv) {
     o.backends = {backend};
     std::vector<RunOptions> runs;
     for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;
-    check_options(runs);  // every value, scenes included, before any device work
+    SceneFiles scenes;
+    check_options(runs, &scenes);  // every value, scenes included, before any device work
     Device d = create_device(device, validation);
     int status = 0;
     try {
       nlohmann::json results = results_header(d);
       std::vector<PendingImage> images;
       for (auto& r : runs)
-        for (auto& record : run_all(d, r, &images)) results["runs"].push_back(record);
+        for (auto& record : run_all(d, r, &images, &scenes)) results["runs"].push_back(record);
       write_images(images);  // only now that every scene and backend has succeeded
       if (!out.empty()) write_file_atomic(out, results.dump(2) + "\n");
       print_table(results["runs"]);

@@ -9,6 +9,12 @@
 
 namespace slc {
 
+const Scene& SceneFiles::get(const std::string& scene, const std::string& assets) {
+  std::string key = scene + "\n" + assets;
+  auto it = loaded.find(key);
+  return it != loaded.end() ? it->second : loaded.emplace(key, load_scene(scene, assets)).first->second;
+}
+
 Scene prepare_scene(const RunOptions& o) { return prepare_scene(load_scene(o.scene, o.assets), o); }
 
 Scene prepare_scene(Scene scene, const RunOptions& o) {
@@ -93,14 +99,13 @@ std::pair<int, int> parse_resolution(const std::string& text, const std::string&
   return {w, h};
 }
 
-void check_options(const std::vector<RunOptions>& runs) {
-  std::map<std::string, Scene> loaded;  // each scene file is read once
+void check_options(const std::vector<RunOptions>& runs, SceneFiles* files) {
+  SceneFiles here;
+  SceneFiles& scenes = files ? *files : here;
   for (const RunOptions& o : runs) {
     for (const std::string& b : o.backends)
       if (b != "all") check_backend(b);
-    std::string key = o.scene + "\n" + o.assets;
-    if (!loaded.count(key)) loaded.emplace(key, load_scene(o.scene, o.assets));
-    Scene scene = prepare_scene(loaded.at(key), o);
+    Scene scene = prepare_scene(scenes.get(o.scene, o.assets), o);
     check_settings(frame_settings(scene, resolved_options(scene, o)));
     if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
   }

@@ -6,6 +6,7 @@
 #include "frontend.h"
 #include "scene.h"
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,13 @@ struct RunOptions {
   bool per_frame_stats = false;     // --per-frame-stats: one stats frame after every timed frame
 };
 
+// The scene files a command reads, each once (a sweep of many runs reads a scene at its start, not
+// per run): by name (or path) and assets folder.
+struct SceneFiles {
+  std::map<std::string, Scene> loaded;
+  const Scene& get(const std::string& scene, const std::string& assets);  // load_scene the first time
+};
+
 Scene prepare_scene(const RunOptions& options);
 Scene prepare_scene(Scene loaded, const RunOptions& options);  // LOADED: load_scene of options.scene
 FrameSettings frame_settings(const Scene& scene, const RunOptions& options);
@@ -52,6 +60,7 @@ std::vector<std::string> split_commas(const std::string& text);
 std::pair<int, int> parse_resolution(const std::string& text, const std::string& field);
 // Every value of O (scene included: it is loaded and checked) that can be checked without a
 // device; throws slc::Error naming the option, plan field or scene field and the value.
-void check_options(const std::vector<RunOptions>& runs);
+// FILES: where to read the scenes (null: read here, once each).
+void check_options(const std::vector<RunOptions>& runs, SceneFiles* files = nullptr);
 
 }  // namespace slc

@@ -34,8 +34,9 @@ void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
 }
 
-std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<PendingImage>* pending) {
-  Scene scene = prepare_scene(given);
+std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<PendingImage>* pending,
+                          SceneFiles* files) {
+  Scene scene = files ? prepare_scene(files->get(given.scene, given.assets), given) : prepare_scene(given);
   RunOptions o = resolved_options(scene, given);
   FrameSettings settings = frame_settings(scene, o);
   Effects effects = effects_for(scene, o);

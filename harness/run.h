@@ -18,8 +18,9 @@ struct PendingImage {
   std::vector<float> rgba;
   int width = 0, height = 0;
 };
+// FILES: where to read the scene (null: read it here).
 std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options,
-                                    std::vector<PendingImage>* pending = nullptr);
+                                    std::vector<PendingImage>* pending = nullptr, SceneFiles* files = nullptr);
 void write_images(const std::vector<PendingImage>& images);
 
 }  // namespace slc

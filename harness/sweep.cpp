@@ -173,7 +173,7 @@ static uint64_t frames_rendered(const RunOptions& o) {
 // / interleave^2 (a pixel sees one subset), and its exact reference once. Groups go, costliest
 // first, to the least loaded shard (longest-processing-time first). Integer costs, ties broken by
 // key: the same plan and N give the same shards on every machine.
-std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
+std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files) {
   struct Group {
     std::string key;
     uint64_t cost = 0;
@@ -181,20 +181,21 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count) {
   };
   std::vector<Group> groups;
   std::map<std::string, size_t> index;
-  std::map<std::string, std::optional<Scene>> scenes;  // none: the scene does not load (its runs will fail)
+  SceneFiles here;
+  SceneFiles& scenes = files ? *files : here;
+  std::set<std::string> unloadable;  // their runs will fail
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunOptions& o = runs[i];
-    if (!scenes.count(o.scene)) {  // an alpha override changes neither the settings nor the lobes
-      try {
-        scenes[o.scene] = load_scene(o.scene, o.assets);
+    const Scene* scene = nullptr;  // an alpha override changes neither the settings nor the lobes
+    if (!unloadable.count(o.scene)) try {
+        scene = &scenes.get(o.scene, o.assets);
       } catch (const Error&) {
-        scenes[o.scene] = std::nullopt;
+        unloadable.insert(o.scene);
       }
-    }
     std::string alpha = o.alpha ? fmt::format("{}", *o.alpha) : "scene";
     std::string key = "unloadable|" + o.scene + "|" + alpha;
     uint64_t cost = 1, reference = 0;
-    if (const auto& scene = scenes[o.scene]) {
+    if (scene) {
       FrameSettings s = frame_settings(*scene, o);
       Effects e = effects_for(*scene, o);
       key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin, e.direct,
@@ -238,15 +239,13 @@ static std::vector<std::string> reference_signatures(const RunOptions& o) {
 
 // Pixels x VPL slots (/ N^2 when interleaved) of every reference the runs MINE need.
 static std::map<std::string, double> pending_references(const std::vector<RunOptions>& runs,
-                                                        const std::vector<size_t>& mine) {
+                                                        const std::vector<size_t>& mine, SceneFiles& scenes) {
   std::map<std::string, double> work;
-  std::map<std::string, Scene> scenes;
   for (size_t i : mine) {
     const RunOptions& o = runs[i];
     std::vector<std::string> keys = reference_signatures(o);
     if (keys.empty()) continue;
-    if (!scenes.count(o.scene)) scenes.emplace(o.scene, load_scene(o.scene, o.assets));  // checked before the sweep
-    const Scene& scene = scenes.at(o.scene);
+    const Scene& scene = scenes.get(o.scene, o.assets);  // checked before the sweep
     FrameSettings f = frame_settings(scene, o);
     double slots = double(vpl_slots(f, effects_for(scene, o))), pixels = double(f.width) * f.height;
     work[keys[0]] = pixels * slots;
@@ -257,11 +256,14 @@ static std::map<std::string, double> pending_references(const std::vector<RunOpt
 
 json shard_json(const Shard& s) { return {{"index", s.index}, {"count", s.count}}; }
 
-int sweep(Device& device, const SweepOptions& s) {
+int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
+  SceneFiles here;
+  SceneFiles& scenes = files ? *files : here;
   json definition = read_plan(s.plan);
   std::vector<RunOptions> runs = expand_plan(definition, s.plan);
   for (auto& o : runs) o.assets = s.assets;
-  std::vector<int> shard_of = s.shard.count > 1 ? assign_shards(runs, s.shard.count) : std::vector<int>(runs.size(), 0);
+  std::vector<int> shard_of =
+      s.shard.count > 1 ? assign_shards(runs, s.shard.count, &scenes) : std::vector<int>(runs.size(), 0);
   json results = results_header(device);
   results["plan"] = {{"path", s.plan}, {"definition", definition}, {"hash", plan_hash(definition)}};
   results["shard"] = shard_json(s.shard);
@@ -291,7 +293,7 @@ int sweep(Device& device, const SweepOptions& s) {
   std::vector<size_t> mine;
   for (size_t i = 0; i < runs.size(); ++i)
     if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
-  std::map<std::string, double> pending = pending_references(runs, mine);  // signature -> pixels x slots
+  std::map<std::string, double> pending = pending_references(runs, mine, scenes);  // signature -> pixels x slots
   for (size_t i : mine) {
     RunOptions o = runs[i];
     std::string id = config_id(o);
@@ -308,7 +310,7 @@ int sweep(Device& device, const SweepOptions& s) {
     o.images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
     json record;
     try {
-      record = run_all(device, o).at(0);
+      record = run_all(device, o, nullptr, &scenes).at(0);
     } catch (const Error& e) {
       ++failed;
       fmt::print(stderr, "  failed: {}\n", e.what());

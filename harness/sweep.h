@@ -32,9 +32,11 @@ nlohmann::json shard_json(const Shard& shard);
 // The shard (0-based, < COUNT) of every run: deterministic, balanced by estimated cost (pixels x
 // VPL slots x frames / interleave^2, and each exact reference once), and the runs that share an
 // exact reference in one shard.
-std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count);
+// FILES: where to read the scenes (null: read here, once each).
+std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files = nullptr);
 
 // Runs the plan (the runs of options.shard); returns the number of runs that failed.
-int sweep(Device& device, const SweepOptions& options);
+// FILES: the scenes already read (by check_options); each scene file is read once per sweep.
+int sweep(Device& device, const SweepOptions& options, SceneFiles* files = nullptr);
 
 }  // namespace slc

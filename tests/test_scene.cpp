@@ -1,5 +1,6 @@
 // Scene loader: built-in scenes, the triangle conventions, and one clear error per bad input.
 #include "error.h"
+#include "options.h"
 #include "scene.h"
 
 #include <glm/gtc/constants.hpp>
@@ -573,4 +574,19 @@ TEST(Scene, ScaleSceneScalesAnimation) {
   slc::Scene pa = slc::scene_at(a, 1.3), pb = slc::scene_at(b, 1.3);
   for (size_t i = 0; i < pa.vertices.size(); i += 97)
     EXPECT_NEAR(glm::length(pb.vertices[i].pos - pa.vertices[i].pos * 1e-3f), 0, 1e-6f);
+}
+
+// A command reads each scene file once (SceneFiles): the second get of a file that is gone since
+// is the scene read the first time, not a read error.
+TEST(Scene, SceneFilesReadEachFileOnce) {
+  std::filesystem::path copy = testing::TempDir() + "scene-files-once.json";
+  std::filesystem::copy_file(kData + "valid.json", copy, std::filesystem::copy_options::overwrite_existing);
+  slc::SceneFiles files;
+  const slc::Scene& first = files.get(copy.string(), "");
+  std::filesystem::remove(copy);
+  EXPECT_THROW(slc::load_scene(copy.string()), slc::Error) << "the file is gone";
+  const slc::Scene* again = nullptr;
+  EXPECT_NO_THROW(again = &files.get(copy.string(), ""));
+  EXPECT_EQ(again, &first);
+  EXPECT_EQ(files.loaded.size(), 1u);
 }
