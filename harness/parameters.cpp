@@ -12,6 +12,32 @@ using nlohmann::json;
 namespace {
 constexpr double kIntMax = 2147483647;  // the fields are ints
 
+// The set and get of a RunOptions field F, plain or optional (not given: null).
+template <class T>
+void assign(T& field, const json& v) {
+  field = v.get<T>();
+}
+template <class T>
+void assign(std::optional<T>& field, const json& v) {
+  field = v.get<T>();
+}
+template <class T>
+json as_json(const T& field) {
+  return json(field);
+}
+template <class T>
+json as_json(const std::optional<T>& field) {
+  return field ? json(*field) : json();
+}
+template <auto F>
+void set_field(RunOptions& o, const json& v) {
+  assign(o.*F, v);
+}
+template <auto F>
+json get_field(const RunOptions& o) {
+  return as_json(o.*F);
+}
+
 // The front end's parameters. Axes come first, in the order a plan's product nests them (the
 // scene outermost, the backend innermost), so runs keep one order; then the plan-wide values.
 // One row per parameter reads better than clang-format's one field per line.
@@ -23,63 +49,55 @@ const std::vector<Parameter> kFrontend = {
      [](const RunOptions& o) { return o.width ? json{{"width", *o.width}, {"height", *o.height}} : json(); }},
     {"rsm", "--rsm", "rsm", "rsm", {.kind = Rule::Integer, .min = 1, .max = kIntMax}, nullptr,
      "RSM side: N x N texels, up to 2 VPLs each (default: the scene's)",
-     [](RunOptions& o, const json& v) { o.rsm = v.get<int>(); },
-     [](const RunOptions& o) { return o.rsm ? json(*o.rsm) : json(); }},
+     set_field<&RunOptions::rsm>, get_field<&RunOptions::rsm>},
     {"interleave", "--interleave", "interleave", "n", {.kind = Rule::Integer, .min = 1, .max = kIntMax}, nullptr,
      "N: N x N interleaved sampling, 1 turns it off (default: the scene's)",
-     [](RunOptions& o, const json& v) { o.interleave = v.get<int>(); },
-     [](const RunOptions& o) { return o.interleave ? json(*o.interleave) : json(); }},
+     set_field<&RunOptions::interleave>, get_field<&RunOptions::interleave>},
     {"alpha", "--alpha", "alphas", "alpha", {.kind = Rule::Number, .min = 0, .max = 1, .above_min = true}, nullptr,
      "override the GGX alpha of every glossy material, in (0, 1] (the GGX bound needs D to decrease with angle)",
-     [](RunOptions& o, const json& v) { o.alpha = v.get<float>(); },
-     [](const RunOptions& o) { return o.alpha ? json(*o.alpha) : json(); }},
+     set_field<&RunOptions::alpha>, get_field<&RunOptions::alpha>},
     {"error_bound", "--error-bound", "error_bounds", "delta", {.kind = Rule::Number, .min = 0, .above_min = true},
      nullptr,
      "delta, in irradiance units (W/m^2 for metre scenes); default: the scene's",
-     [](RunOptions& o, const json& v) { o.error_bound = v.get<float>(); },
-     [](const RunOptions& o) { return o.error_bound ? json(*o.error_bound) : json(); }},
+     set_field<&RunOptions::error_bound>, get_field<&RunOptions::error_bound>},
     {"range", "--range", "ranges", "", {.kind = Rule::Text, .choices = {"stochastic", "fixed"}}, "stochastic",
      "stochastic (Russian roulette, unbiased) | fixed (conventional culling, biased)",
-     [](RunOptions& o, const json& v) { o.range = v; }, [](const RunOptions& o) { return json(o.range); }},
+     set_field<&RunOptions::range>, get_field<&RunOptions::range>},
     {"bounds", "--bounds", "bounds", "", {.kind = Rule::Text, .choices = {"ellipsoid", "sphere"}}, "ellipsoid",
      "ellipsoid | sphere (glossy VPL volumes)",
-     [](RunOptions& o, const json& v) { o.bounds = v; }, [](const RunOptions& o) { return json(o.bounds); }},
+     set_field<&RunOptions::bounds>, get_field<&RunOptions::bounds>},
     {"seed", "--seed", "seeds", "seed", {.kind = Rule::Integer, .min = 0, .max = 4294967295.0}, 1,
      "seed of xi (of frame 0; frame k > 0 gets a hash of seed and k)",
-     [](RunOptions& o, const json& v) { o.seed = v.get<uint32_t>(); },
-     [](const RunOptions& o) { return json(o.seed); }},
+     set_field<&RunOptions::seed>, get_field<&RunOptions::seed>},
 
     {"dmin", "--dmin", "dmin", nullptr, {.kind = Rule::Number, .min = 0, .above_min = true}, nullptr,
      "distance clamp in scene units (default: the scene's)",
-     [](RunOptions& o, const json& v) { o.dmin = v.get<float>(); },
-     [](const RunOptions& o) { return o.dmin ? json(*o.dmin) : json(); }},
+     set_field<&RunOptions::dmin>, get_field<&RunOptions::dmin>},
     {"effects", "--effects", "effects", nullptr, {.kind = Rule::EffectList}, nullptr,
      "comma list of direct, diffuse, glossy (default: what the scene's materials call for)",
      [](RunOptions& o, const json& v) { o.effects = v; },
      [](const RunOptions& o) { return o.effects.empty() ? json() : json(split_commas(o.effects)); }},
     {"frames", "--frames", "frames", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 5,
      "timed frames",
-     [](RunOptions& o, const json& v) { o.frames = v; }, [](const RunOptions& o) { return json(o.frames); }},
+     set_field<&RunOptions::frames>, get_field<&RunOptions::frames>},
     {"warmup", "--warmup", "warmup", nullptr, {.kind = Rule::Integer, .min = 0, .max = kIntMax}, 1,
      "untimed frames first",
-     [](RunOptions& o, const json& v) { o.warmup = v; }, [](const RunOptions& o) { return json(o.warmup); }},
+     set_field<&RunOptions::warmup>, get_field<&RunOptions::warmup>},
     {"seeds", "--seeds", "bias_seeds", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
      "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ...",
-     [](RunOptions& o, const json& v) { o.seeds = v; }, [](const RunOptions& o) { return json(o.seeds); }},
+     set_field<&RunOptions::seeds>, get_field<&RunOptions::seeds>},
     {"errors", "--no-errors", "errors", nullptr, {.kind = Rule::Flag}, true,
      "skip the exact (and the interleaved) reference and the error metrics (plan: \"errors\": false)",
-     [](RunOptions& o, const json& v) { o.errors = v; }, [](const RunOptions& o) { return json(o.errors); }},
+     set_field<&RunOptions::errors>, get_field<&RunOptions::errors>},
     {"time", "--time", "time", nullptr, {.kind = Rule::Number}, 0.0,
      "seconds: instant of the first timed frame (animated scenes)",
-     [](RunOptions& o, const json& v) { o.time = v; }, [](const RunOptions& o) { return json(o.time); }},
+     set_field<&RunOptions::time>, get_field<&RunOptions::time>},
     {"time_step", "--time-step", "time_step", nullptr, {.kind = Rule::Number, .min = 0}, nullptr,
      "seconds between timed frames (default: the scene's frame_step, static: 0)",
-     [](RunOptions& o, const json& v) { o.time_step = v.get<double>(); },
-     [](const RunOptions& o) { return o.time_step ? json(*o.time_step) : json(); }},
+     set_field<&RunOptions::time_step>, get_field<&RunOptions::time_step>},
     {"per_frame_stats", "--per-frame-stats", "per_frame_stats", nullptr, {.kind = Rule::Flag}, false,
      "a stats frame (VPLs/pixel) after every timed frame",
-     [](RunOptions& o, const json& v) { o.per_frame_stats = v; },
-     [](const RunOptions& o) { return json(o.per_frame_stats); }},
+     set_field<&RunOptions::per_frame_stats>, get_field<&RunOptions::per_frame_stats>},
 };
 // clang-format on
 

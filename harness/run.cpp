@@ -36,7 +36,8 @@ void write_images(const std::vector<PendingImage>& images) {
 
 std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<PendingImage>* pending,
                           SceneFiles* files) {
-  Scene scene = files ? prepare_scene(files->get(given.scene, given.assets), given) : prepare_scene(given);
+  SceneFiles here;
+  Scene scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
   RunOptions o = resolved_options(scene, given);
   FrameSettings settings = frame_settings(scene, o);
   Effects effects = effects_for(scene, o);
