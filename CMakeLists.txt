@@ -32,15 +32,19 @@ file(GLOB SHADER_INCLUDES CONFIGURE_DEPENDS shaders/*.glsl shaders/*.h)
 set(SPIRV_DIR ${CMAKE_BINARY_DIR}/spirv)
 file(MAKE_DIRECTORY ${SPIRV_DIR})
 set(SPIRV_FILES)
+function(add_spirv src spv)  # further arguments: glslang options such as -DNAME
+  add_custom_command(OUTPUT ${spv}
+    COMMAND ${GLSLANG} --quiet -V --target-env vulkan1.3 -I${CMAKE_SOURCE_DIR}/shaders ${ARGN} ${src} -o ${spv}
+    DEPENDS ${src} ${SHADER_INCLUDES}
+    COMMENT "glslang ${spv}" VERBATIM)
+  set(SPIRV_FILES ${SPIRV_FILES} ${spv} PARENT_SCOPE)
+endfunction()
 foreach(src ${SHADER_SOURCES})
   get_filename_component(name ${src} NAME)
-  set(spv ${SPIRV_DIR}/${name}.spv)
-  add_custom_command(OUTPUT ${spv}
-    COMMAND ${GLSLANG} --quiet -V --target-env vulkan1.3 -I${CMAKE_SOURCE_DIR}/shaders ${src} -o ${spv}
-    DEPENDS ${src} ${SHADER_INCLUDES}
-    COMMENT "glslang ${name}" VERBATIM)
-  list(APPEND SPIRV_FILES ${spv})
+  add_spirv(${src} ${SPIRV_DIR}/${name}.spv)
 endforeach()
+# A variant whose capability a device may lack is a second module, not a specialization constant.
+add_spirv(${CMAKE_SOURCE_DIR}/shaders/tile_cull.comp ${SPIRV_DIR}/tile_cull_ballot.comp.spv -DSLC_LIST_BALLOT)
 add_custom_target(shaders ALL DEPENDS ${SPIRV_FILES})
 
 file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS harness/*.cpp)

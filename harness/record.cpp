@@ -22,6 +22,7 @@ json device_json(const Device& d) {
           {"conservative_rasterization", i.conservative_raster},
           {"shared_memory_bytes", i.shared_memory},
           {"subgroup_size", i.subgroup_size},
+          {"subgroup_ballot", i.subgroup_ballot},
           {"max_storage_buffer_range", i.max_storage_buffer_range},
           {"device_local_bytes", i.device_local_bytes}};
 }

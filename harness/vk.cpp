@@ -41,12 +41,16 @@ static bool has_extension(VkPhysicalDevice physical, const char* name) {
 }
 
 static DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
-  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceVulkan13Properties props13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_PROPERTIES};
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, &props13};
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES, &subgroup};
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
   vkGetPhysicalDeviceProperties2(physical, &props);
   VkPhysicalDeviceFeatures features;
   vkGetPhysicalDeviceFeatures(physical, &features);
+  VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+  VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
+  vkGetPhysicalDeviceFeatures2(physical, &features2);
   VkPhysicalDeviceMemoryProperties memory;
   vkGetPhysicalDeviceMemoryProperties(physical, &memory);
 
@@ -80,6 +84,10 @@ static DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   info.push_descriptor = has_extension(physical, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
   info.shared_memory = limits.maxComputeSharedMemorySize;
   info.subgroup_size = subgroup.subgroupSize;
+  info.max_subgroup_size = std::max(props13.maxSubgroupSize, subgroup.subgroupSize);
+  info.subgroup_ballot = (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
+                         (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_BALLOT_BIT) &&
+                         features13.computeFullSubgroups;
   info.max_image_dimension = limits.maxImageDimension2D;
   info.max_storage_buffer_range = limits.maxStorageBufferRange;
   for (uint32_t i = 0; i < memory.memoryHeapCount; ++i)
@@ -204,6 +212,7 @@ Device create_device(const std::string& selector, bool validation) {
   features13.dynamicRendering = VK_TRUE;
   features13.synchronization2 = VK_TRUE;
   features13.maintenance4 = VK_TRUE;  // glslang targets Vulkan 1.3 and emits LocalSizeId
+  features13.computeFullSubgroups = device.info.subgroup_ballot;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
   features.features.geometryShader = supported.features.geometryShader;
   features.features.fragmentStoresAndAtomics = supported.features.fragmentStoresAndAtomics;
@@ -430,7 +439,7 @@ struct Specialization {
 };
 
 Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector<VkDescriptorType> bindings,
-                                 uint32_t push_size, const SpecConstants& spec) {
+                                 uint32_t push_size, const SpecConstants& spec, bool full_subgroups) {
   Pipeline pipeline;
   pipeline.bindings = std::move(bindings);
   pipeline.push_size = push_size;
@@ -439,6 +448,7 @@ Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  if (full_subgroups) info.stage.flags = VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT;
   info.stage.module = load_shader(device, shader);
   info.stage.pName = "main";
   info.stage.pSpecializationInfo = &specialization.info;

@@ -22,7 +22,8 @@ struct DeviceInfo {
   uint32_t api_version = 0;
   bool timestamps = false, geometry_shader = false, conservative_raster = false;
   bool push_descriptor = false, fragment_atomics = false;
-  uint32_t shared_memory = 0, subgroup_size = 0, max_image_dimension = 0;
+  bool subgroup_ballot = false;  // in compute shaders, with full subgroups (computeFullSubgroups)
+  uint32_t shared_memory = 0, subgroup_size = 0, max_subgroup_size = 0, max_image_dimension = 0;
   uint64_t max_storage_buffer_range = 0, device_local_bytes = 0;
   float timestamp_period = 1;  // ns per tick
 };
@@ -93,8 +94,9 @@ struct Pipeline {
 // Specialization constants: constant_id i takes values[i].
 using SpecConstants = std::vector<uint32_t>;
 
+// FULL_SUBGROUPS: every subgroup of a group is full (the device needs info.subgroup_ballot).
 Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector<VkDescriptorType> bindings,
-                                 uint32_t push_size, const SpecConstants& spec = {});
+                                 uint32_t push_size, const SpecConstants& spec = {}, bool full_subgroups = false);
 
 struct GraphicsState {
   const char* vert = nullptr;

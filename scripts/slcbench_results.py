@@ -79,7 +79,7 @@ METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
 # Parameters that do not change the problem a method solves: the method's own fields, the
 # error bound (the curve's parameter) and what only changes timing or extra outputs.
 NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "per_frame_stats",
-                                    "time_step", "tile", "cluster_tile", "cluster_slices", "conservative",
+                                    "time_step", "tile", "cluster_tile", "cluster_slices", "conservative", "list_bits",
                                     "errors"}
 BACKEND_ORDER = ["tiled", "clustered", "splatting", "unculled", "reference"]
 CULLING = ("tiled", "clustered", "splatting")

@@ -8,6 +8,13 @@
 // candidates: it cannot overflow, so the subset is culled and shaded batch after batch and no
 // VPL is ever dropped; atomicOr commutes and pixels walk the bits in ascending order, so the
 // sum runs in vpl_sum.comp's order on every device, run after run.
+//
+// Built twice: SLC_LIST_BALLOT sets a list's bits with one subgroup ballot per subgroup instead of
+// one atomic per hit. It needs subgroup ballot in compute and full subgroups, and a capability
+// the device lacks may not even be declared, so it is a second module, not a specialization.
+#ifdef SLC_LIST_BALLOT
+#extension GL_KHR_shader_subgroup_ballot : require
+#endif
 #include "tile_cull.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint TILE = 16;
@@ -43,19 +50,48 @@ struct Culling {
   bool has_b;
 };
 
-// Culls candidates [batch, batch + size) of the subset into the two lists (cleared first).
+// Does candidate J meet sub-frustum A, B?
+bvec2 cull_candidate(Culling t, uint j) {
+  vec4 sphere = spheres[j];
+  if (sphere.w == 0.0) return bvec2(false);  // radius 0: the VPL reaches nothing
+  bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
+  if (sphere.w < 0.0 && (hit.x || hit.y)) hit = spheroid_test(bounds[j], hit, t.frustum.slopes, t.depth_a, t.depth_b);
+  return hit;
+}
+
+#ifdef SLC_LIST_BALLOT
+// A subgroup's lanes take consecutive candidates (full subgroups: the lanes of all subgroups are
+// 0 .. THREADS - 1), so one lane ORs the subgroup's ballot into the word(s) it covers.
+uint candidate_lane() { return gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID; }
+
+void add_hits(uint round, bvec2 hit) {
+  uvec4 a = subgroupBallot(hit.x), b = subgroupBallot(hit.y);
+  if (!subgroupElect()) return;
+  uint first = round + gl_SubgroupID * gl_SubgroupSize, shift = first % 32;  // shift 0 if size >= 32
+  for (uint k = 0; k < max(gl_SubgroupSize / 32, 1u); ++k) {
+    if (a[k] != 0u) atomicOr(list_a[first / 32 + k], a[k] << shift);
+    if (b[k] != 0u) atomicOr(list_b[first / 32 + k], b[k] << shift);
+  }
+}
+#else
+uint candidate_lane() { return gl_LocalInvocationIndex; }
+
+void add_hits(uint round, bvec2 hit) {
+  uint c = round + gl_LocalInvocationIndex;
+  if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
+  if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
+}
+#endif
+
+// Culls candidates [batch, batch + size) of the subset into the two lists (cleared first), THREADS
+// candidates a round; every thread takes part in every round, as the ballots need.
 void cull_batch(Culling t, uint batch, uint size) {
-  uint tid = gl_LocalInvocationIndex;
+  uint tid = gl_LocalInvocationIndex, lane = candidate_lane();
   for (uint w = tid; w < (size + 31) / 32; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
   barrier();
-  for (uint c = tid; c < size; c += THREADS) {
-    uint j = t.first + batch + c;
-    vec4 sphere = spheres[j];
-    if (sphere.w == 0.0) continue;  // radius 0: the VPL reaches nothing
-    bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
-    if (sphere.w < 0.0 && (hit.x || hit.y)) hit = spheroid_test(bounds[j], hit, t.frustum.slopes, t.depth_a, t.depth_b);
-    if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
-    if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
+  for (uint round = 0; round < size; round += THREADS) {
+    uint c = round + lane;
+    add_hits(round, c < size ? cull_candidate(t, t.first + batch + c) : bvec2(false));
   }
   barrier();
 }

@@ -2,6 +2,7 @@
 // its tile test is conservative (also for needles and volumes around or behind the eye), the
 // far-plane rotation tightens the spheroid test, the GLSL agrees with tile_cull.h, and empty
 // tiles cost nothing and produce zero.
+#include "error.h"
 #include "gpu.h"
 #include "volumes.h"
 #include "tiled/tile_cull.h"
@@ -133,6 +134,42 @@ TEST(TiledGpu, BatchesAndTileShapes) {
     Frame t = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");
     expect_same(t, u, fmt::format("{}x{} N {} tile {} batch {} ({})", k.w, k.h, k.n, k.tile, k.batch, t.report.dump()));
   }
+}
+
+// Both ways of setting the lists' bits give the unculled image and counts, and each other's bit for
+// bit: one ballot per subgroup (several subgroups a word at subgroup size 8, several batches) and
+// one atomic per hit. Auto takes the atomics on a CPU device; ballot where it cannot run is refused.
+TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
+  Device& d = device();
+  if (!d.info.subgroup_ballot) GTEST_SKIP() << d.info.name << ": no subgroup ballot with full subgroups";
+  Scene scene = load_scene("glossy-ring");
+  struct Case {
+    int w, h, n;
+    uint32_t tile, batch;
+  };
+  for (Case k : {Case{96, 64, 1, 16, 32}, Case{100, 70, 3, 24, 64}, Case{96, 64, 8, 8, 0}}) {
+    FrameSettings s = small_frame(scene, k.w, k.h, 32, k.n);
+    std::string what = fmt::format("{}x{} N {} tile {} batch {}", k.w, k.h, k.n, k.tile, k.batch);
+    BackendOptions o = {{"tile", k.tile}, {"list_bits", "ballot"}};
+    Frame ballot = render_stats(scene, s, "tiled", o, k.batch);
+    o["list_bits"] = "atomic";
+    Frame atomic = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");
+    EXPECT_EQ(ballot.report["list_bits"], "ballot") << what;
+    EXPECT_EQ(atomic.report["list_bits"], "atomic") << what;
+    expect_same(ballot, u, what + " ballot");
+    EXPECT_EQ(rgba(ballot.shading), rgba(atomic.shading)) << what << ": ballot and atomic images differ";
+    EXPECT_EQ(ballot.stats, atomic.stats) << what << ": ballot and atomic counts differ";
+  }
+  Frontend f = create_frontend(d, scene, small_frame(scene, 32, 32, 8, 1), scene_effects(scene));
+  EXPECT_EQ(create_backend(d, "tiled", f.layout, {})->report()["list_bits"],
+            d.info.type == "cpu" ? "atomic" : "ballot");
+  try {
+    create_backend(d, "tiled", f.layout, {{"tile", 3}, {"list_bits", "ballot"}});  // 9 threads a group
+    if (9 % d.info.max_subgroup_size) ADD_FAILURE() << "ballot with 9 threads a group was not refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--list-bits ballot: device " + d.info.name), std::string::npos) << e.what();
+  }
+  destroy_frontend(f);
 }
 
 // Test 4: pixels without geometry shade 0 and test nothing; whole empty tiles exist here.

@@ -11,10 +11,25 @@ constexpr uint32_t kDefaultBatch = 2048;  // 2 lists of 256 bytes: one batch for
 constexpr uint32_t kSharedReserve = 64;   // the group's depth bounds
 constexpr uint32_t kMaxTile = 128;        // at most 16 pixels of state per thread at 1024 threads
 
+// Ballot list bits ("auto") where the device has them, but not on a CPU device: there a subgroup
+// operation is a loop over the lanes, and the pass ran 1.08x slower with them (lavapipe, 640x360).
+bool use_ballot(const Device& device, const std::string& list_bits, uint32_t threads) {
+  const DeviceInfo& i = device.info;
+  std::string lacks =
+      !i.subgroup_ballot ? "no subgroup ballot in compute with full subgroups"
+      : threads % i.max_subgroup_size
+          ? fmt::format("{} threads a group, not a multiple of its largest subgroup ({})", threads, i.max_subgroup_size)
+          : "";
+  if (list_bits == "ballot" && !lacks.empty())
+    throw Error(fmt::format("tiled: --list-bits ballot: device {} has {}", i.name, lacks));
+  return list_bits == "ballot" || (list_bits == "auto" && lacks.empty() && i.type != "cpu");
+}
+
 struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
   uint32_t tile, threads, batch;
+  bool ballot;
   Pipeline cull, cull_stats;
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
@@ -31,9 +46,11 @@ struct Tiled : Backend {
       throw Error(
           fmt::format("tiled: a batch of {} VPLs must be a multiple of 32 whose lists fit in {} bytes of shared memory",
                       batch, device.info.shared_memory));
+    ballot = use_ballot(device, o.at("list_bits"), threads);
+    const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
     std::vector<VkDescriptorType> bindings(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    cull = create_compute_pipeline(device, "tile_cull.comp", bindings, 0, {threads, tile, batch, 0});
-    cull_stats = create_compute_pipeline(device, "tile_cull.comp", bindings, 0, {threads, tile, batch, 1});
+    cull = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 0}, ballot);
+    cull_stats = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 1}, ballot);
   }
   ~Tiled() override {
     destroy_pipeline(device, cull);
@@ -48,7 +65,9 @@ struct Tiled : Backend {
     timer_end(cmd, timer);
   }
   uint64_t memory_bytes() const override { return 0; }
-  nlohmann::json report() override { return {{"tile", tile}, {"threads", threads}, {"batch", batch}}; }
+  nlohmann::json report() override {
+    return {{"tile", tile}, {"threads", threads}, {"batch", batch}, {"list_bits", ballot ? "ballot" : "atomic"}};
+  }
 };
 }  // namespace
 
@@ -61,6 +80,13 @@ const std::vector<Parameter> kTiledParameters = {
      .help = "tiled: tile side in sub-image pixels (N x that in screen pixels; 0: by the interleave, 8 at N >= 8, "
              "else 16)",
      .resolve = resolve_tile},
+    {.key = "list_bits",
+     .flag = "--list-bits",
+     .plan = "list_bits",
+     .rule = {.kind = Rule::Text, .choices = {"ballot", "atomic", "auto"}},
+     .fallback = "auto",
+     .help = "tiled: light-list bits set by a subgroup ballot or by an atomic per hit; auto: ballot where the device "
+             "has it, except on CPU devices (measured slower there)"},
 };
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,

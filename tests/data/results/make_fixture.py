@@ -54,7 +54,7 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
                        "dmin": 0.01, "seed": 1, "range": rng_kind, "bounds": bounds, "frames": 3, "warmup": 1,
                        "alpha": alpha, "effects": ["direct", "diffuse", "glossy"] if glossy else ["direct", "diffuse"],
                        "tile": 16, "cluster_tile": 16, "cluster_slices": 16,
-                       "conservative": "auto", "tile_units": "sub-image pixels"},
+                       "conservative": "auto", "list_bits": "auto", "tile_units": "sub-image pixels"},
         "passes": passes, "times_ms": times, "frame_times_ms": frames,
         "vpls": {"generated": vpls, "diffuse": vpls // 2 if glossy else vpls, "glossy": vpls - vpls // 2 if glossy else 0,
                  "texels_dropped": rsm * rsm - vpls // (2 if glossy else 1), "slots": rsm * rsm * (2 if glossy else 1)},
@@ -154,7 +154,8 @@ def main():
            "device": {"name": "llvmpipe (LLVM 15.0.6, 256 bits)", "type": "cpu",
                       "driver": "llvmpipe Mesa 22.3.6 (LLVM 15.0.6)", "api_version": "1.3.230", "index": 0,
                       "timestamps": True, "geometry_shader": True, "conservative_rasterization": False,
-                      "shared_memory_bytes": 32768, "subgroup_size": 8, "max_storage_buffer_range": 134217728,
+                      "shared_memory_bytes": 32768, "subgroup_size": 8, "subgroup_ballot": True,
+                      "max_storage_buffer_range": 134217728,
                       "device_local_bytes": 2147483648},
            "runs": runs}
     (HERE / "fixture.json").write_text(json.dumps(doc, indent=1) + "\n")
