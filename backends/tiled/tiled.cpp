@@ -12,7 +12,7 @@ constexpr uint32_t kSharedReserve = 64;   // the group's depth bounds
 constexpr uint32_t kMaxTile = 128;        // at most 16 pixels of state per thread at 1024 threads
 
 // Ballot list bits ("auto") where the device has them, but not on a CPU device: there a subgroup
-// operation is a loop over the lanes, and the pass ran 1.08x slower with them (lavapipe, 640x360).
+// operation is a loop over the lanes, and the pass ran 1.1x slower with them (lavapipe, glossy-ring 640x360).
 bool use_ballot(const Device& device, const std::string& list_bits, uint32_t threads) {
   const DeviceInfo& i = device.info;
   std::string lacks =
