@@ -64,10 +64,11 @@ bvec2 cull_candidate(Culling t, uint j) {
 // 0 .. THREADS - 1), so one lane ORs the subgroup's ballot into the word(s) it covers.
 uint candidate_lane() { return gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID; }
 
-void add_hits(uint round, bvec2 hit) {
+// Sets bit C (this thread's candidate) of a list the thread's HIT is in.
+void add_hits(uint c, bvec2 hit) {
   uvec4 a = subgroupBallot(hit.x), b = subgroupBallot(hit.y);
   if (!subgroupElect()) return;
-  uint first = round + gl_SubgroupID * gl_SubgroupSize, shift = first % 32;  // shift 0 if size >= 32
+  uint first = c - gl_SubgroupInvocationID, shift = first % 32;  // the subgroup's first; 0 if size >= 32
   for (uint k = 0; k < max(gl_SubgroupSize / 32, 1u); ++k) {
     if (a[k] != 0u) atomicOr(list_a[first / 32 + k], a[k] << shift);
     if (b[k] != 0u) atomicOr(list_b[first / 32 + k], b[k] << shift);
@@ -76,8 +77,7 @@ void add_hits(uint round, bvec2 hit) {
 #else
 uint candidate_lane() { return gl_LocalInvocationIndex; }
 
-void add_hits(uint round, bvec2 hit) {
-  uint c = round + gl_LocalInvocationIndex;
+void add_hits(uint c, bvec2 hit) {
   if (hit.x) atomicOr(list_a[c / 32], 1u << (c % 32));
   if (hit.y) atomicOr(list_b[c / 32], 1u << (c % 32));
 }
@@ -91,7 +91,7 @@ void cull_batch(Culling t, uint batch, uint size) {
   barrier();
   for (uint round = 0; round < size; round += THREADS) {
     uint c = round + lane;
-    add_hits(round, c < size ? cull_candidate(t, t.first + batch + c) : bvec2(false));
+    add_hits(c, c < size ? cull_candidate(t, t.first + batch + c) : bvec2(false));
   }
   barrier();
 }
