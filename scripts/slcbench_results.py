@@ -45,8 +45,16 @@ def make_validator():
     return jsonschema.Draft202012Validator(schema)
 
 
-def load_results(path, validator=None):
-    """The results file at PATH, validated against results/schema.json."""
+def is_added_parameter(error):
+    """Is ERROR a run parameter that results/schema.json requires and the file lacks: one that a later
+    version started recording (every run records every parameter, so each addition is required)."""
+    path = list(error.absolute_path)
+    return error.validator == "required" and len(path) == 3 and path[0] == "runs" and path[2] == "parameters"
+
+
+def load_results(path, validator=None, older=False):
+    """The results file at PATH, validated against results/schema.json. OLDER: a file written before
+    some run parameters were recorded (a baseline) is accepted without them."""
     import jsonschema
     p = Path(path)
     if not p.is_file():
@@ -57,7 +65,8 @@ def load_results(path, validator=None):
         raise ResultsError(f"{path}: cannot read: {e}")
     except json.JSONDecodeError as e:
         raise ResultsError(f"{path}: invalid JSON: {e.msg} at line {e.lineno}, column {e.colno}")
-    error = jsonschema.exceptions.best_match((validator or make_validator()).iter_errors(doc))
+    errors = (validator or make_validator()).iter_errors(doc)
+    error = jsonschema.exceptions.best_match(e for e in errors if not (older and is_added_parameter(e)))
     if error is not None:
         raise ResultsError(f"{path}: {field_path(error.absolute_path)}: {error.message} (results/schema.json)")
     return doc

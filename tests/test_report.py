@@ -443,6 +443,23 @@ def test_perfcheck():
         assert r.returncode == 0 and "missing" not in r.stdout, r.stdout
         r = variant(lambda d: tiled(d)["parameters"].update(rsm=tiled(d)["parameters"]["rsm"] + 1))
         assert r.returncode == 1 and "missing" in r.stdout, r.stdout
+        # A baseline written before a parameter was recorded (the schema requires it now) is read without
+        # it, with a note, and matched on the rest; any other field it lacks is still bad input.
+        def before_list_bits(d):
+            for x in d["runs"]:
+                x.get("parameters", {}).pop("list_bits", None)
+        older = copy.deepcopy(d0)
+        before_list_bits(older)
+        older_path = write(tmp, "older.json", older)
+        r = perf_check(base_path, older_path)
+        assert r.returncode == 0 and "predate the parameter(s) list_bits" in r.stdout, r.stdout + r.stderr
+        r = perf_check(base_path, older_path, "--ratio-factor", "1.0", "--ratio-slack", "0")
+        assert r.returncode == 0 and "missing" not in r.stdout, r.stdout
+        r = perf_check(older_path, base_path)
+        assert r.returncode == 2 and "list_bits" in r.stderr, "a new file lacking a parameter passed: " + r.stderr
+        older["runs"][0].pop("vpls" if "vpls" in older["runs"][0] else "scene")
+        r = perf_check(base_path, write(tmp, "older.json", older))
+        assert r.returncode == 2 and "older.json" in r.stderr, r.stderr
         # Timing-only parameters do not break the match; new runs are fine.
         r = variant(lambda d: d["runs"].append(dict(copy.deepcopy(tiled(d)), scene="new-scene")))
         assert r.returncode == 0 and "new" in r.stdout, r.stdout
