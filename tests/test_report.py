@@ -123,6 +123,26 @@ def test_report():
         # A second run replaces the report.
         assert report(FIXTURE, "--out", out).returncode == 0
 
+        # "of ideal": speed-up over unculled / VPLs/px ratio, here (100 / 20) / (200 / 20) = 50 %; none for
+        # unculled itself nor for a run without stats.
+        d = fixture()
+        tiled_run = next(r for r in d["runs"] if r["backend"] == "tiled" and r.get("stats"))
+        runs = []
+        for backend, ms, vpls in [("unculled", 100.0, 200.0), ("tiled", 20.0, 20.0), ("splatting", 30.0, None)]:
+            r = dict(copy.deepcopy(tiled_run), backend=backend, images={})
+            r["times_ms"]["backend"].update(median=ms, min=ms, max=ms)
+            if vpls is None:
+                r.pop("stats")
+            else:
+                r["stats"]["vpls_per_pixel"] = vpls
+            runs.append(r)
+        d["runs"] = runs
+        assert report(write(tmp, "ideal.json", d), "--out", Path(tmp) / "ideal").returncode == 0
+        rows = {line.split("|")[3].strip(): line.split("|")[7].strip()
+                for line in (Path(tmp) / "ideal" / "report.md").read_text().splitlines()
+                if line.startswith("| ") and line.count("|") == 13}
+        assert rows.get("tiled") == "50 %" and rows.get("unculled") == "-" and rows.get("splatting") == "-", rows
+
         # Degrades: one run, no images, stats, errors or times in most sections.
         d = fixture()
         run = d["runs"][0]
