@@ -12,11 +12,10 @@ layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Samples { GSample samples[]; };
 layout(binding = 2) readonly buffer Materials { Material materials[]; };
 layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
-layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
-layout(binding = 5) readonly buffer Counts { uint counts[]; };
-layout(binding = 6) buffer Shading { vec4 shading[]; };
-layout(binding = 7) buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted
-layout(binding = 8) readonly buffer Members { uint members[]; };  // per cluster: B / 32 words
+layout(binding = 4) readonly buffer Counts { uint counts[]; };
+layout(binding = 5) buffer Shading { vec4 shading[]; };
+layout(binding = 6) buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted
+layout(binding = 7) readonly buffer Members { uint members[]; };  // per cluster: B / 32 words
 layout(push_constant) uniform Push { ClusterPush pc; };
 
 void main() {
@@ -42,7 +41,7 @@ void main() {
         Vpl v = vpls[j];
         Contribution con = surface_contribution(s, v, frame.culling.y);
         bool ok;
-        sum += rr_estimate(con, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
+        sum += rr_estimate(con, v.flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
         if (STATS == 1u) counted = count_vpl(counted, v, ok);
       }
     }

@@ -10,7 +10,6 @@ layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Samples { GSample samples[]; };
 layout(binding = 2) readonly buffer Materials { Material materials[]; };
 layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
-layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
 layout(binding = 5) buffer Stats { uint stats[]; };  // per shading pixel and lobe: VPLs tested, accepted (common.glsl)
 
 layout(location = 0) flat in uint vpl;
@@ -31,7 +30,7 @@ void main() {
   Contribution c = surface_contribution(s, vpls[vpl], frame.culling.y);
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
   bool accepted;
-  vec3 estimate = rr_estimate(c, bounds[vpl].shape.z, frame.culling.x, fixed_range, accepted);
+  vec3 estimate = rr_estimate(c, vpls[vpl].flux.w, frame.culling.x, fixed_range, accepted);  // flux.w: xi
   if (STATS == 1) {
     uint lobe = vpls[vpl].pos.w == SLC_KIND_GLOSSY ? 2u : 0u;
     atomicAdd(stats[4 * index + lobe], 1u);

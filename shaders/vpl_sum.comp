@@ -11,10 +11,9 @@ layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Samples { GSample samples[]; };
 layout(binding = 2) readonly buffer Materials { Material materials[]; };
 layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
-layout(binding = 4) readonly buffer Bounds { VplBounds bounds[]; };
-layout(binding = 5) readonly buffer Counts { uint counts[]; };
-layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
-layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted (common.glsl)
+layout(binding = 4) readonly buffer Counts { uint counts[]; };
+layout(binding = 5) writeonly buffer Shading { vec4 shading[]; };
+layout(binding = 6) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted (common.glsl)
 
 void main() {
   uvec2 sp = gl_GlobalInvocationID.xy;
@@ -32,7 +31,7 @@ void main() {
       Contribution c = surface_contribution(s, v, frame.culling.y);
       bool ok = true;
       if (EXACT == 1) sum += c.c;
-      else sum += rr_estimate(c, bounds[j].shape.z, frame.culling.x, fixed_range, ok);
+      else sum += rr_estimate(c, v.flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
       if (STATS == 1) counted = count_vpl(counted, v, ok);
     }
     sum *= float(n * n);

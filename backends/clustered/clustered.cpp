@@ -112,7 +112,7 @@ struct Clustered : Backend {
     draw_args = create_compute_pipeline(device, "cluster_args.comp", {kBuf, kBuf}, sizeof(ArgsPush));
     raster = create_graphics_pipeline(device, state, std::vector(6, kBuf), sizeof(ClusterPush), {emulated});
     assign = create_compute_pipeline(device, "cluster_assign.comp", std::vector(3, kBuf), sizeof(ClusterPush));
-    std::vector<VkDescriptorType> shade_bindings(9, kBuf);
+    std::vector<VkDescriptorType> shade_bindings(8, kBuf);
     shade = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {0});
     shade_stats = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {1});
   }
@@ -168,7 +168,7 @@ struct Clustered : Backend {
 
       timer_begin(cmd, timer, "cluster_shade");
       bind(device, cmd, stats ? shade_stats : shade,
-           {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, starts}, &p);
+           {in.frame, in.samples, in.materials, in.vpls, in.counts, in.shading, in.stats, starts}, &p);
       vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(layout.shading_height, SLC_GROUP_2D), 1);
       timer_end(cmd, timer);
     }
