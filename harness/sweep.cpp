@@ -168,16 +168,27 @@ static uint64_t frames_rendered(const RunOptions& o) {
 }
 
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
-// dmin, effects, alpha and instant) form one group, so no two shards render the same reference.
-// A group's cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames
-// / interleave^2 (a pixel sees one subset), and its exact reference once. Groups go, costliest
-// first, to the least loaded shard (longest-processing-time first). Integer costs, ties broken by
-// key: the same plan and N give the same shards on every machine.
+// dmin, effects, alpha and instant) form one group, which renders its reference once. A group's
+// cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames /
+// interleave^2 (a pixel sees one subset), and its exact reference once. A group whose runs alone
+// cost more than a chunk (half a shard's share of the total: then chunks pack well) would hold a
+// shard up, so its runs are split into the fewest chunks that fit with the reference (at most one
+// per run and per shard), each chunk charged the reference again: every shard that gets one
+// renders it, unless another shard has cached it first (the cache is shared and written
+// atomically). A group whose reference alone exceeds a chunk stays whole: copies would cost more
+// than they spread. Chunks go, costliest first, to the least loaded shard (longest-processing-time
+// first). Integer costs, ties broken by key and chunk: the same plan and N give the same shards on
+// every machine.
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files) {
   struct Group {
     std::string key;
-    uint64_t cost = 0;
-    std::vector<size_t> runs;
+    uint64_t reference = 0;
+    std::vector<std::pair<uint64_t, size_t>> runs;  // (cost, run)
+    uint64_t cost() const {
+      uint64_t c = reference;
+      for (auto& r : runs) c += r.first;
+      return c;
+    }
   };
   std::vector<Group> groups;
   std::map<std::string, size_t> index;
@@ -206,21 +217,50 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
       reference = o.errors ? pairs : 0;
     }
     auto [it, added] = index.emplace(key, groups.size());
-    if (added) groups.push_back({key, reference});
-    groups[it->second].cost += cost;
-    groups[it->second].runs.push_back(i);
+    if (added) groups.push_back({key, 0, {}});
+    groups[it->second].reference = std::max(groups[it->second].reference, reference);
+    groups[it->second].runs.push_back({cost, i});
   }
-  std::vector<size_t> order(groups.size());
-  for (size_t g = 0; g < order.size(); ++g) order[g] = g;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return groups[a].cost != groups[b].cost ? groups[a].cost > groups[b].cost : groups[a].key < groups[b].key;
+  uint64_t total = 0;
+  for (const Group& g : groups) total += g.cost();
+  uint64_t chunk_size = total / uint64_t(count) / 2 + 1;
+
+  struct Chunk {
+    uint64_t cost = 0;
+    size_t group = 0, part = 0;
+    std::vector<size_t> runs;
+  };
+  std::vector<Chunk> chunks;
+  for (size_t gi = 0; gi < groups.size(); ++gi) {
+    Group& g = groups[gi];
+    uint64_t own = g.cost() - g.reference;
+    uint64_t room = chunk_size - std::min(g.reference, chunk_size);  // for runs beside the reference
+    size_t parts = own <= chunk_size || room == 0
+                       ? 1
+                       : size_t(std::min<uint64_t>({(own + room - 1) / room, g.runs.size(), uint64_t(count)}));
+    // The group's runs, costliest first, each to its lightest chunk.
+    std::stable_sort(g.runs.begin(), g.runs.end(), [](auto& a, auto& b) { return a.first > b.first; });
+    std::vector<Chunk> pieces(parts);
+    for (size_t k = 0; k < parts; ++k) pieces[k] = {g.reference, gi, k, {}};
+    for (auto& [cost, run] : g.runs) {
+      auto lighter = [](const Chunk& a, const Chunk& b) { return a.cost < b.cost; };
+      Chunk& lightest = *std::min_element(pieces.begin(), pieces.end(), lighter);
+      lightest.cost += cost;
+      lightest.runs.push_back(run);
+    }
+    chunks.insert(chunks.end(), pieces.begin(), pieces.end());
+  }
+  std::sort(chunks.begin(), chunks.end(), [&](const Chunk& a, const Chunk& b) {
+    if (a.cost != b.cost) return a.cost > b.cost;
+    if (groups[a.group].key != groups[b.group].key) return groups[a.group].key < groups[b.group].key;
+    return a.part < b.part;
   });
   std::vector<uint64_t> load(size_t(count), 0);
   std::vector<int> shard(runs.size(), 0);
-  for (size_t g : order) {
+  for (const Chunk& c : chunks) {
     int least = int(std::min_element(load.begin(), load.end()) - load.begin());
-    load[size_t(least)] += groups[g].cost;
-    for (size_t i : groups[g].runs) shard[i] = least;
+    load[size_t(least)] += c.cost;
+    for (size_t i : c.runs) shard[i] = least;
   }
   return shard;
 }

@@ -30,8 +30,9 @@ std::string plan_hash(const nlohmann::json& plan);
 Shard parse_shard(const std::string& text);
 nlohmann::json shard_json(const Shard& shard);
 // The shard (0-based, < COUNT) of every run: deterministic, balanced by estimated cost (pixels x
-// VPL slots x frames / interleave^2, and each exact reference once), and the runs that share an
-// exact reference in one shard.
+// VPL slots x frames / interleave^2, and each exact reference once per shard that renders it); the
+// runs that share an exact reference stay in one shard unless they cost more than half a shard's
+// share (sweep.cpp).
 // FILES: where to read the scenes (null: read here, once each).
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files = nullptr);
 

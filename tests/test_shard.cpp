@@ -1,5 +1,6 @@
 // Sharded plans and merged results without a device: --shard K/N parsing, the partition
-// (deterministic, balanced by pixels x VPL slots x frames, one shard per exact reference) and
+// (deterministic, balanced by pixels x VPL slots x frames, an exact reference's runs in one shard
+// unless they exceed half a shard's share) and
 // merge's checks (same plan and build, no duplicate, missing configurations listed).
 #include "error.h"
 #include "merge.h"
@@ -27,7 +28,7 @@ static uint64_t pairs(const RunOptions& o) {
 // The pairs a run evaluates in its warmup, timed and stats frames, each pixel seeing one subset.
 static uint64_t cost(const RunOptions& o) {
   int n = *o.interleave;
-  return pairs(o) * uint64_t(o.warmup + o.frames + 1) / uint64_t(n * n);
+  return pairs(o) * uint64_t(o.warmup + o.frames + 1 + (o.seeds > 1 ? o.seeds : 0)) / uint64_t(n * n);
 }
 
 static const char* kManyGroups = R"({"scenes": ["cornell-box", "glossy-ring"], "backends": ["unculled", "tiled"],
@@ -60,17 +61,58 @@ TEST(Shard, SamePlanAndCountGiveTheSamePartition) {
   }
 }
 
-TEST(Shard, RunsThatShareAnExactReferenceShareAShard) {
-  // Backend, bounds and error bound do not change the exact reference; scene, resolution and RSM do.
+// The runs that share an exact reference (scene, resolution, RSM, alpha: backend, bounds and error
+// bound do not change it) and its cost: the runs' and the reference's, rendered once per shard that has
+// any of them.
+struct ReferenceGroup {
+  uint64_t reference = 0, runs = 0;
+  std::vector<size_t> members;
+};
+static std::map<std::string, ReferenceGroup> reference_groups(const std::vector<RunOptions>& runs) {
+  std::map<std::string, ReferenceGroup> groups;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const RunOptions& o = runs[i];
+    ReferenceGroup& g =
+        groups[fmt::format("{}|{}x{}|{}|{}", o.scene, *o.width, *o.height, *o.rsm, o.alpha ? *o.alpha : 0.0)];
+    g.reference = pairs(o), g.runs += cost(o);
+    g.members.push_back(i);
+  }
+  return groups;
+}
+// Each shard's load: its runs, plus each reference it renders once.
+static std::vector<uint64_t> shard_loads(const std::vector<RunOptions>& runs, const std::vector<int>& shard, int n) {
+  std::vector<uint64_t> load(size_t(n), 0);
+  for (auto& [key, g] : reference_groups(runs)) {
+    std::set<int> on;
+    for (size_t i : g.members) load[size_t(shard[i])] += cost(runs[i]), on.insert(shard[i]);
+    for (int k : on) load[size_t(k)] += g.reference;
+  }
+  return load;
+}
+
+TEST(Shard, AReferenceGroupStaysInOneShardUnlessItsRunsExceedHalfAShare) {
   std::vector<RunOptions> runs = expand(kManyGroups);
-  std::vector<int> shard = assign_shards(runs, 4);
-  std::map<std::string, std::set<int>> shards_of_reference;
-  for (size_t i = 0; i < runs.size(); ++i)
-    shards_of_reference[fmt::format("{}|{}x{}|{}", runs[i].scene, *runs[i].width, *runs[i].height, *runs[i].rsm)]
-        .insert(shard[i]);
-  EXPECT_EQ(shards_of_reference.size(), 18u);
-  for (auto& [reference, shards] : shards_of_reference) EXPECT_EQ(shards.size(), 1u) << reference;
-  EXPECT_EQ(std::set<int>(shard.begin(), shard.end()).size(), 4u) << "18 references must reach every shard";
+  std::map<std::string, ReferenceGroup> groups = reference_groups(runs);
+  ASSERT_EQ(groups.size(), 18u);
+  uint64_t total = 0;
+  for (auto& [key, g] : groups) total += g.reference + g.runs;
+  for (int n : {2, 3, 4, 6}) {
+    std::vector<int> shard = assign_shards(runs, n);
+    int split = 0;
+    for (auto& [key, g] : groups) {
+      std::set<int> on;
+      for (size_t i : g.members) on.insert(shard[i]);
+      if (g.runs <= total / uint64_t(n) / 2) {  // within half a shard's share: whole
+        EXPECT_EQ(on.size(), 1u) << key << ", " << n << " shards";
+      } else {
+        split += on.size() > 1;  // chunks of one group may still meet on one shard
+      }
+    }
+    EXPECT_EQ(std::set<int>(shard.begin(), shard.end()).size(), size_t(n)) << "18 references must reach every shard";
+    if (n >= 4) {
+      EXPECT_GE(split, 1) << "no group over half a share was spread, " << n << " shards";
+    }
+  }
 
   // The scene's default resolution and RSM (cornell-box: 256x256, 256) given or not: one reference.
   std::vector<RunOptions> mixed = expand(R"({"scenes": ["cornell-box"], "backends": ["tiled"]})");
@@ -87,25 +129,19 @@ TEST(Shard, RunsThatShareAnExactReferenceShareAShard) {
   }
 }
 
-TEST(Shard, LoadsDifferByAtMostTheCostliestReferenceGroup) {
+TEST(Shard, LoadsDifferByAtMostAShareAndTheCostliestRunOrReference) {
   std::vector<RunOptions> runs = expand(kManyGroups);
-  std::map<std::string, uint64_t> group_cost;  // its runs' and its exact reference's
-  std::map<std::string, size_t> first_run;
-  for (size_t i = 0; i < runs.size(); ++i) {
-    const RunOptions& o = runs[i];
-    std::string key = fmt::format("{}|{}x{}|{}", o.scene, *o.width, *o.height, *o.rsm);
-    if (first_run.emplace(key, i).second) group_cost[key] += pairs(o);
-    group_cost[key] += cost(o);
+  uint64_t total = 0, costliest = 0;
+  for (auto& [key, g] : reference_groups(runs)) {
+    total += g.reference + g.runs;
+    costliest = std::max(costliest, g.reference);
+    for (size_t i : g.members) costliest = std::max(costliest, cost(runs[i]));
   }
-  uint64_t costliest = 0, total = 0;
-  for (auto& [key, c] : group_cost) costliest = std::max(costliest, c), total += c;
   for (int n : {2, 3, 4, 6}) {
-    std::vector<uint64_t> load(size_t(n), 0);
-    std::vector<int> shard = assign_shards(runs, n);
-    for (auto& [key, c] : group_cost) load[size_t(shard[first_run[key]])] += c;
+    std::vector<uint64_t> load = shard_loads(runs, assign_shards(runs, n), n);
     auto [least, most] = std::minmax_element(load.begin(), load.end());
-    EXPECT_LE(*most - *least, costliest) << n << " shards";
-    EXPECT_LE(*most, total / uint64_t(n) + costliest) << n << " shards";
+    EXPECT_LE(*most - *least, total / uint64_t(n) + costliest) << n << " shards";
+    EXPECT_LE(*most, 2 * (total / uint64_t(n)) + costliest) << n << " shards";
   }
   // Six references of equal cost (3072 pixels each) over 3 shards: two each.
   std::vector<RunOptions> equal = expand(R"({"scenes": ["glossy-ring"], "resolutions": ["64x48", "48x64", "32x96",
@@ -114,6 +150,45 @@ TEST(Shard, LoadsDifferByAtMostTheCostliestReferenceGroup) {
   std::map<int, int> runs_per_shard;
   for (int k : shard) ++runs_per_shard[k];
   EXPECT_EQ(runs_per_shard, (std::map<int, int>{{0, 4}, {1, 4}, {2, 4}}));
+}
+
+// One reference group with most of the plan's cost (as glossy-ring at 1920x1080 in the paper
+// plan): kept whole it would bound the speed-up by 1 / its share; split, N shards come near N
+// (within what whole runs allow: 12 runs at interleave 1 hold most of it).
+TEST(Shard, ADominantReferenceGroupSpreadsOverTheShards) {
+  std::vector<RunOptions> runs = expand(R"({"scenes": ["glossy-ring"], "resolutions": ["320x180"], "rsm": [64],
+    "backends": ["tiled", "splatting", "clustered", "unculled"], "interleave": [1, 8],
+    "error_bounds": [1e-2, 1e-3, 1e-4]})");
+  for (auto& o : expand(R"({"scenes": ["cornell-box", "glossy-ring"], "resolutions": ["64x48"], "rsm": [16],
+                            "interleave": [8], "backends": ["tiled"]})"))
+    runs.push_back(o);
+  uint64_t alone = shard_loads(runs, std::vector<int>(runs.size(), 0), 1)[0];
+  uint64_t dominant = 0;
+  for (auto& [key, g] : reference_groups(runs)) dominant = std::max(dominant, g.reference + g.runs);
+  EXPECT_GT(double(dominant), 0.9 * double(alone)) << "the plan must have one dominant group";
+  for (int n : {2, 4, 8}) {
+    std::vector<uint64_t> load = shard_loads(runs, assign_shards(runs, n), n);
+    double speedup = double(alone) / double(*std::max_element(load.begin(), load.end()));
+    EXPECT_GT(speedup, 0.7 * n) << n << " shards";
+    std::printf("  %d shards: estimated speed-up %.2f (kept whole at most %.2f)\n", n, speedup,
+                double(alone) / double(dominant));
+  }
+}
+
+// The shipped plans that need more than one machine, by the same cost estimate: each shard's runs
+// plus each reference it renders (paper: one glossy-ring group held 71 % of it, so N shards were
+// 1.4x at best while groups stayed whole).
+TEST(Shard, ShippedPlansScaleWithShards) {
+  for (auto [name, at2, at4, at8] : {std::tuple{"paper", 1.8, 3.2, 5.5}, std::tuple{"default", 1.7, 2.7, 4.5}}) {
+    std::vector<RunOptions> runs = expand_plan(fmt::format("{}/scripts/plans/{}.json", SLC_SOURCE_DIR, name));
+    uint64_t alone = shard_loads(runs, std::vector<int>(runs.size(), 0), 1)[0];
+    for (auto [n, least] : {std::pair{2, at2}, std::pair{4, at4}, std::pair{8, at8}}) {
+      std::vector<uint64_t> load = shard_loads(runs, assign_shards(runs, n), n);
+      double speedup = double(alone) / double(*std::max_element(load.begin(), load.end()));
+      EXPECT_GE(speedup, least) << name << ", " << n << " shards";
+      std::printf("  %-8s %d shards: estimated speed-up %.2f\n", name, n, speedup);
+    }
+  }
 }
 
 // Shard files as a sweep writes them (records reduced to what merge reads), one per shard.
