@@ -74,7 +74,9 @@ TEST(Parameters, EveryParameterReachesARunFromTheCommandLineAndThePlan) {
     apply(from_cli, p, p.rule.kind == Rule::Flag ? v : checked_text(p, text, p.flag));
     EXPECT_EQ(value_of(runs[0], p), value_of(from_cli, p)) << p.key;
     EXPECT_NE(value_of(runs[0], p), value_of(RunOptions{}, p)) << p.key << ": the plan's value did not reach the run";
-    if (p.rule.kind == Rule::EffectList) EXPECT_EQ(expected, "direct,glossy") << "in the order of effect_names";
+    if (p.rule.kind == Rule::EffectList) {
+      EXPECT_EQ(expected, "direct,glossy") << "in the order of effect_names";
+    }
   }
   std::filesystem::remove(plan);
 }
