@@ -182,13 +182,8 @@ static uint64_t frames_rendered(const RunOptions& o) {
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files) {
   struct Group {
     std::string key;
-    uint64_t reference = 0;
+    uint64_t reference = 0, own = 0;                // own: its runs' cost
     std::vector<std::pair<uint64_t, size_t>> runs;  // (cost, run)
-    uint64_t cost() const {
-      uint64_t c = reference;
-      for (auto& r : runs) c += r.first;
-      return c;
-    }
   };
   std::vector<Group> groups;
   std::map<std::string, size_t> index;
@@ -217,12 +212,13 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
       reference = o.errors ? pairs : 0;
     }
     auto [it, added] = index.emplace(key, groups.size());
-    if (added) groups.push_back({key, 0, {}});
-    groups[it->second].reference = std::max(groups[it->second].reference, reference);
-    groups[it->second].runs.push_back({cost, i});
+    if (added) groups.push_back({key, 0, 0, {}});
+    Group& g = groups[it->second];
+    g.reference = std::max(g.reference, reference), g.own += cost;
+    g.runs.push_back({cost, i});
   }
   uint64_t total = 0;
-  for (const Group& g : groups) total += g.cost();
+  for (const Group& g : groups) total += g.reference + g.own;
   uint64_t chunk_size = total / uint64_t(count) / 2 + 1;
 
   struct Chunk {
@@ -233,11 +229,10 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
   std::vector<Chunk> chunks;
   for (size_t gi = 0; gi < groups.size(); ++gi) {
     Group& g = groups[gi];
-    uint64_t own = g.cost() - g.reference;
     uint64_t room = chunk_size - std::min(g.reference, chunk_size);  // for runs beside the reference
-    size_t parts = own <= chunk_size || room == 0
+    size_t parts = g.own <= chunk_size || room == 0
                        ? 1
-                       : size_t(std::min<uint64_t>({(own + room - 1) / room, g.runs.size(), uint64_t(count)}));
+                       : size_t(std::min<uint64_t>({(g.own + room - 1) / room, g.runs.size(), uint64_t(count)}));
     // The group's runs, costliest first, each to its lightest chunk.
     std::stable_sort(g.runs.begin(), g.runs.end(), [](auto& a, auto& b) { return a.first > b.first; });
     std::vector<Chunk> pieces(parts);

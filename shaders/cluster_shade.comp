@@ -41,7 +41,7 @@ void main() {
         Vpl v = vpls[j];
         Contribution con = surface_contribution(s, v, frame.culling.y);
         bool ok;
-        sum += rr_estimate(con, v.flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
+        sum += rr_estimate(con, xi_of(v), frame.culling.x, fixed_range, ok);
         if (STATS == 1u) counted = count_vpl(counted, v, ok);
       }
     }

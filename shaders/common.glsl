@@ -16,6 +16,9 @@ Surface make_surface(GSample g, Material m, vec3 eye) {
   return s;
 }
 
+// The xi of VPL V, stored with it by vpl_bounds.comp (config.h: Vpl.flux.w).
+float xi_of(Vpl v) { return v.flux.w; }
+
 // Exact contribution of VPL V at surface S.
 Contribution surface_contribution(Surface s, Vpl v, float dmin) {
   return vpl_contribution(unpack_vpl(v), s.p, s.n, s.wv, s.kd, s.f0, s.alpha, dmin);

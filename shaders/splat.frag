@@ -30,7 +30,7 @@ void main() {
   Contribution c = surface_contribution(s, vpls[vpl], frame.culling.y);
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
   bool accepted;
-  vec3 estimate = rr_estimate(c, vpls[vpl].flux.w, frame.culling.x, fixed_range, accepted);  // flux.w: xi
+  vec3 estimate = rr_estimate(c, xi_of(vpls[vpl]), frame.culling.x, fixed_range, accepted);
   if (STATS == 1) {
     uint lobe = vpls[vpl].pos.w == SLC_KIND_GLOSSY ? 2u : 0u;
     atomicAdd(stats[4 * index + lobe], 1u);

@@ -109,7 +109,7 @@ void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, fl
       Vpl v = vpls[j];
       Contribution c = surface_contribution(s, v, frame.culling.y);
       bool ok;
-      sum += rr_estimate(c, v.flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
+      sum += rr_estimate(c, xi_of(v), frame.culling.x, fixed_range, ok);
       if (STATS == 1) counted = count_vpl(counted, v, ok);
     }
   }

@@ -31,7 +31,7 @@ void main() {
       Contribution c = surface_contribution(s, v, frame.culling.y);
       bool ok = true;
       if (EXACT == 1) sum += c.c;
-      else sum += rr_estimate(c, v.flux.w, frame.culling.x, fixed_range, ok);  // flux.w: xi
+      else sum += rr_estimate(c, xi_of(v), frame.culling.x, fixed_range, ok);
       if (STATS == 1) counted = count_vpl(counted, v, ok);
     }
     sum *= float(n * n);
