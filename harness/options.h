@@ -22,6 +22,7 @@ struct RunOptions {
   uint32_t seed = 1;
   std::string range = "stochastic", bounds = "ellipsoid", effects;
   int frames = 5, warmup = 1;
+  int repeats = 1;                  // R: the warm-up and timed frames R times, every backend in turn each round
   int seeds = 1;                    // > 1: also the error of the K-seed mean image, K = 1, 2, 4, ... <= seeds
   BackendOptions backend;           // the backends' own parameters given, by key
   std::string images;               // folder for EXR images; empty: none

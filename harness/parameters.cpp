@@ -83,6 +83,10 @@ const std::vector<Parameter> kFrontend = {
     {"warmup", "--warmup", "warmup", nullptr, {.kind = Rule::Integer, .min = 0, .max = kIntMax}, 1,
      "untimed frames first",
      set_field<&RunOptions::warmup>, get_field<&RunOptions::warmup>},
+    {"repeats", "--repeats", "repeats", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
+     "R: time the warm-up and timed frames R times, round r timing every backend of the run in turn "
+     "(times_ms.backend.repeats: each round's median; interval: their min and max)",
+     set_field<&RunOptions::repeats>, get_field<&RunOptions::repeats>},
     {"seeds", "--seeds", "bias_seeds", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
      "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ...",
      set_field<&RunOptions::seeds>, get_field<&RunOptions::seeds>},

@@ -68,6 +68,36 @@ static json time_stats(std::vector<double> v) {
   return {{"median", median}, {"min", v.front()}, {"max", v.back()}};
 }
 
+// Per timed frame: every pass summed, and the backend's own passes summed.
+static std::pair<std::vector<double>, std::vector<double>> frame_totals(const Rendered& r) {
+  std::vector<double> frame_total, backend_total;
+  for (auto& t : r.frame_times) {
+    double all = 0, own = 0;
+    for (auto& [pass, ms] : t) {
+      all += ms;
+      if (r.owners.at(pass) == PassOwner::Backend) own += ms;
+    }
+    frame_total.push_back(all), backend_total.push_back(own);
+  }
+  return {frame_total, backend_total};
+}
+
+FrameMedians frame_medians(const Rendered& r) {
+  auto [frame_total, backend_total] = frame_totals(r);
+  return {time_stats(frame_total)["median"], time_stats(backend_total)["median"]};
+}
+
+void add_repeats(json& run, const std::vector<FrameMedians>& repeats) {
+  for (const char* key : {"frame", "backend"}) {
+    std::vector<double> medians;
+    for (const FrameMedians& m : repeats) medians.push_back(key == std::string("frame") ? m.frame : m.backend);
+    json& t = run["times_ms"][key];
+    t["repeats"] = medians;
+    t["interval"] = {*std::min_element(medians.begin(), medians.end()),
+                     *std::max_element(medians.begin(), medians.end())};
+  }
+}
+
 json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& used,
                 const std::string& name, const Rendered& r) {
   json run;
@@ -97,20 +127,12 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
   run["pass_owners"] = owners;
   run["pipelines"] = r.pipelines;
   json times = json::object();
-  std::vector<double> frame_total, backend_total;
   for (auto& pass : r.passes) {
     std::vector<double> v;
     for (auto& t : r.frame_times) v.push_back(t.at(pass));
     times[pass] = time_stats(v);
   }
-  for (auto& t : r.frame_times) {
-    double all = 0, own = 0;
-    for (auto& [pass, ms] : t) {
-      all += ms;
-      if (r.owners.at(pass) == PassOwner::Backend) own += ms;
-    }
-    frame_total.push_back(all), backend_total.push_back(own);
-  }
+  auto [frame_total, backend_total] = frame_totals(r);
   times["frame"] = time_stats(frame_total);
   times["backend"] = time_stats(backend_total);
   run["times_ms"] = times;

@@ -17,5 +17,13 @@ nlohmann::json error_json(const ImageError& error);
 // statistics it measured.
 nlohmann::json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects,
                           const RunOptions& used, const std::string& name, const Rendered& r);
+// Medians over R's timed frames of the whole frame and of the backend's own passes, ms.
+struct FrameMedians {
+  double frame = 0, backend = 0;
+};
+FrameMedians frame_medians(const Rendered& r);
+// Adds each repeat's medians (round 0 first: the record's own) to RUN's times_ms.frame and
+// times_ms.backend as `repeats`, and their min and max as `interval`.
+void add_repeats(nlohmann::json& run, const std::vector<FrameMedians>& repeats);
 
 }  // namespace slc

@@ -11,16 +11,20 @@ namespace slc {
 
 using nlohmann::json;
 
-// Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...
+// Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...; and
+// each seed's own mean relative bias, in seed order, into PER_SEED (the mean of K seeds has the
+// mean of their biases: the bias is linear in the image).
 static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects,
-                      const std::string& backend, const RunOptions& o, const Rendered& ref) {
+                      const std::string& backend, const RunOptions& o, const Rendered& ref, json& per_seed) {
   json out = json::array();
+  per_seed = json::array();
   std::vector<double> sum(ref.indirect.size(), 0.0);
   std::vector<float> mean(ref.indirect.size());
   for (int k = 1; k <= o.seeds; ++k) {
     s.seed = o.seed + uint32_t(k - 1);
     Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, Timeline{o.time}, false);  // images only
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
+    per_seed.push_back(error_json(image_error(r.indirect, ref.indirect))["mean_rel_bias"]);
     if ((k & (k - 1)) != 0) continue;
     for (size_t i = 0; i < sum.size(); ++i) mean[i] = float(sum[i] / k);
     json e = error_json(image_error(mean, ref.indirect));
@@ -53,7 +57,9 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
 
   std::vector<PendingImage> images;
   std::vector<json> runs;
-  for (const std::string& name : backends) {
+  std::vector<std::vector<FrameMedians>> repeats(backends.size());
+  for (size_t b = 0; b < backends.size(); ++b) {
+    const std::string& name = backends[b];
     const Rendered* ref = o.errors ? &reference_for(device, instant, exact, effects) : nullptr;
     Timeline timeline{o.time, step, o.per_frame_stats};
     // Temporal stability of a static scene over frames with their own seeds.
@@ -64,6 +70,7 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
       };
     Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
     json run = run_record(scene, settings, effects, o, name, r);
+    repeats[b].push_back(frame_medians(r));
     if (!temporal.flicker.empty()) {
       auto numbers = [](const std::vector<double>& v) {  // JSON has no NaN: null
         json out = json::array();
@@ -94,7 +101,7 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
         const Rendered& iref = reference_for(device, instant, settings, effects);
         err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, iref.indirect));
       }
-      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref);
+      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref, err["seed_bias"]);
       run["error"] = err;
       add("error", error_image(r.indirect, ref->indirect));
       if (!stem.empty()) {
@@ -106,6 +113,13 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
     run["images"] = paths;
     runs.push_back(run);
   }
+  // Rounds 2..R time every backend again, one after the other, so that a drift of the machine's
+  // speed reaches each backend alike; each round warms up again (a new front end and backend).
+  for (int round = 1; round < o.repeats; ++round)
+    for (size_t b = 0; b < backends.size(); ++b)
+      repeats[b].push_back(frame_medians(render(device, scene, settings, effects, backends[b], o.backend, o.frames,
+                                                o.warmup, Timeline{o.time, step}, false)));
+  for (size_t b = 0; b < backends.size(); ++b) add_repeats(runs[b], repeats[b]);
   if (pending)
     pending->insert(pending->end(), std::make_move_iterator(images.begin()), std::make_move_iterator(images.end()));
   else

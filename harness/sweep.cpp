@@ -162,9 +162,9 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-// Warmup, timed, stats and bias-seed frames (run_all).
+// Warmup and timed frames of every repeat, the stats frame and bias-seed frames (run_all).
 static uint64_t frames_rendered(const RunOptions& o) {
-  return uint64_t(o.warmup + o.frames + 1 + (o.seeds > 1 ? o.seeds : 0));
+  return uint64_t((o.warmup + o.frames) * o.repeats + 1 + (o.seeds > 1 ? o.seeds : 0));
 }
 
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
@@ -329,7 +329,16 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   for (size_t i = 0; i < runs.size(); ++i)
     if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
   std::map<std::string, double> pending = pending_references(runs, mine, scenes);  // signature -> pixels x slots
-  for (size_t i : mine) {
+  // With repeats > 1 the backends of one configuration (adjacent in the plan's order) render
+  // together in one run_all, so that each round of repeats times them in turn: their images go to
+  // the first one's folder. Records of the others wait here for their turn.
+  auto same_but_backend = [](RunOptions a, RunOptions b) {
+    a.backends = b.backends = {""};
+    return config_id(a) == config_id(b);
+  };
+  std::map<size_t, json> rendered;
+  for (size_t n = 0; n < mine.size(); ++n) {
+    size_t i = mine[n];
     RunOptions o = runs[i];
     std::string id = config_id(o);
     // ETA: the runs' own time per run, plus the references still to render at the rate of those
@@ -343,9 +352,28 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
                refs.work > 0 || pending.empty() ? "" : " + references");
     for (auto& key : reference_signatures(o)) pending.erase(key);
     o.images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
+    std::vector<size_t> together{i};
+    while (o.repeats > 1 && n + together.size() < mine.size() && same_but_backend(o, runs[mine[n + together.size()]]))
+      together.push_back(mine[n + together.size()]);
     json record;
     try {
-      record = run_all(device, o, nullptr, &scenes).at(0);
+      if (rendered.count(i)) {
+        record = std::move(rendered[i]);
+        rendered.erase(i);
+      } else {
+        RunOptions all = o;
+        all.backends.clear();
+        for (size_t j : together) all.backends.push_back(runs[j].backends[0]);
+        std::vector<json> records;
+        try {
+          records = run_all(device, all, nullptr, &scenes);
+        } catch (const Error&) {
+          if (together.size() == 1) throw;
+          records = run_all(device, o, nullptr, &scenes);  // alone: the others go on alone too
+        }
+        record = records.at(0);
+        for (size_t k = 1; k < records.size(); ++k) rendered[together[k]] = std::move(records[k]);
+      }
     } catch (const Error& e) {
       ++failed;
       fmt::print(stderr, "  failed: {}\n", e.what());

@@ -81,17 +81,28 @@ def get(d, *keys):
 
 
 # ----------------------------------------------------------------------------------------------
-# Equal-error analysis: time against error per method, its Pareto front, time at target errors.
+# Equal-error analysis from measured points only: backends that render the same image compared
+# per error bound, other methods on the Pareto staircase of their measured points, every time
+# with the interval of its repeats, every bias from K seeds.
 
-ANALYSIS_VERSION = 1
+ANALYSIS_VERSION = 2
 METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
+# Fields in which two methods may differ and still render the same image: every culling backend
+# reproduces the unculled estimate at one error bound, whatever volumes it culls with.
+SAME_IMAGE = ("backend", "bounds")
 # Parameters that do not change the problem a method solves: the method's own fields, the
 # error bound (the curve's parameter) and what only changes timing or extra outputs.
-NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "per_frame_stats",
+NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "repeats", "per_frame_stats",
                                     "time_step", "tile", "cluster_tile", "cluster_slices", "conservative", "list_bits",
                                     "errors"}
 BACKEND_ORDER = ["tiled", "clustered", "splatting", "unculled", "reference"]
 CULLING = ("tiled", "clustered", "splatting")
+MIN_REPEATS = 3  # a time's interval needs this many repeats of its timed frames
+MIN_SEEDS = 8    # a bias needs this many seeds
+TIME_INTERVAL = "min-max over the repeats' medians"
+RATIO_INTERVAL = "min of one method's repeats over max of the other's, to max over min"
+BIAS_INTERVAL = "95 % Student-t interval of the mean over the seeds"
+SLOPE_INTERVAL = "95 % Student-t interval of the least-squares slope"
 # Tokuyoshi & Harada 2017, tiled culling on a GTX 970, 1920x1080, 65536 VPLs, glossy VPLs.
 PAPER = {
     "setup": "GTX 970, 1920x1080, 65536 VPLs",
@@ -103,6 +114,13 @@ PAPER = {
     "backends": {"clustered_over_tiled": [1.6, 2.2], "splatting_over_tiled": [2.6, 8.0],
                  "note": "glossy VPLs only"},
 }
+# Two-sided 95 % quantiles of Student's t by degrees of freedom (beyond 30: the normal's).
+T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
+        12: 2.179, 15: 2.131, 20: 2.086, 30: 2.042}
+
+
+def t975(df):
+    return T975[max(k for k in T975 if k <= df)] if df <= 30 else 1.96
 
 
 def median(values):
@@ -110,83 +128,45 @@ def median(values):
     return statistics.median(values) if values else None
 
 
-def pareto_front(points):
-    """The lower convex hull, in log-log, of time against error, of the non-dominated POINTS
-    (dicts with positive "error" and "time_ms"), by error ascending. A point another one beats
-    in both error and time is dropped, and so is one above the chord of its neighbours."""
-    pts = sorted((p for p in points if p["error"] > 0 and p["time_ms"] > 0), key=lambda p: (p["error"], p["time_ms"]))
-    pareto, best = [], math.inf
-    for p in pts:
-        if p["time_ms"] < best:
-            pareto.append(p)
-            best = p["time_ms"]
-
-    def xy(p):
-        return math.log(p["error"]), math.log(p["time_ms"])
-
-    hull = []
-    for p in pareto:
-        while len(hull) >= 2:
-            (ox, oy), (ax, ay), (bx, by) = xy(hull[-2]), xy(hull[-1]), xy(p)
-            if (ax - ox) * (by - oy) - (ay - oy) * (bx - ox) > 0:
-                break
-            hull.pop()
-        hull.append(p)
-    return hull
+def run_time(run):
+    """(time, interval, repeats) of RUN's backend passes: with R >= MIN_REPEATS repeats, the median
+    of the repeats' medians (for odd R one of them: a measured time) and their min and max; else
+    the one median and no interval."""
+    t = get(run, "times_ms", "backend") or {}
+    reps = t.get("repeats")
+    if isinstance(reps, list) and len(reps) >= MIN_REPEATS:
+        return statistics.median_low(reps), [min(reps), max(reps)], len(reps)
+    return t.get("median"), None, len(reps) if isinstance(reps, list) else 1
 
 
-def at_error(front, target, key="time_ms", log=True, reach=None):
-    """(value of KEY at error TARGET on FRONT, None) by interpolation between the two front
-    points around it (log-log when LOG, else linear in KEY against log error); (None, reason)
-    when TARGET lies outside what was measured: never extrapolated. Between the front's largest
-    error and REACH (the largest error the method measured at all) the front's cheapest point
-    is what reaches TARGET: its points beyond were slower."""
-    if not front:
-        return None, "no points with a positive error and time"
-    lo, hi = front[0], front[-1]
-    if target < lo["error"]:
-        return None, (f"unreachable: below the lowest error measured, {lo['error']:.3g} at delta "
-                      f"{lo['error_bound']:.3g}")
-    if target > hi["error"]:
-        if reach is not None and target <= reach:
-            return hi[key], None
-        return None, (f"not measured: above the highest error measured, {max(hi['error'], reach or 0):.3g} "
-                      f"(no extrapolation)")
-    for a, b in zip(front, front[1:] + front[-1:]):
-        if a["error"] <= target <= b["error"]:
-            if a[key] is None or b[key] is None:
-                return None, f"no {key} at the points around it"
-            if b["error"] == a["error"]:
-                return a[key], None
-            f = (math.log(target) - math.log(a["error"])) / (math.log(b["error"]) - math.log(a["error"]))
-            if log and a[key] > 0 and b[key] > 0:
-                return math.exp(math.log(a[key]) + f * (math.log(b[key]) - math.log(a[key]))), None
-            return a[key] + f * (b[key] - a[key]), None
-    return None, "not on the front"  # pragma: no cover: the loop covers [lo, hi]
+def ratio_interval(a, b):
+    """Interval of the ratio b / a from the time intervals A and B (min-max over repeats): holds the
+    ratio of the true times whenever each interval holds its own."""
+    if not a or not b or a[1] <= 0 or a[0] <= 0:
+        return None
+    return [b[0] / a[1], b[1] / a[0]]
 
 
-def reach_of(points):
-    return max((p["error"] for p in points if p["error"]), default=None)
+def verdict(interval):
+    """'faster' when the ratio (time of the other / time of this one) is > 1 over its whole interval,
+    'slower' when < 1, 'indistinguishable' when the interval holds 1, None without an interval."""
+    if interval is None:
+        return None
+    return "faster" if interval[0] > 1 else "slower" if interval[1] < 1 else "indistinguishable"
 
 
-def choose_targets(fronts, most=6, spacing=1.9):
-    """Round target errors (m x 10^k, m in 1, 1.2, 1.5, 2, 3, 5, 7) for FRONTS: first those that
-    the most fronts reach (bracket), at least a factor SPACING apart, at most MOST, ascending."""
-    spans = [(f[0]["error"], f[-1]["error"]) for f in fronts if f]
-    if not spans:
-        return []
-    lo, hi = min(a for a, _ in spans), max(b for _, b in spans)
-    decades = range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
-    candidates = [float(f"{m * 10.0 ** k:.3g}") for k in decades for m in (1, 1.2, 1.5, 2, 3, 5, 7)]
-    candidates = [t for t in candidates if lo <= t <= hi]
-    if not candidates:  # a span narrower than the grid: its middle
-        return [float(f"{math.sqrt(lo * hi):.3g}")]
-    cover = {t: sum(a <= t <= b for a, b in spans) for t in candidates}
-    picked = []
-    for t in sorted(candidates, key=lambda t: (-cover[t], t)):
-        if len(picked) < most and all(max(t, q) / min(t, q) >= spacing for q in picked):
-            picked.append(t)
-    return sorted(picked)
+def seed_bias(run):
+    """The bias of RUN's estimate from K >= MIN_SEEDS seeds (error.seed_bias: each seed's
+    mean_rel_bias; the K-seed mean image has their mean as its bias): mean, interval, K, and
+    whether the seeds rendered one image (the fixed range: no seed noise, the bias is exact)."""
+    vals = get(run, "error", "seed_bias")
+    if not isinstance(vals, list) or len(vals) < MIN_SEEDS or any(v is None for v in vals):
+        return None
+    k, mean = len(vals), statistics.fmean(vals)
+    half = t975(k - 1) * statistics.stdev(vals) / math.sqrt(k)
+    lo, hi = mean - half, mean + half
+    return {"k": k, "mean": mean, "interval": [lo, hi], "holds_zero": lo <= 0 <= hi,
+            "one_image": max(vals) == min(vals)}
 
 
 def glossy_stats(run):
@@ -236,22 +216,85 @@ def usable(run):
             and get(run, "times_ms", "backend", "median") is not None and "parameters" in run)
 
 
+def tile_of(run):
+    """The tile side the run's backend used (sub-image pixels), None for backends without tiles."""
+    p = run["parameters"]
+    return {"tiled": p.get("tile"), "clustered": p.get("cluster_tile")}.get(run["backend"])
+
+
+def point_of(i, run, runs=None):
+    """One measured point: RUN (index I) with its error, time, interval and counts. RUNS: every run
+    at this point (I is the one of median time)."""
+    t, interval, repeats = run_time(run)
+    p = run["parameters"]
+    return {"runs": runs or [i], "run": i, "error_bound": p.get("error_bound"), "seed": p.get("seed"),
+            "error": get(run, "error", "indirect", "rmse"), "time_ms": t, "time_interval": interval,
+            "repeats": repeats, "tile": tile_of(run),
+            "vpls_per_pixel": get(run, "stats", "vpls_per_pixel"), "accepted_vpls_per_pixel": accepted(run),
+            "glossy_vpls_per_pixel": glossy_stats(run)[0],
+            "mean_rel_bias": get(run, "error", "indirect", "mean_rel_bias"), "bias": seed_bias(run)}
+
+
 def points_of(runs):
-    """One point per error bound (and seed): medians over repeats."""
-    out = []
+    """One point per error bound (and seed): where several runs measured it, the one of median time."""
     groups = {}
     for i, r in runs:
         groups.setdefault((r["parameters"].get("error_bound"), r["parameters"].get("seed")), []).append((i, r))
-    for (delta, seed), g in sorted(groups.items(), key=lambda kv: (kv[0][0] or 0, kv[0][1] or 0)):
-        rs = [r for _, r in g]
-        out.append({"runs": [i for i, _ in g], "error_bound": delta, "seed": seed,
-                    "error": median([get(r, "error", "indirect", "rmse") for r in rs]),
-                    "time_ms": median([get(r, "times_ms", "backend", "median") for r in rs]),
-                    "vpls_per_pixel": median([get(r, "stats", "vpls_per_pixel") for r in rs]),
-                    "accepted_vpls_per_pixel": median([accepted(r) for r in rs]),
-                    "glossy_vpls_per_pixel": median([glossy_stats(r)[0] for r in rs]),
-                    "mean_rel_bias": median([get(r, "error", "indirect", "mean_rel_bias") for r in rs])})
+    out = []
+    for _, g in sorted(groups.items(), key=lambda kv: (kv[0][0] or 0, kv[0][1] or 0)):
+        i, r = sorted(g, key=lambda ir: run_time(ir[1])[0])[(len(g) - 1) // 2]
+        out.append(point_of(i, r, [j for j, _ in g]))
     return out
+
+
+def staircase(points):
+    """The Pareto staircase of measured POINTS: those no other point beats in both error and time,
+    by error ascending (so time descending). Nothing between them is interpolated."""
+    pts = sorted((p for p in points if p["error"] is not None and p["time_ms"] is not None),
+                 key=lambda p: (p["error"], p["time_ms"]))
+    out, best = [], math.inf
+    for p in pts:
+        if p["time_ms"] < best:
+            out.append(p)
+            best = p["time_ms"]
+    return out
+
+
+def at_error(stair, target):
+    """(the fastest measured point of the staircase STAIR with error <= TARGET, None), or (None,
+    reason) when no point is that accurate."""
+    if not stair:
+        return None, "no points with an error and a time"
+    ok = [p for p in stair if p["error"] <= target]
+    if not ok:
+        lo = stair[0]
+        return None, f"unreachable: below the lowest error measured, {lo['error']:.3g} at delta {lo['error_bound']:.3g}"
+    return min(ok, key=lambda p: p["time_ms"]), None
+
+
+def choose_targets(stairs, most=6, spacing=1.9):
+    """Round target errors (m x 10^k, m in 1, 1.2, 1.5, 2, 3, 5, 7) for STAIRS: first those that
+    the most staircases reach (at or above their lowest error, at or below their highest), at least
+    a factor SPACING apart, at most MOST, ascending."""
+    spans = [(f[0]["error"], f[-1]["error"]) for f in stairs if f]
+    if not spans:
+        return []
+    lo, hi = min(a for a, _ in spans), max(b for _, b in spans)
+    if lo <= 0:  # an exact method: its error 0 bounds nothing
+        lo = min((x for a, b in spans for x in (a, b) if x > 0), default=None)
+        if lo is None:
+            return []
+    decades = range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+    candidates = [float(f"{m * 10.0 ** k:.3g}") for k in decades for m in (1, 1.2, 1.5, 2, 3, 5, 7)]
+    candidates = [t for t in candidates if lo <= t <= hi]
+    if not candidates:  # a span narrower than the grid: its middle
+        return [float(f"{math.sqrt(lo * hi):.3g}")]
+    cover = {t: sum(a <= t <= b for a, b in spans) for t in candidates}
+    picked = []
+    for t in sorted(candidates, key=lambda t: (-cover[t], t)):
+        if len(picked) < most and all(max(t, q) / min(t, q) >= spacing for q in picked):
+            picked.append(t)
+    return sorted(picked)
 
 
 def one_factor(a, b):
@@ -260,8 +303,15 @@ def one_factor(a, b):
     return diff[0] if len(diff) == 1 else None
 
 
+def comparison(a, b):
+    """B's time over A's (A's speed-up over B) of the points A and B, with its interval and verdict."""
+    ratio = b["time_ms"] / a["time_ms"] if a["time_ms"] and b["time_ms"] else None
+    interval = ratio_interval(a["time_interval"], b["time_interval"]) if ratio is not None else None
+    return {"speedup": ratio, "interval": interval, "verdict": verdict(interval)}
+
+
 def curves(runs_by_index):
-    """problem key -> (problem, {method label: (method, points, front)})."""
+    """problem key -> (problem, {method label: (method, points, staircase)})."""
     problems = {}
     for i, r in runs_by_index:
         if not usable(r):
@@ -275,47 +325,97 @@ def curves(runs_by_index):
         out[key] = (prob, {})
         for lab, (m, rs) in methods.items():
             pts = points_of(rs)
-            out[key][1][lab] = (m, pts, pareto_front(pts))
+            out[key][1][lab] = (m, pts, staircase(pts))
     return out
 
 
 def equal_error(prob, methods, targets=None):
     """The equal-error record of one problem (results/schema.json, analysis.equal_error[])."""
-    targets = list(targets) if targets else choose_targets([front for _, _, front in methods.values()])
+    targets = list(targets) if targets else choose_targets([stair for _, _, stair in methods.values()])
     order = sorted(methods, key=lambda lab: method_order(methods[lab][0]))
     recs = []
     for lab in order:
-        m, pts, front = methods[lab]
+        m, pts, stair = methods[lab]
         at = []
         for t in targets:
-            v, why = at_error(front, t, reach=reach_of(pts))
-            at.append({"target": t, "time_ms": v, "reason": why})
-        recs.append({"label": lab, "method": m, "points": pts,
-                     "front": [pts.index(p) for p in front], "at_targets": at})
-    speedups = []
+            p, why = at_error(stair, t)
+            at.append({"target": t, "point": pts.index(p) if p else None, "time_ms": p["time_ms"] if p else None,
+                       "time_interval": p["time_interval"] if p else None, "reason": why})
+        recs.append({"label": lab, "method": m, "points": pts, "staircase": [pts.index(p) for p in stair],
+                     "at_targets": at})
+    by_label = {r["label"]: r for r in recs}
+    speedups, per_delta = [], []
     for ai, a in enumerate(order):
         for b in order[ai + 1:]:
             factor = one_factor(methods[a][0], methods[b][0])
             if factor is None:
                 continue
-            ta = next(r for r in recs if r["label"] == a)["at_targets"]
-            tb = next(r for r in recs if r["label"] == b)["at_targets"]
-            for x, y in zip(ta, tb):
-                s = y["time_ms"] / x["time_ms"] if x["time_ms"] and y["time_ms"] else None
-                why = None if s is not None else "; ".join(f"{lab}: {z['reason']}" for lab, z in ((a, x), (b, y))
-                                                          if z["time_ms"] is None)
-                speedups.append({"target": x["target"], "method": a, "over": b, "differs_in": factor,
-                                 "speedup": s, "reason": why})
-    return {"problem": prob, "targets": targets, "methods": recs, "speedups": speedups}
+            ra, rb = by_label[a], by_label[b]
+            for x, y in zip(ra["at_targets"], rb["at_targets"]):
+                if x["point"] is None or y["point"] is None:
+                    why = "; ".join(f"{lab}: {z['reason']}" for lab, z in ((a, x), (b, y)) if z["point"] is None)
+                    c = {"speedup": None, "interval": None, "verdict": None}
+                else:
+                    why = None
+                    c = comparison(ra["points"][x["point"]], rb["points"][y["point"]])
+                speedups.append({"target": x["target"], "method": a, "over": b, "differs_in": factor, **c,
+                                 "reason": why})
+            if factor not in SAME_IMAGE:
+                continue
+            other = {(p["error_bound"], p["seed"]): p for p in rb["points"]}
+            for p in ra["points"]:
+                q = other.get((p["error_bound"], p["seed"]))
+                if q is not None:
+                    per_delta.append({"error_bound": p["error_bound"], "seed": p["seed"], "error": p["error"],
+                                      "method": a, "over": b, "differs_in": factor, "time_ms": p["time_ms"],
+                                      "over_time_ms": q["time_ms"], **comparison(p, q)})
+    return {"problem": prob, "targets": targets, "methods": recs, "speedups": speedups, "per_delta": per_delta}
 
 
 def speedup(ee, target, method, over):
+    """The speed-up record of METHOD over OVER at TARGET (inverted when stored the other way)."""
     for s in ee["speedups"]:
         if s["target"] == target and {s["method"], s["over"]} == {method, over}:
-            if s["speedup"] is None:
-                return None
-            return s["speedup"] if s["method"] == method else 1 / s["speedup"]
+            return s if s["method"] == method else invert(s)
     return None
+
+
+def invert(c):
+    out = dict(c)
+    out["speedup"] = 1 / c["speedup"] if c["speedup"] else None
+    out["interval"] = [1 / c["interval"][1], 1 / c["interval"][0]] if c["interval"] else None
+    out["verdict"] = verdict(out["interval"])
+    out["method"], out["over"] = c.get("over"), c.get("method")
+    return out
+
+
+def best_at(ee, target):
+    """(method record, point) of the fastest measured point of any method in EE with error <= TARGET."""
+    best = None
+    for r in ee["methods"]:
+        for p in r["points"]:
+            if p["error"] is not None and p["time_ms"] is not None and p["error"] <= target:
+                if best is None or p["time_ms"] < best[1]["time_ms"]:
+                    best = (r, p)
+    return best
+
+
+def what_to_use(equal):
+    """Per problem and target error, the fastest measured configuration that meets it."""
+    out = []
+    for ee in equal:
+        if not any(len(r["points"]) >= 2 for r in ee["methods"]):
+            continue
+        rows = []
+        for t in ee["targets"]:
+            hit = best_at(ee, t)
+            if hit is None:
+                rows.append({"target": t, "label": None, "method": None, "point": None})
+                continue
+            r, p = hit
+            rows.append({"target": t, "label": r["label"], "method": r["method"], "point": p})
+        out.append({"problem": ee["problem"], "rows": rows})
+    return out
 
 
 def finding_bounds(runs_by_index):
@@ -339,15 +439,18 @@ def finding_bounds(runs_by_index):
             row = {"alpha": alpha}
             for bound in ("sphere", "ellipsoid"):
                 rs = per_alpha[alpha].get(bound, [])
-                g = [glossy_stats(r) for _, r in rs]
-                row[bound] = {"runs": [i for i, _ in rs],
-                              "glossy_vpls_per_pixel": median([v for v, _ in g]),
-                              "glossy_fp_vpls_per_pixel": median([f for _, f in g]),
-                              "time_ms": median([get(r, "times_ms", "backend", "median") for _, r in rs])
-                              } if rs else None
+                if not rs:
+                    row[bound] = None
+                    continue
+                i, r = sorted(rs, key=lambda ir: run_time(ir[1])[0])[(len(rs) - 1) // 2]
+                t, interval, _ = run_time(r)
+                vpp, fp = glossy_stats(r)
+                row[bound] = {"runs": [j for j, _ in rs], "run": i, "glossy_vpls_per_pixel": vpp,
+                              "glossy_fp_vpls_per_pixel": fp, "time_ms": t, "time_interval": interval}
             s, e = row["sphere"], row["ellipsoid"]
             row["sphere_over_ellipsoid"] = (s["glossy_vpls_per_pixel"] / e["glossy_vpls_per_pixel"]
                                             if s and e and e["glossy_vpls_per_pixel"] else None)
+            row["time"] = comparison(e, s) if s and e else None  # the ellipsoid's speed-up over the sphere
             k = next((j for j, a in enumerate(PAPER["bounds"]["alphas"]) if abs(a - alpha) < 1e-6), None)
             row["paper"] = None if k is None else {f: PAPER["bounds"][f][k] for f in PAPER["bounds"] if f != "alphas"}
             rows.append(row)
@@ -374,46 +477,40 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
             sizes.setdefault((p.get("range"), p.get("error_bound")), set()).add(p.get("rsm"))
         if max(len(v) for v in sizes.values()) < 2:  # no range and delta at two sizes
             continue
-        delta_rows = []
         cells = {}
         for i, r in rs:
             p = r["parameters"]
             cells.setdefault((p.get("range"), p.get("error_bound"), p.get("rsm")), []).append((i, r))
+        delta_rows = []
         for (rng, delta, rsm), g in sorted(cells.items(), key=lambda kv: (str(kv[0][0]), kv[0][1] or 0, kv[0][2])):
-            g_runs = [r for _, r in g]
-            delta_rows.append({"range": rng, "error_bound": delta, "rsm": rsm, "runs": [i for i, _ in g],
-                               "vpls": median([get(r, "vpls", "generated") for r in g_runs]),
-                               "time_ms": median([get(r, "times_ms", "backend", "median") for r in g_runs]),
-                               "vpls_per_pixel": median([get(r, "stats", "vpls_per_pixel") for r in g_runs]),
-                               "accepted_vpls_per_pixel": median([accepted(r) for r in g_runs]),
-                               "glossy_vpls_per_pixel": median([glossy_stats(r)[0] for r in g_runs]),
-                               "rmse": median([get(r, "error", "indirect", "rmse") for r in g_runs]),
-                               "mean_rel_bias": median([get(r, "error", "indirect", "mean_rel_bias")
-                                                        for r in g_runs])})
-        # Equal error: each RSM's own front (its own exact reference), at targets all share.
-        fronts = []
+            i, r = sorted(g, key=lambda ir: run_time(ir[1])[0])[(len(g) - 1) // 2]
+            pt = point_of(i, r, [j for j, _ in g])
+            delta_rows.append({"range": rng, "error_bound": delta, "rsm": rsm, "runs": pt["runs"], "run": i,
+                               "vpls": get(r, "vpls", "generated"), "time_ms": pt["time_ms"],
+                               "time_interval": pt["time_interval"], "vpls_per_pixel": pt["vpls_per_pixel"],
+                               "accepted_vpls_per_pixel": pt["accepted_vpls_per_pixel"],
+                               "glossy_vpls_per_pixel": pt["glossy_vpls_per_pixel"], "rmse": pt["error"],
+                               "bias": pt["bias"]})
+        # Equal error: each RSM's own staircase (its own exact reference), at targets all share.
+        stairs = []
         for rng in sorted({r["parameters"].get("range") for _, r in rs}, key=str):
             for rsm in sorted({r["parameters"].get("rsm") for _, r in rs}):
                 m = {"backend": prob["backend"], "bounds": prob["bounds"], "range": rng,
                      "interleave": prob["interleave"]}
                 key = problem_key({**{k: v for k, v in prob.items() if k not in METHOD_FIELDS}, "rsm": rsm})
                 c = all_curves.get(key)
-                hit = None
-                if c:
-                    hit = next((v for v in c[1].values() if method_of_eq(v[0], m)), None)
+                hit = next((v for v in c[1].values() if method_of_eq(v[0], m)), None) if c else None
                 if hit:
-                    fronts.append((rng, rsm, hit[1], hit[2]))
-        targets = choose_targets([f for _, _, _, f in fronts], most=3)
+                    stairs.append((rng, rsm, hit[2]))
+        targets = choose_targets([f for _, _, f in stairs], most=3)
         eq_rows = []
-        for rng, rsm, pts, front in fronts:
+        for rng, rsm, stair in stairs:
             for t in targets:
-                r = reach_of(pts)
-                v, why = at_error(front, t, reach=r)
-                vpp, _ = at_error(front, t, "vpls_per_pixel", reach=r)
-                acc, _ = at_error(front, t, "accepted_vpls_per_pixel", reach=r)
-                bias, _ = at_error(front, t, "mean_rel_bias", log=False, reach=r)
-                eq_rows.append({"range": rng, "rsm": rsm, "target": t, "time_ms": v, "vpls_per_pixel": vpp,
-                                "accepted_vpls_per_pixel": acc, "mean_rel_bias": bias, "reason": why})
+                p, why = at_error(stair, t)
+                eq_rows.append({"range": rng, "rsm": rsm, "target": t, "reason": why,
+                                **({k: p[k] for k in ("run", "error", "error_bound", "time_ms", "time_interval",
+                                                      "vpls_per_pixel", "accepted_vpls_per_pixel", "bias")}
+                                   if p else {"time_ms": None, "time_interval": None})})
         out.append({"problem": prob, "at_equal_delta": delta_rows, "targets": targets, "at_equal_error": eq_rows})
     return out
 
@@ -423,46 +520,68 @@ def method_of_eq(a, b):
 
 
 def finding_backends(equal):
-    """(c) splatting, clustered and tiled at equal error: the times and the two ratios."""
+    """(c) splatting, clustered and tiled per error bound: they render the same image there, so
+    their measured times compare directly (with the intervals of their repeats)."""
     out = []
     for ee in equal:
-        labels = {r["label"]: r for r in ee["methods"]}
-        for tiled in [r for r in ee["methods"] if r["method"]["backend"] == "tiled" and len(r["points"]) >= 2]:
+        for tiled in [r for r in ee["methods"] if r["method"]["backend"] == "tiled"]:
             m = tiled["method"]
             others = {b: next((r for r in ee["methods"] if r["method"] == {**m, "backend": b}), None)
                       for b in ("clustered", "splatting")}
             if not any(others.values()):
                 continue
             rows = []
-            for k, t in enumerate(ee["targets"]):
-                row = {"target": t, "tiled_ms": tiled["at_targets"][k]["time_ms"]}
+            for p in tiled["points"]:
+                row = {"error_bound": p["error_bound"], "error": p["error"], "tiled_ms": p["time_ms"],
+                       "tiled_interval": p["time_interval"]}
                 for b, r in others.items():
-                    row[f"{b}_ms"] = r["at_targets"][k]["time_ms"] if r else None
-                    row[f"{b}_over_tiled"] = speedup(ee, t, tiled["label"], r["label"]) if r else None
-                rows.append(row)
+                    q = next((q for q in r["points"] if (q["error_bound"], q["seed"]) == (p["error_bound"], p["seed"])),
+                             None) if r else None
+                    row[f"{b}_ms"] = q["time_ms"] if q else None
+                    row[f"{b}_interval"] = q["time_interval"] if q else None
+                    row[f"{b}_over_tiled"] = comparison(p, q) if q else None
+                if any(row[f"{b}_ms"] is not None for b in others):
+                    rows.append(row)
+            if not rows:
+                continue
             glossy_only = "diffuse" not in (ee["problem"].get("effects") or [])
             out.append({"problem": ee["problem"], "method": m, "glossy_only": glossy_only, "rows": rows,
-                        "labels": [tiled["label"]] + [r["label"] for r in others.values()
-                                                      if r and r["label"] in labels]})
+                        "labels": [tiled["label"]] + [r["label"] for r in others.values() if r]})
     return out
 
 
+def slope_fit(ks, errors):
+    """Least-squares slope of log ERRORS against log KS and its 95 % t-interval (None below 3 points).
+    The K-seed means share seeds, so the points are not independent: the interval is indicative."""
+    xs, ys = [math.log(k) for k in ks], [math.log(e) for e in errors]
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+    if n < 3:
+        return slope, None
+    resid = sum((y - my - slope * (x - mx)) ** 2 for x, y in zip(xs, ys))
+    half = t975(n - 2) * math.sqrt(resid / (n - 2) / sxx)
+    return slope, [slope - half, slope + half]
+
+
 def finding_seeds(runs_by_index):
-    """(d) error of the K-seed mean against K, and the log-log slope of a least-squares line."""
+    """(d) error of the K-seed mean against K, its log-log slope with an interval, and the bias over
+    the K seeds. With the fixed range every seed renders one image (xi = 1): the slope is 0 by
+    construction, not a measurement."""
     out = []
     for i, r in runs_by_index:
         seeds = get(r, "error", "seeds")
         if r.get("status") != "ok" or not isinstance(seeds, list) or len(seeds) < 2:
             continue
         pts = [(s["k"], s["rmse"]) for s in seeds if s.get("rmse")]
-        slope = None
-        if len(pts) >= 2:
-            xs, ys = [math.log(k) for k, _ in pts], [math.log(e) for _, e in pts]
-            mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-            slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+        fixed = r["parameters"].get("range") == "fixed"
+        slope, interval = slope_fit([k for k, _ in pts], [e for _, e in pts]) if len(pts) >= 2 and not fixed \
+            else (None, None)
         out.append({"run": i, "problem": problem_of(r), "method": method_of(r), "label": method_label(method_of(r)),
-                    "error_bound": r["parameters"].get("error_bound"),
-                    "k": [k for k, _ in pts], "rmse": [e for _, e in pts], "slope": slope})
+                    "error_bound": r["parameters"].get("error_bound"), "fixed_range": fixed,
+                    "k": [k for k, _ in pts], "rmse": [e for _, e in pts], "slope": slope, "slope_interval": interval,
+                    "bias": seed_bias(r)})
     return out
 
 
@@ -480,16 +599,23 @@ def analyze(doc, targets=None):
     bad = [i for i, r in runs if r.get("status") not in ("ok", None)]
     if bad:
         notes.append(f"runs not ok (failed) left out: {bad[:10]}{'...' if len(bad) > 10 else ''}")
+    few = [i for i, r in runs if r.get("status") == "ok" and "times_ms" in r and run_time(r)[1] is None]
+    if few:
+        notes.append(f"{len(few)} runs timed fewer than {MIN_REPEATS} repeats: their times carry no interval and "
+                     f"rank nothing (runs {few[:10]}{'...' if len(few) > 10 else ''})")
     dev = doc.get("device", {})
     return {"version": ANALYSIS_VERSION,
             "device": f"{dev.get('name', '?')} ({dev.get('driver', '?')})",
             "git_commit": get(doc, "tool", "git_commit"),
             "error_metric": "error.indirect.rmse",
-            "time_metric": "times_ms.backend.median",
+            "time_metric": "times_ms.backend.repeats",
+            "intervals": {"time": TIME_INTERVAL, "ratio": RATIO_INTERVAL, "bias": BIAS_INTERVAL,
+                          "slope": SLOPE_INTERVAL, "min_repeats": MIN_REPEATS, "min_seeds": MIN_SEEDS},
             "paper": PAPER,
             "notes": notes,
             "equal_error": equal,
             "findings": {"bounds": finding_bounds(runs),
                          "vpl_count": finding_vpl_count(runs, all_curves, notes),
                          "backends": finding_backends(equal),
-                         "seeds": finding_seeds(runs)}}
+                         "seeds": finding_seeds(runs),
+                         "what_to_use": what_to_use(equal)}}

@@ -102,7 +102,8 @@ static Cost plan_cost(const std::string& path, const CostModel& m = {}) {
     double vpls = double(s.rsm) * s.rsm * (int(e.diffuse) + int(e.glossy));  // slots: at most this many
     double n2 = double(s.interleave) * s.interleave;
     const std::string& b = o.backends.at(0);
-    double renders = o.warmup + o.frames + 1 + (o.per_frame_stats ? o.frames : 0) + (o.seeds > 1 ? o.seeds : 0);
+    double renders =
+        (o.warmup + o.frames) * o.repeats + 1 + (o.per_frame_stats ? o.frames : 0) + (o.seeds > 1 ? o.seeds : 0);
     double vpl_cost = m.vpl.count(b) ? m.vpl.at(b) : 0;
     c.seconds += m.run + renders * (m.frame + pixels * vpls / n2 * m.evaluated.at(b) * m.pixel_vpl + vpls * vpl_cost);
     ++c.runs;

@@ -22,6 +22,13 @@ def stats3(v):
     return {"median": round(v, 6), "min": round(v * 0.95, 6), "max": round(v * 1.1, 6)}
 
 
+def repeated(v, spread=(0.96, 1.0, 1.05)):
+    """Backend or frame times of 3 repeats whose medians are V times SPREAD (round 0 first: V)."""
+    reps = [round(v * f, 6) for f in (spread[1], spread[0], spread[2])]
+    return {"median": reps[0], "min": round(v * 0.95, 6), "max": round(v * 1.1, 6), "repeats": reps,
+            "interval": [min(reps), max(reps)]}
+
+
 def write_exr(name, rgb):
     (HERE / "images").mkdir(exist_ok=True)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
@@ -43,7 +50,8 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
     for p in OWN[backend]:
         times[p] = stats3(base / len(OWN[backend]))
     times["frame"] = {"median": sorted(frames)[1], "min": min(frames), "max": max(frames)}
-    times["backend"] = stats3(base)
+    times["frame"].update(repeats=[times["frame"]["median"]] * 3, interval=[times["frame"]["median"]] * 2)
+    times["backend"] = repeated(base)
     culled = backend not in ("reference", "unculled")
     rmse = 0.03 if not culled else 0.03 + 40 * error_bound * (2 if rng_kind == "fixed" else 1)
     err = lambda k: {"rmse": rmse * k, "rel_mse": rmse * 1.5 * k, "mean_rel_bias": (-0.2 if rng_kind == "fixed" else 0.004) * k,
@@ -52,6 +60,7 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
         "scene": scene, "scene_path": f"/work/main/scenes/{scene}.json", "backend": backend, "status": status,
         "parameters": {"width": W, "height": H, "rsm": rsm, "interleave": interleave, "error_bound": error_bound,
                        "dmin": 0.01, "seed": 1, "range": rng_kind, "bounds": bounds, "frames": 3, "warmup": 1,
+                       "repeats": 3,
                        "alpha": alpha, "effects": ["direct", "diffuse", "glossy"] if glossy else ["direct", "diffuse"],
                        "tile": 16, "cluster_tile": 16, "cluster_slices": 16,
                        "conservative": "auto", "list_bits": "auto", "tile_units": "sub-image pixels"},
@@ -77,6 +86,17 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
     if temporal:
         r["temporal"] = temporal
     return r
+
+
+seed_rng = np.random.default_rng(24)  # apart from rng, so that the other values stay as they were
+
+
+def seed_biases(kind, fixed_bias):
+    """Each of 8 seeds' mean_rel_bias: noise around 0 with stochastic ranges; with the fixed range
+    every seed renders one image, so one value 8 times."""
+    if kind == "fixed":
+        return [fixed_bias] * 8
+    return [round(float(x), 6) for x in seed_rng.normal(0.0, 0.01, 8)]
 
 
 def main():
@@ -131,7 +151,7 @@ def main():
         for delta, e, t in zip([4e-3, 1e-3, 2.5e-4], errors, ms):
             r = run("glossy-ring", b, rsm=24, error_bound=delta, interleave=n, rng_kind=kind)
             r["error"]["indirect"]["rmse"] = e
-            r["times_ms"]["backend"] = {"median": float(t), "min": t * 0.9, "max": t * 1.2}
+            r["times_ms"]["backend"] = repeated(float(t), (0.93, 1.0, 1.06))
             runs.append(r)
     # Seeds: the K-seed mean's error falls like K^-1/2 with stochastic ranges, not with the fixed one.
     for kind in ["stochastic", "fixed"]:
@@ -139,6 +159,7 @@ def main():
         r["parameters"]["seeds"] = 8
         r["error"]["seeds"] = [{"k": k, "rmse": 0.02 * (k ** -0.5 if kind == "stochastic" else 1.0),
                                 "rel_mse": 0.01, "mean_rel_bias": 0.0, "max_abs": 0.1} for k in (1, 2, 4, 8)]
+        r["error"]["seed_bias"] = seed_biases(kind, 0.0)
         runs.append(r)
     # A sweep record of a configuration that could not be rendered.
     runs.append({"scene": "glossy-ring", "backend": "clustered", "status": "failed", "config_id": "delta-1e-05",
@@ -147,7 +168,10 @@ def main():
     for b in ["tiled", "splatting"]:
         for kind in ["stochastic", "fixed"]:
             for rsm in [16, 64]:
-                runs.append(run("cornell-box", b, rsm=rsm, rng_kind=kind, stats=b != "splatting"))
+                r = run("cornell-box", b, rsm=rsm, rng_kind=kind, stats=b != "splatting")
+                r["parameters"]["seeds"] = 8
+                r["error"]["seed_bias"] = seed_biases(kind, -0.05 * rsm / 16)
+                runs.append(r)
     doc = {"schema_version": 1,
            "tool": {"name": "slcbench", "git_commit": "4b7aec661ecb27e3d01d90528f99dcb8d9224956", "build_type": "Release"},
            "created": "2026-12-14T06:51:34Z",
