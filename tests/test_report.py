@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tests of results/schema.json, scripts/analyze, scripts/report and scripts/perf-check on
 tests/data/results/.
-  test_report.py [schema|analysis|analyze|findings|report|browser|perfcheck ...]   (no argument: all)
+  test_report.py [schema|analysis|intervals|plans|analyze|findings|measured|report|browser|perfcheck ...]   (no argument: all)
 Exit 0: passed; 1: failed; 77: skipped (browser: no chromium)."""
 import copy
 import html
@@ -9,7 +9,9 @@ import json
 import math
 import os
 import re
+import random
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -25,11 +27,12 @@ FIXTURE = DATA / "fixture.json"
 SCHEMA = json.loads((ROOT / "results" / "schema.json").read_text())
 PY = sys.executable
 SKIP = 77
-# Figures the fixture calls for: equal error and backends (glossy-ring at RSM 24 and 32: the
-# configurations with curves), bounds, VPL count (cornell-box: tiled, splatting), seeds,
-# per-frame (2 scenes), temporal; and one image grid: the exact reference + (indirect, error,
-# counts) x 5 backends.
-EXPECTED_FIGURES = 2 + 2 + 1 + 2 + 1 + 2 + 1
+# Figures the fixture calls for: equal error (glossy-ring at RSM 24 and 32: the configurations
+# with curves), backends per error bound (glossy-ring at RSM 24 and 32, cornell-box's tiled with
+# splatting beside it: RSM 16 and 64 with both ranges, RSM 32), bounds, VPL count (cornell-box:
+# tiled, splatting), seeds, per-frame (2 scenes), temporal; and one image grid: the exact
+# reference + (indirect, error, counts) x 5 backends.
+EXPECTED_FIGURES = 2 + 7 + 1 + 2 + 1 + 2 + 1
 EXPECTED_IMAGES = EXPECTED_FIGURES + 1 + 3 * 5
 SECTIONS = ["findings", "device", "equal-error", "bounds", "vplcount", "backends", "seeds", "times", "images",
             "frames", "temporal"]
@@ -154,7 +157,7 @@ def test_report():
         assert r.returncode == 0, r.stderr
         thin = (Path(tmp) / "thin" / "report.html").read_text()
         assert thin.count("No runs ") >= 6, "sections without data did not say so"
-        for what in ["equal error", "sphere against ellipsoid", "VPL count", "seeds"]:
+        for what in ["backends at one error bound", "sphere against ellipsoid", "VPL count", "seeds"]:
             assert re.search(f"Missing from these results:[^<]*{what}", thin), f"the findings miss no {what}"
         d["runs"] = []
         r = report(write(tmp, "empty.json", d), "--out", Path(tmp) / "empty")
@@ -192,8 +195,9 @@ def test_report():
         assert report(FIXTURE, "--out", other).returncode != 0 and (other / "keep.txt").exists()
 
 
-def pt(error, time_ms, delta=None):
-    return {"error": error, "time_ms": time_ms, "error_bound": delta if delta is not None else error}
+def pt(error, time_ms, delta=None, interval=None):
+    return {"error": error, "time_ms": time_ms, "error_bound": delta if delta is not None else error,
+            "time_interval": interval}
 
 
 def close(a, b, rel=1e-9):
@@ -201,53 +205,103 @@ def close(a, b, rel=1e-9):
 
 
 def test_analysis():
-    # Known answers: on t = 0.64 / e every interpolated time is exact, in log-log.
+    # The time at a target error is the fastest measured point at or below it: never interpolated.
     curve = [pt(e, 0.64 / e) for e in (0.064, 0.016, 0.004)]
-    front = results.pareto_front(curve)
-    assert [p["error"] for p in front] == [0.004, 0.016, 0.064], front
-    for target in (0.004, 0.005, 0.01, 0.03, 0.064):
-        t, why = results.at_error(front, target)
-        assert close(t, 0.64 / target) and why is None, (target, t, why)
-    # Between two points of different slopes: log-log, not linear (t = 10 at 0.1, 1000 at 0.001).
-    t, _ = results.at_error(results.pareto_front([pt(0.1, 10), pt(0.001, 1000)]), 0.01)
-    assert close(t, 100.0), t
-    # Unreachable below the front, not measured above everything: null and a reason, never extrapolated.
-    t, why = results.at_error(front, 0.001)
-    assert t is None and why.startswith("unreachable") and "0.004" in why, why
-    t, why = results.at_error(front, 0.1, reach=0.064)
-    assert t is None and why.startswith("not measured"), why
+    stair = results.staircase(curve)
+    assert [p["error"] for p in stair] == [0.004, 0.016, 0.064], stair
+    for target, want in ((0.004, 160), (0.005, 160), (0.01, 160), (0.016, 40), (0.03, 40), (0.064, 10), (0.5, 10)):
+        p, why = results.at_error(stair, target)
+        assert p["time_ms"] == want and why is None, (target, p, why)
+    # Unreachable below the lowest error measured: no point and a reason, never extrapolated.
+    p, why = results.at_error(stair, 0.001)
+    assert p is None and why.startswith("unreachable") and "0.004" in why, why
     # A non-monotone measurement: delta 2e-3's run was slower than delta 5e-4's (noise). The point
     # both more accurate and faster wins; the other is dominated and dropped.
     noisy = [pt(0.05, 10, 8e-3), pt(0.02, 50, 2e-3), pt(0.01, 40, 5e-4), pt(0.004, 160, 1.25e-4)]
-    front = results.pareto_front(noisy)
-    assert [p["error"] for p in front] == [0.004, 0.01, 0.05], front
-    t, _ = results.at_error(front, 0.02, reach=0.05)
-    assert close(t, 40 * (10 / 40) ** (math.log(2) / math.log(5))), t
-    # Between the front's cheapest point and the largest error measured: that point reaches it.
-    front = results.pareto_front([pt(0.01, 10), pt(0.02, 30)])
-    assert [p["error"] for p in front] == [0.01]
-    t, why = results.at_error(front, 0.015, reach=0.02)
-    assert t == 10 and why is None, (t, why)
-    # A point above the chord of its neighbours (log-log) is not on the lower convex hull.
-    hull = results.pareto_front([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 30)])
-    assert [p["error"] for p in hull] == [0.01, 0.1], hull
-    hull = results.pareto_front([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 5)])
-    assert [p["error"] for p in hull] == [0.01, 0.0316, 0.1], hull
-    # Targets: round values that the most fronts reach.
+    stair = results.staircase(noisy)
+    assert [p["error"] for p in stair] == [0.004, 0.01, 0.05], stair
+    assert results.at_error(stair, 0.02)[0]["time_ms"] == 40
+    # The regression case of the lower convex hull, which dropped the measured (0.0316, 30 ms) for
+    # being above the chord of its neighbours and reported 10 ms at RMSE 0.0316: the measured 30 ms
+    # is what the staircase reports.
+    stair = results.staircase([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 30)])
+    assert [p["error"] for p in stair] == [0.01, 0.0316, 0.1], stair
+    assert results.at_error(stair, 0.0316)[0]["time_ms"] == 30
+    assert results.at_error(stair, 0.05)[0]["time_ms"] == 30
+    # Targets: round values that the most staircases reach.
     targets = results.choose_targets([[pt(0.004, 1), pt(0.064, 1)], [pt(0.001, 1), pt(0.016, 1)]])
     assert targets[:2] == [0.001, 0.002] and 0.005 in targets and 0.01 in targets, targets
     assert all(b / a >= 1.9 for a, b in zip(targets, targets[1:])), targets
-    # Speed-ups at equal error, from whole results: methods that differ in one field.
+    # Ratios carry an interval and rank only where it parts from 1.
+    c = results.comparison(pt(0.01, 10, interval=[9, 11]), pt(0.01, 30, interval=[28, 33]))
+    assert c["speedup"] == 3 and close(c["interval"][0], 28 / 11) and close(c["interval"][1], 33 / 9), c
+    assert c["verdict"] == "faster", c
+    c = results.comparison(pt(0.01, 10, interval=[9, 12]), pt(0.01, 11, interval=[10, 13]))
+    assert c["verdict"] == "indistinguishable", c
+    assert results.comparison(pt(0.01, 10), pt(0.01, 30))["verdict"] is None, "ranked without an interval"
+    # From whole results: backends that share an image compare per error bound, others at equal error.
     ee = next(e for e in results.analyze(fixture())["equal_error"] if e["problem"]["rsm"] == 24)
     assert ee["targets"][0] == 0.001, ee["targets"]
-    s = results.speedup(ee, 0.005, "tiled ellipsoid stochastic N8", "clustered ellipsoid stochastic N8")
-    assert close(s, 21.0), s
-    assert results.speedup(ee, 0.001, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1") is None
+    d = next(d for d in ee["per_delta"] if d["method"] == "tiled ellipsoid stochastic N8"
+             and d["over"] == "clustered ellipsoid stochastic N8" and d["error_bound"] == 2.5e-4)
+    assert close(d["speedup"], 3360 / 160) and close(d["interval"][0], 3360 * 0.93 / (160 * 1.06)), d
+    assert not any(d["differs_in"] in ("range", "interleave") for d in ee["per_delta"]), "different images per delta"
     s = results.speedup(ee, 0.005, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")
-    assert close(s, 400 * 0.5 ** (math.log(0.005 / 0.004) / math.log(4)) / 128), s
+    assert close(s["speedup"], 400 / 160), s  # N1's fastest point at RMSE <= 0.005: 0.004 in 400 ms
+    assert results.speedup(ee, 0.001, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")["speedup"] \
+        is None
     tiled8 = next(m for m in ee["methods"] if m["label"] == "tiled ellipsoid stochastic N8")
     miss = next(x for x in tiled8["at_targets"] if x["target"] == 0.001)
     assert miss["time_ms"] is None and miss["reason"].startswith("unreachable"), miss
+    # Bias from K >= 8 seeds with a t-interval; fewer seeds: none.
+    run = {"error": {"seed_bias": [0.01, -0.01] * 4}}
+    b = results.seed_bias(run)
+    assert b["k"] == 8 and b["mean"] == 0 and b["holds_zero"] and not b["one_image"], b
+    assert close(b["interval"][1], 2.365 * statistics.stdev(run["error"]["seed_bias"]) / math.sqrt(8)), b
+    assert results.seed_bias({"error": {"seed_bias": [0.01] * 4}}) is None
+    b = results.seed_bias({"error": {"seed_bias": [-0.2] * 8}})
+    assert b["one_image"] and not b["holds_zero"] and b["interval"] == [-0.2, -0.2], b
+
+
+def test_intervals():
+    """The ratio interval of two methods' repeats covers the true ratio in >= 90 % of 1000 draws of
+    synthetic noisy times (R repeats each as the default plan times them, 10-20 % noise, a slow
+    drift shared by both). With min-max intervals it misses when all R repeats of one method fall
+    above all of the other's: 2 / C(2R, R), 10 % for R = 3, 2.9 % for R = 4."""
+    repeats = json.loads((ROOT / "scripts" / "plans" / "default.json").read_text())["repeats"]
+    rng = random.Random(24)
+    covered, draws = 0, 1000
+    for _ in range(draws):
+        true_a, ratio = rng.uniform(1, 100), rng.choice([0.5, 1.0, 1.3, 2.4, 8.0])
+        noise = rng.uniform(0.10, 0.20)
+        a, b = [], []
+        for r in range(repeats):  # alternated: round r times a, then b
+            drift = 1 + 0.05 * r
+            a.append(true_a * drift * math.exp(rng.gauss(0, noise)))
+            b.append(true_a * ratio * drift * math.exp(rng.gauss(0, noise)))
+        c = results.comparison({"time_ms": statistics.median_low(a), "time_interval": [min(a), max(a)]},
+                               {"time_ms": statistics.median_low(b), "time_interval": [min(b), max(b)]})
+        covered += c["interval"][0] <= ratio <= c["interval"][1]
+    assert covered >= 0.9 * draws, f"the interval covered the true ratio in {covered} of {draws} draws"
+    print(f"test_report: intervals: the ratio interval covered the true ratio in {covered} of {draws} draws")
+
+
+def test_plans():
+    """Every part of every shipped plan times warm frames only: a median of >= 3 timed frames after
+    >= 1 warm-up, repeated >= 3 times in the default and paper plans (the exact reference and the
+    bias seeds are not timed)."""
+    defaults = {"frames": 5, "warmup": 1, "repeats": 1}  # harness/parameters.cpp
+    plans = sorted((ROOT / "scripts" / "plans").glob("*.json"))
+    assert len(plans) >= 4, plans
+    for path in plans:
+        plan = json.loads(path.read_text())
+        for k, part in enumerate(plan.get("parts", [{}])):
+            merged = {**defaults, **{f: v for f, v in plan.items() if f != "parts"}, **part}
+            where = f"{path.name}: parts[{k}]"
+            assert merged["frames"] >= 3, f"{where}: {merged['frames']} timed frames"
+            assert merged["warmup"] >= 1, f"{where}: a cold frame (warmup {merged['warmup']})"
+            if path.stem in ("default", "paper"):
+                assert merged["repeats"] >= 3, f"{where}: {merged['repeats']} repeats: no interval"
 
 
 def test_analyze():
@@ -293,6 +347,15 @@ def fig(v, digits=3):
     return f"{v:.0f}" if abs(v) >= 10 ** digits else f"{v:.{digits}g}"
 
 
+def first_screen(path):
+    """The findings' sentences and the page of the report of PATH."""
+    with tempfile.TemporaryDirectory() as tmp:
+        r = report(path, "--out", Path(tmp) / "rep")
+        assert r.returncode == 0, r.stderr
+        page = (Path(tmp) / "rep" / "report.html").read_text()
+    return sentences(page), page
+
+
 def test_findings():
     """Every number of the first screen, recomputed here from the fixture's runs."""
     runs = fixture()["runs"]
@@ -300,81 +363,141 @@ def test_findings():
     try:
         stored.write_text(json.dumps(fixture()))
         assert analyze(stored).returncode == 0
-        pages = []
-        for path in (FIXTURE, stored):  # computed by the report, and read from the file
-            with tempfile.TemporaryDirectory() as tmp:
-                r = report(path, "--out", Path(tmp) / "rep")
-                assert r.returncode == 0, r.stderr
-                pages.append((Path(tmp) / "rep" / "report.html").read_text())
+        (computed, page0), (text, page1) = first_screen(FIXTURE), first_screen(stored)
     finally:
         stored.unlink(missing_ok=True)
-    assert "no analysis section in the file" in pages[0] and "no analysis section" not in pages[1]
-    assert sentences(pages[0]) == sentences(pages[1]), "the stored analysis and the computed one disagree"
-    text = sentences(pages[1])
+    assert "no analysis section in the file" in page0 and "no analysis section" not in page1
+    assert computed == text, "the stored analysis and the computed one disagree"
     assert text[0].startswith("Measured on llvmpipe (LLVM 15.0.6, 256 bits)") and "4b7aec661ecb" in text[0], text[0]
+    assert "No figure here is interpolated" in text[0] and "min-max over the repeats" in text[0], text[0]
 
     def sel(**kw):
         return [r for r in runs if r.get("status") == "ok" and all(
             (r.get(k) if k in ("scene", "backend") else r["parameters"].get(k)) == v for k, v in kw.items())]
 
-    def time_at(rs, target):  # log-log between the two runs around TARGET (these curves are monotone)
-        pts = sorted((r["error"]["indirect"]["rmse"], r["times_ms"]["backend"]["median"]) for r in rs)
-        for (e0, t0), (e1, t1) in zip(pts, pts[1:]):
-            if e0 <= target <= e1:
-                f = math.log(target / e0) / math.log(e1 / e0)
-                return t0 * (t1 / t0) ** f
-        return None
+    def reps(r):
+        return r["times_ms"]["backend"]["repeats"]
 
-    # Equal error, glossy-ring at RSM 24.
-    eq = next(s for s in text if s.startswith("Equal error, glossy-ring (16x12, RSM 24)"))
-    m = re.search(r"at RMSE ([\d.]+) tiled \(tiled ellipsoid stochastic N8\) needs ([\d.]+) ms, ([\d.]+)x less than "
-                  r"splatting, ([\d.]+)x less than clustered, ([\d.]+)x less than the unculled estimate", eq)
-    assert m, eq
-    target = float(m.group(1))
-    curve = {b: sel(scene="glossy-ring", rsm=24, backend=b, interleave=8, range="stochastic")
-             for b in ("tiled", "splatting", "clustered", "unculled")}
-    tiled = time_at(curve["tiled"], target)
-    assert m.group(2) == fig(tiled), (m.group(2), tiled)
-    for group, b in ((3, "splatting"), (4, "clustered"), (5, "unculled")):
-        assert m.group(group) == fig(time_at(curve[b], target) / tiled, 2), (b, m.group(group))
-    assert (target, m.group(2), m.group(3), m.group(4)) == (0.005, "128", "2.4", "21"), m.groups()
-    assert "Paper (glossy VPLs only): tiled 1.6-2.2x less than clustered, 2.6-8x less than splatting" in eq, eq
-    # Interleave 8's floor, and what interleave 1 reaches below it.
+    def timed(r):  # how the first screen prints a run's time
+        return f"{fig(statistics.median_low(reps(r)))} ms [{fig(min(reps(r)))}-{fig(max(reps(r)))}]"
+
+    # Backends at one error bound (they render the same image): glossy-ring at RSM 24, the smallest
+    # delta where tiled is measured beside the most backends.
+    eq = next(s for s in text if s.startswith("Backends, glossy-ring (16x12, RSM 24)"))
+    one = {b: sel(scene="glossy-ring", rsm=24, backend=b, interleave=8, range="stochastic", error_bound=2.5e-4)[0]
+           for b in ("tiled", "splatting", "clustered", "unculled")}
+    assert "at delta 0.00025 (RMSE 0.004;" in eq, eq
+    assert f"tiled (tiled ellipsoid stochastic N8) {timed(one['tiled'])};" in eq, eq
+    for b, name in (("splatting", "splatting"), ("clustered", "clustered"), ("unculled", "the unculled estimate")):
+        t, o = one["tiled"], one[b]
+        lo, hi = min(reps(o)) / max(reps(t)), max(reps(o)) / min(reps(t))
+        ratio = statistics.median_low(reps(o)) / statistics.median_low(reps(t))
+        want = f"{name} {timed(o)}, {ratio:.2g}x [{lo:.2g}-{hi:.2g}x] tiled's: tiled faster"
+        assert want in eq, (want, eq)
+    assert "clustered / tiled differs from the paper's by more than 2x: cause not known" in eq, eq
+    assert "Paper (glossy VPLs only, GTX 970, 1920x1080, 65536 VPLs): tiled 1.6-2.2x less than clustered" in eq, eq
+    # Interleave 8's floor, and what interleave 1 reaches below it: measured runs.
     floor = next(s for s in text if s.startswith("Interleave 8"))
-    n8 = min(r["error"]["indirect"]["rmse"] for r in curve["tiled"])
-    n1 = sel(scene="glossy-ring", rsm=24, backend="tiled", interleave=1, range="stochastic")
-    best = min(n1, key=lambda r: r["error"]["indirect"]["rmse"])
-    assert f"below RMSE {fig(n8)} on glossy-ring" in floor, floor
-    best_e, best_t = best["error"]["indirect"]["rmse"], best["times_ms"]["backend"]["median"]
-    assert f"reaches RMSE {fig(best_e)} in {fig(best_t)} ms" in floor, floor
-    # (a) glossy counts (stats.glossy), not the sums over lobes.
-    bounds = next(s for s in text if s.startswith("Bounds, glossy-ring, tiled, glossy VPLs/pixel"))
+    n8 = min(sel(scene="glossy-ring", rsm=24, backend="tiled", interleave=8, range="stochastic"),
+             key=lambda r: r["error"]["indirect"]["rmse"])
+    n1 = min(sel(scene="glossy-ring", rsm=24, backend="tiled", interleave=1, range="stochastic"),
+             key=lambda r: r["error"]["indirect"]["rmse"])
+    assert f"below RMSE {fig(n8['error']['indirect']['rmse'])} on glossy-ring" in floor, floor
+    assert f"reaches RMSE {fig(n1['error']['indirect']['rmse'])} in {timed(n1)}" in floor, floor
+    # (a) glossy counts (stats.glossy), not the sums over lobes; times with their intervals.
+    bounds = next(s for s in text if s.startswith("Bounds, glossy-ring"))
     alphas = [0.4, 0.2, 0.1, 0.05]
     a_runs = {(a, b): next(r for r in runs if r["parameters"].get("alpha") == a and r["parameters"]["bounds"] == b)
               for a in alphas for b in ("sphere", "ellipsoid")}
     sphere = " / ".join(fig(a_runs[(a, "sphere")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
     ellipsoid = " / ".join(fig(a_runs[(a, "ellipsoid")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
     assert f"spheres {sphere} against ellipsoids {ellipsoid}" in bounds, (sphere, ellipsoid, bounds)
-    assert "paper: 53.6 / 111.3 / 153.1 / 156.3 against 17.5 / 17.5 / 14.7 / 11.4 VPLs/pixel" in bounds, bounds
+    assert "paper (GTX 970, 1920x1080, 65536 VPLs): 53.6 / 111.3 / 153.1 / 156.3 against 17.5 / 17.5 / 14.7 / 11.4 " \
+           "VPLs/pixel" in bounds, bounds
     assert "11.3 / 18.2 / 22.3 / 23.3 against 7.2 / 7.2 / 6.6 / 6.3 ms" in bounds, bounds
-    # (b) VPL count at the one delta: time, counts and bias at the smallest and largest RSM.
+    # Equal times of sphere and ellipsoid in the fixture: their intervals overlap, no ranking.
+    assert bounds.count("indistinguishable on this device") == 4 and "ellipsoids faster" not in bounds, bounds
+    # (b) VPL count at the one delta: time, counts and the K-seed bias at the smallest and largest RSM.
     vc = next(s for s in text if s.startswith("VPL count, cornell-box (16x12), tiled"))
     for kind in ("stochastic", "fixed"):
         lo, hi = (sel(scene="cornell-box", backend="tiled", range=kind, rsm=n)[0] for n in (16, 64))
         want = (f"{kind} ranges test {fig(lo['stats']['vpls_per_pixel'])} -> {fig(hi['stats']['vpls_per_pixel'])} "
                 f"VPLs/pixel")
         assert want in vc, (want, vc)
-        want = f"in {fig(lo['times_ms']['backend']['median'])} -> {fig(hi['times_ms']['backend']['median'])} ms"
-        assert want in vc, (want, vc)
-        bias = [f"{100 * r['error']['indirect']['mean_rel_bias']:+.0f} %" for r in (lo, hi)]
-        assert f"bias {bias[0]} -> {bias[1]}" in vc, (bias, vc)
+        assert f"in {timed(lo)} -> {timed(hi)}" in vc, vc
+        for r in (lo, hi):
+            b = r["error"]["seed_bias"]
+            mean = statistics.fmean(b)
+            if kind == "fixed":
+                want = f"bias {100 * mean:+.1f} % (every one of 8 seeds renders the same image: exact, no seed noise)"
+            else:
+                half = 2.365 * statistics.stdev(b) / math.sqrt(8)
+                want = (f"bias {100 * mean:+.1f} % [{100 * (mean - half):+.1f}, {100 * (mean + half):+.1f} %] over 8 "
+                        f"seeds (holds 0: unbiased within it)")
+            assert want in vc, (want, vc)
         assert f"from {lo['vpls']['generated']} to {hi['vpls']['generated']} VPLs" in vc, vc
-    # (d) seeds: slope -0.5 with stochastic ranges, 0 with the fixed range.
-    for kind, slope in (("stochastic", "-0.5"), ("fixed", "0")):
-        s = next(s for s in text if s.startswith("Seeds,") and f"tiled ellipsoid {kind} N1" in s)
-        seeds = sel(scene="glossy-ring", rsm=20, range=kind)[0]["error"]["seeds"]
-        assert f"goes from {fig(seeds[0]['rmse'])} at K = 1 to {fig(seeds[-1]['rmse'])} at K = 8" in s, s
-        assert f"log-log slope {slope} " in s, s
+    # (d) seeds: a slope with its interval with stochastic ranges; with the fixed range, 0 by construction.
+    s = next(s for s in text if s.startswith("Seeds,") and "tiled ellipsoid stochastic N1" in s)
+    seeds = sel(scene="glossy-ring", rsm=20, range="stochastic")[0]["error"]["seeds"]
+    assert f"goes from {fig(seeds[0]['rmse'])} at K = 1 to {fig(seeds[-1]['rmse'])} at K = 8" in s, s
+    assert "log-log slope -0.5 [-0.5, -0.5]" in s and "over 8 seeds (holds 0" in s, s
+    s = next(s for s in text if s.startswith("Seeds,") and "tiled ellipsoid fixed N1" in s)
+    assert "slope is 0 by construction, not a measurement" in s and "log-log slope" not in s, s
+    # What to use: per target, the fastest measured configuration meeting it.
+    body = html.unescape(page1.split('id="findings"', 1)[1].split("<h2", 1)[0])
+    rows = re.findall(r"<tr><td[^>]*>glossy-ring \(16x12, RSM 24\)</td><td[^>]*>([^<]*)</td><td[^>]*>([^<]*)</td>"
+                      r"<td[^>]*>([^<]*)</td><td[^>]*>([^<]*)</td></tr>", body)
+    assert rows, body[-2000:]
+    rsm24 = sel(scene="glossy-ring", rsm=24)
+    for target, config, t, e in rows:
+        meets = [r for r in rsm24 if r["error"]["indirect"]["rmse"] <= float(target)]
+        best = min(meets, key=lambda r: statistics.median_low(reps(r)))
+        p = best["parameters"]
+        want = f"{best['backend']}, {p['bounds']} bounds, {p['range']} range, interleave {p['interleave']}, " \
+               f"delta {fig(p['error_bound'])}, tile {p['tile']}"
+        assert config == want and t == timed(best).replace(" ms", "") and e == fig(best["error"]["indirect"]["rmse"]), \
+            (target, config, want, t, e)
+
+
+MEASURED_TIME = re.compile(r"(?<![\w.~\[-])(\d[\d.]*) ms( \[(\d[\d.]*)-(\d[\d.]*)\])?")
+
+
+def test_measured():
+    """Every unmarked time on the report's first screen and in its equal-error tables is a time that a
+    run measured: a repeat's median (or a run's median), as printed."""
+    doc = fixture()
+    measured = set()
+    for r in doc["runs"]:
+        t = r.get("times_ms", {}).get("backend", {})
+        measured.update(fig(v) for v in t.get("repeats", []) + [t.get("median")] if v is not None)
+    text, page = first_screen(FIXTURE)
+    found = 0
+    for s in text:
+        for m in MEASURED_TIME.finditer(s.split("Paper (")[0].split("; paper (")[0]):
+            for v in (m.group(1), m.group(3), m.group(4)):
+                if v is not None:
+                    found += 1
+                    assert v in measured, f"{v} ms is no run's measured time: {s}"
+    # Table cells of times: "12.3 [11.9-13.0]" in the findings and equal-error sections.
+    for sec in ("findings", "equal-error", "backends"):
+        body = page.split(f'id="{sec}"', 1)[1].split("<h2", 1)[0]
+        for m in re.finditer(r"<td[^>]*>(~?)(\d[\d.]*) \[(\d[\d.]*)-(\d[\d.]*)\]</td>", body):
+            if m.group(1) == "~":  # marked interpolated
+                continue
+            for v in m.group(2, 3, 4):
+                found += 1
+                assert v in measured, f"{sec}: {v} ms in a table is no run's measured time"
+    assert found > 50, f"only {found} times checked"
+    # And the check itself sees a time that no run measured.
+    planted = copy.deepcopy(doc)
+    run = next(r for r in planted["runs"] if r["backend"] == "tiled" and r["parameters"].get("rsm") == 24)
+    run["times_ms"]["backend"]["repeats"][0] *= 1.5
+    try:
+        text, _ = first_screen(write(DATA, ".planted.json", planted))
+    finally:
+        (DATA / ".planted.json").unlink(missing_ok=True)
+    assert any(v not in measured for s in text for m in MEASURED_TIME.finditer(s) for v in m.group(1, 3, 4) if v), \
+        "a changed time went unseen"
 
 
 def find_chromium():
@@ -492,7 +615,7 @@ def test_perfcheck():
         assert r.returncode == 0 and json.loads(target.read_text()) == d0, r.stdout + r.stderr
 
 
-TESTS = {"schema": test_schema, "analysis": test_analysis, "analyze": test_analyze, "findings": test_findings,
+TESTS = {"schema": test_schema, "analysis": test_analysis, "intervals": test_intervals, "plans": test_plans, "analyze": test_analyze, "findings": test_findings, "measured": test_measured,
          "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck}
 
 
