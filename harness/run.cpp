@@ -11,11 +11,13 @@ namespace slc {
 
 using nlohmann::json;
 
-// Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...; and
-// each seed's own mean relative bias, in seed order, into PER_SEED (the mean of K seeds has the
-// mean of their biases: the bias is linear in the image).
+// Error of the mean of K independent seeds against the exact reference REF, K = 1, 2, 4, ...; and
+// each seed's own mean relative bias against SAME (the reference with the run's interleaving:
+// what the seeds' mean converges to when the estimate is unbiased), in seed order, into PER_SEED
+// (the mean of K seeds has the mean of their biases: the bias is linear in the image).
 static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects,
-                      const std::string& backend, const RunOptions& o, const Rendered& ref, json& per_seed) {
+                      const std::string& backend, const RunOptions& o, const Rendered& ref, const Rendered& same,
+                      json& per_seed) {
   json out = json::array();
   per_seed = json::array();
   std::vector<double> sum(ref.indirect.size(), 0.0);
@@ -24,7 +26,7 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
     s.seed = o.seed + uint32_t(k - 1);
     Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, Timeline{o.time}, false);  // images only
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
-    per_seed.push_back(error_json(image_error(r.indirect, ref.indirect))["mean_rel_bias"]);
+    per_seed.push_back(error_json(image_error(r.indirect, same.indirect))["mean_rel_bias"]);
     if ((k & (k - 1)) != 0) continue;
     for (size_t i = 0; i < sum.size(); ++i) mean[i] = float(sum[i] / k);
     json e = error_json(image_error(mean, ref.indirect));
@@ -97,11 +99,13 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
     if (ref) {
       json err = {{"indirect", error_json(image_error(r.indirect, ref->indirect))},
                   {"final", error_json(image_error(r.final_image, ref->final_image))}};
+      const Rendered* same = ref;
       if (settings.interleave > 1) {
-        const Rendered& iref = reference_for(device, instant, settings, effects);
-        err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, iref.indirect));
+        same = &reference_for(device, instant, settings, effects);
+        err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, same->indirect));
       }
-      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref, err["seed_bias"]);
+      if (o.seeds > 1)
+        err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref, *same, err["seed_bias"]);
       run["error"] = err;
       add("error", error_image(r.indirect, ref->indirect));
       if (!stem.empty()) {

@@ -133,7 +133,7 @@ def test_report():
         runs = []
         for backend, ms, vpls in [("unculled", 100.0, 200.0), ("tiled", 20.0, 20.0), ("splatting", 30.0, None)]:
             r = dict(copy.deepcopy(tiled_run), backend=backend, images={})
-            r["times_ms"]["backend"].update(median=ms, min=ms, max=ms)
+            r["times_ms"]["backend"].update(median=ms, min=ms, max=ms, repeats=[ms] * 3, interval=[ms, ms])
             if vpls is None:
                 r.pop("stats")
             else:

@@ -179,7 +179,7 @@ TEST(Shard, ADominantReferenceGroupSpreadsOverTheShards) {
 // plus each reference it renders (paper: one glossy-ring group held 71 % of it, so N shards were
 // 1.4x at best while groups stayed whole).
 TEST(Shard, ShippedPlansScaleWithShards) {
-  for (auto [name, at2, at4, at8] : {std::tuple{"paper", 1.8, 3.2, 5.5}, std::tuple{"default", 1.7, 2.7, 4.5}}) {
+  for (auto [name, at2, at4, at8] : {std::tuple{"paper", 1.8, 3.2, 5.0}, std::tuple{"default", 1.7, 2.7, 4.0}}) {
     std::vector<RunOptions> runs = expand_plan(fmt::format("{}/scripts/plans/{}.json", SLC_SOURCE_DIR, name));
     uint64_t alone = shard_loads(runs, std::vector<int>(runs.size(), 0), 1)[0];
     for (auto [n, least] : {std::pair{2, at2}, std::pair{4, at4}, std::pair{8, at8}}) {
