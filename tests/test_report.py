@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tests of results/schema.json, scripts/analyze, scripts/report and scripts/perf-check on
 tests/data/results/.
-  test_report.py [schema|analysis|intervals|plans|analyze|findings|measured|report|browser|perfcheck ...]   (no argument: all)
+  test_report.py [schema|analysis|intervals|plans|ladder|analyze|findings|measured|report|browser|perfcheck ...]   (no argument: all)
 Exit 0: passed; 1: failed; 77: skipped (browser: no chromium)."""
 import copy
 import html
@@ -302,6 +302,40 @@ def test_plans():
             assert merged["warmup"] >= 1, f"{where}: a cold frame (warmup {merged['warmup']})"
             if path.stem in ("default", "paper"):
                 assert merged["repeats"] >= 3, f"{where}: {merged['repeats']} repeats: no interval"
+
+
+def size_plan(*args):
+    return subprocess.run([PY, str(ROOT / "scripts" / "size-plan"), *map(str, args)], capture_output=True, text=True)
+
+
+def test_ladder():
+    """./scripts/bench sizes the default plan to the device: today's 160x96 with RSM 64 at lavapipe's
+    throughput (the cost model's 4e7 pixel-VPL pairs/s), the paper's 1920x1080 with RSM 256 at 1000x
+    it; --size overrides; the sized plan still expands (slcbench checks it) and fits the budget."""
+    plan = ROOT / "scripts" / "plans" / "default.json"
+    with tempfile.TemporaryDirectory() as tmp:
+        out, sizing = Path(tmp) / "plan.json", Path(tmp) / "sizing.json"
+        for pairs, res, rsm in ((4e7, "160x96", 64), (4e10, "1920x1080", 256)):
+            r = size_plan(plan, "--out", out, "--sizing", sizing, "--throughput", pairs)
+            assert r.returncode == 0, r.stderr
+            z = json.loads(sizing.read_text())
+            assert (z["resolution"], z["rsm"]) == (res, rsm) and z["estimate_s"] <= 300, (pairs, z)
+            assert z["sentence"].startswith(f"Size {res} with RSM {rsm}") and "fits 300 s" in z["sentence"], z
+            sized = json.loads(out.read_text())
+            assert sized["resolutions"] == [res] and sized["rsm"] == [rsm], sized
+        r = size_plan(plan, "--out", out, "--sizing", sizing, "--size", "640x360/128")
+        assert r.returncode == 0 and json.loads(sizing.read_text())["resolution"] == "640x360", r.stderr
+        assert "--size" in json.loads(sizing.read_text())["sentence"]
+        r = size_plan(plan, "--out", out, "--sizing", sizing, "--size", "999x1/3")
+        assert r.returncode == 2 and "--size: 999x1/3" in r.stderr, r.stderr
+        # The report's first line says which size and why.
+        path = write(DATA, ".sized.json", fixture())
+        try:
+            assert analyze(path, "--sizing", sizing).returncode == 0
+            text, _ = first_screen(path)
+        finally:
+            path.unlink(missing_ok=True)
+        assert text[0] == json.loads(sizing.read_text())["sentence"], text[0]
 
 
 def test_analyze():
@@ -615,7 +649,7 @@ def test_perfcheck():
         assert r.returncode == 0 and json.loads(target.read_text()) == d0, r.stdout + r.stderr
 
 
-TESTS = {"schema": test_schema, "analysis": test_analysis, "intervals": test_intervals, "plans": test_plans, "analyze": test_analyze, "findings": test_findings, "measured": test_measured,
+TESTS = {"schema": test_schema, "analysis": test_analysis, "intervals": test_intervals, "plans": test_plans, "ladder": test_ladder, "analyze": test_analyze, "findings": test_findings, "measured": test_measured,
          "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck}
 
 
