@@ -417,7 +417,7 @@ def test_findings():
 
     # Backends at one error bound (they render the same image): glossy-ring at RSM 24, the smallest
     # delta where tiled is measured beside the most backends.
-    eq = next(s for s in text if s.startswith("Backends, glossy-ring (16x12, RSM 24)"))
+    eq = next(s for s in text if s.startswith("Backends, glossy-ring (16x12, RSM 24) on llvmpipe, "))
     one = {b: sel(scene="glossy-ring", rsm=24, backend=b, interleave=8, range="stochastic", error_bound=2.5e-4)[0]
            for b in ("tiled", "splatting", "clustered", "unculled")}
     assert "at delta 0.00025 (RMSE 0.004;" in eq, eq
