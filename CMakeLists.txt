@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
-project(slcbench LANGUAGES CXX)
+# MIT licence (LICENSE); the optional assets keep their own (scenes/CREDITS.md).
+project(slcbench VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "Benchmark harness for stochastic light culling of VPLs (MIT licence)"
+  HOMEPAGE_URL "https://github.com/slcbench/slcbench")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -66,6 +69,7 @@ target_link_libraries(slc PUBLIC Vulkan::Vulkan glm::glm nlohmann_json::nlohmann
 
 add_executable(slcbench harness/main.cpp)
 target_link_libraries(slcbench PRIVATE slc CLI11::CLI11)
+target_compile_definitions(slcbench PRIVATE SLC_VERSION="${PROJECT_VERSION}")
 
 enable_testing()
 add_subdirectory(tests)

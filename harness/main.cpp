@@ -1,6 +1,7 @@
-// slcbench: devices | run | sweep | merge. Every error ends in one message and a non-zero exit,
-// with no partial output left behind.
+// slcbench: devices | run | sweep | merge | parameters. Every error ends in one message and a
+// non-zero exit (exit_status.h), with no partial output left behind.
 #include "error.h"
+#include "exit_status.h"
 #include "record.h"
 #include "images.h"
 #include "merge.h"
@@ -11,10 +12,15 @@
 #include "vk.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <fmt/core.h>
 #include <map>
 
 using namespace slc;
+
+namespace slc {
+extern const char* const kBuildCommit;  // build_commit.cpp, generated at build time
+}
 
 static void print_devices() {
   for (const DeviceInfo& i : list_devices()) {
@@ -43,21 +49,53 @@ static void print_table(const std::vector<nlohmann::json>& runs) {
   }
 }
 
+// CLI11's label for the values of P: counts N, choices spelled out.
+static std::string value_label(const Parameter& p) {
+  switch (p.rule.kind) {
+    case Rule::Integer:
+      return "N";
+    case Rule::Number:
+      return "X";
+    case Rule::Resolution:
+      return "WxH";
+    case Rule::EffectList:
+      return "LIST";
+    case Rule::Text: {
+      std::string choices;
+      for (const std::string& c : p.rule.choices) choices += (choices.empty() ? "" : "|") + c;
+      return choices;
+    }
+    case Rule::Flag:
+      break;
+  }
+  return "";
+}
+
+// Defaults are shown one way, "(default: X)" at the end of the help, never CLI11's "=X".
+static std::string with_default(const std::string& help, const nlohmann::json& fallback) {
+  if (fallback.is_null() || fallback.is_boolean()) return help;  // null: the help says what it is
+  return fmt::format("{} (default: {})", help, fallback.is_string() ? fallback.get<std::string>() : fallback.dump());
+}
+
 int main(int argc, char** argv) {
-  CLI::App app{"slcbench: stochastic light culling of VPLs, three culling backends on the same frames"};
+  CLI::App app{"slcbench: stochastic light culling of VPLs, three culling backends on the same frames", "slcbench"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", fmt::format("slcbench {} (commit {})", SLC_VERSION, kBuildCommit),
+                       "print the version and the commit of this build, and exit");
   app.add_subcommand("devices", "list Vulkan devices and the features that matter here");
 
   std::string device, out;
   bool validation = false;
   auto* run = app.add_subcommand("run", "render one configuration with one or more backends");
   std::vector<std::string> scenes{"cornell-box"};
-  run->add_option("--scene", scenes, "built-in scene name or path to a scene JSON (repeat for several)")
-      ->capture_default_str();
-  std::string backend = "reference";
-  std::string backend_help;
-  for (const std::string& name : backend_names()) backend_help += name + " | ";
-  run->add_option("--backend", backend, backend_help + "all")->capture_default_str();
+  run->add_option("--scene", scenes,
+                  "built-in scene name or path to a scene JSON; repeat for several (default: cornell-box)")
+      ->type_name("NAME|FILE");
+  std::vector<std::string> backends{"all"};
+  std::string backend_names_text;
+  for (const std::string& name : backend_names()) backend_names_text += name + "|";
+  run->add_option("--backend", backends, "a backend, or all of them; repeat for several (default: all)")
+      ->type_name(backend_names_text + "all");
   // Every parameter of the table: its text as given, checked after parsing (a flag: present or not).
   std::map<std::string, std::string> texts;
   for (const Parameter& p : parameters()) {
@@ -65,20 +103,17 @@ int main(int argc, char** argv) {
       run->add_flag(p.flag, p.help);
       continue;
     }
-    const char* type = p.rule.kind == Rule::Integer      ? "INT"
-                       : p.rule.kind == Rule::Number     ? "NUMBER"
-                       : p.rule.kind == Rule::Resolution ? "WxH"
-                       : p.rule.kind == Rule::EffectList ? "LIST"
-                                                         : "TEXT";
-    auto* option = run->add_option(p.flag, texts[p.key], p.help)->type_name(type);
-    if (!p.fallback.is_null())
-      option->default_str(p.fallback.is_string() ? p.fallback.get<std::string>() : p.fallback.dump());
+    run->add_option(p.flag, texts[p.key], with_default(p.help, p.fallback))->type_name(value_label(p));
   }
+  // The old spelling of --bias-seeds, hidden from the help (group ""): it still works, with a note.
+  std::string old_seeds;
+  auto* old_seeds_option = run->add_option("--seeds", old_seeds)->group("");
   RunOptions o;
-  run->add_option("--assets", o.assets, "folder with the scene assets (else SLC_ASSETS)");
-  run->add_option("--device", device, "device index or name substring (default: a discrete GPU, else lavapipe)");
-  run->add_option("--out", out, "results JSON");
-  run->add_option("--images", o.images, "folder for the EXR images");
+  run->add_option("--assets", o.assets, "folder with the scene assets (default: $SLC_ASSETS)")->type_name("DIR");
+  run->add_option("--device", device, "device index or name substring (default: a discrete GPU, else lavapipe)")
+      ->type_name("INDEX|NAME");
+  run->add_option("--out", out, "results JSON to write")->type_name("FILE");
+  run->add_option("--images", o.images, "folder for the EXR images")->type_name("DIR");
   run->add_flag("--validation", validation, "enable the Khronos validation layer");
 
   auto* parameters_cmd = app.add_subcommand("parameters",
@@ -86,41 +121,53 @@ int main(int argc, char** argv) {
                                             "default, accepted values) as JSON");
   SweepOptions sw;
   auto* sweep_cmd = app.add_subcommand("sweep", "run every configuration of a plan (scripts/plans/)");
-  sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required();
-  sweep_cmd->add_option("--out", sw.out, "results JSON, rewritten after every run")->required();
-  sweep_cmd->add_option("--images", sw.images, "folder for the EXR images of every run");
-  sweep_cmd->add_option("--assets", sw.assets, "folder with the scene assets (else SLC_ASSETS)");
-  sweep_cmd->add_option("--device", device, "device index or name substring");
+  sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required()->type_name("FILE");
+  sweep_cmd->add_option("--out", sw.out, "results JSON, rewritten after every run")->required()->type_name("FILE");
+  sweep_cmd->add_option("--images", sw.images, "folder for the EXR images of every run")->type_name("DIR");
+  sweep_cmd->add_option("--assets", sw.assets, "folder with the scene assets (default: $SLC_ASSETS)")->type_name("DIR");
+  sweep_cmd->add_option("--device", device, "device index or name substring (default: a discrete GPU, else lavapipe)")
+      ->type_name("INDEX|NAME");
   sweep_cmd->add_flag("--resume", sw.resume, "keep the runs already in --out and do the rest");
   sweep_cmd->add_flag("--validation", validation, "enable the Khronos validation layer");
   std::string shard;
-  sweep_cmd->add_option("--shard", shard, "K/N: only the K-th of N parts of the plan (merge them with slcbench merge)");
+  sweep_cmd->add_option("--shard", shard, "only the K-th of N parts of the plan (merge them with slcbench merge)")
+      ->type_name("K/N");
 
   MergeOptions mo;
   auto* merge_cmd = app.add_subcommand("merge", "one results file from the shards of a sweep (slcbench sweep --shard)");
-  merge_cmd->add_option("out", mo.out, "merged results JSON")->required();
-  merge_cmd->add_option("inputs", mo.inputs, "results JSON of the shards")->required();
-  merge_cmd->add_option("--assets", mo.assets, "folder with the scene assets (else SLC_ASSETS)");
+  merge_cmd->add_option("out", mo.out, "merged results JSON to write")->required()->type_name("FILE");
+  merge_cmd->add_option("inputs", mo.inputs, "results JSON of the shards")->required()->type_name("FILE...");
+  merge_cmd->add_option("--assets", mo.assets, "folder with the scene assets (default: $SLC_ASSETS)")->type_name("DIR");
+
+  app.footer(kExitStatusHelp);
+  for (CLI::App* sub : app.get_subcommands({})) sub->footer(kExitStatusHelp);
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message and the usage line
+    return kExitUsage;
   }
 
+  // Until the device is created, an error is bad input (an option, plan, scene or device that is
+  // not so): exit 2. After that, a failure of the run: exit 1.
+  int failure = kExitUsage;
   try {
     if (app.got_subcommand(parameters_cmd)) {
       fmt::print("{}\n", parameters_json().dump(2));
-      return 0;
+      return kExitOk;
     }
     if (app.got_subcommand("devices")) {
+      failure = kExitFailure;
       print_devices();
-      return 0;
+      return kExitOk;
     }
     if (app.got_subcommand("merge")) {
       size_t missing = merge(mo);
       if (missing) fmt::print(stderr, "slcbench: {} configurations missing (listed in {})\n", missing, mo.out);
-      return missing ? 2 : 0;
+      return missing ? kExitPartial : kExitOk;
     }
     if (app.got_subcommand("sweep")) {
       if (!shard.empty()) sw.shard = parse_shard(shard);
@@ -129,6 +176,7 @@ int main(int argc, char** argv) {
       SceneFiles scenes;             // each scene file read once, here
       check_options(runs, &scenes);  // a bad plan or scene value fails before any device work
       Device d = create_device(device, validation);
+      failure = kExitFailure;
       int failed = 0;
       try {
         failed = sweep(d, sw, &scenes);
@@ -138,20 +186,26 @@ int main(int argc, char** argv) {
       }
       destroy_device(d);
       if (failed) fmt::print(stderr, "slcbench: {} runs failed (recorded in {})\n", failed, sw.out);
-      return failed ? 2 : 0;
+      return failed ? kExitPartial : kExitOk;
+    }
+    if (old_seeds_option->count()) {
+      fmt::print(stderr, "slcbench: --seeds is deprecated: it is --bias-seeds (the plan's bias_seeds)\n");
+      if (!run->count("--bias-seeds")) texts["seeds"] = old_seeds;
     }
     for (const Parameter& p : parameters())
-      if (run->count(p.flag))
+      if (run->count(p.flag) || (p.flag == std::string("--bias-seeds") && old_seeds_option->count()))
         apply(o, p,
               p.rule.kind == Rule::Flag ? nlohmann::json(!p.fallback.get<bool>())
                                         : checked_text(p, texts[p.key], p.flag));
-    o.backends = {backend};
+    if (std::find(backends.begin(), backends.end(), "all") != backends.end()) backends = backend_names();
+    o.backends = backends;
     std::vector<RunOptions> runs;
     for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;
     SceneFiles scenes;
     check_options(runs, &scenes);  // every value, scenes included, before any device work
     Device d = create_device(device, validation);
-    int status = 0;
+    failure = kExitFailure;
+    int status = kExitOk;
     try {
       nlohmann::json results = results_header(d);
       std::vector<PendingImage> images;
@@ -162,7 +216,7 @@ int main(int argc, char** argv) {
       print_table(results["runs"]);
       if (d.validation_messages && *d.validation_messages) {
         fmt::print(stderr, "slcbench: {} validation messages\n", *d.validation_messages);
-        status = 3;
+        status = kExitFailure;
       }
     } catch (...) {
       destroy_device(d);
@@ -172,6 +226,6 @@ int main(int argc, char** argv) {
     return status;
   } catch (const std::exception& e) {
     fmt::print(stderr, "slcbench: error: {}\n", e.what());
-    return 1;
+    return failure;
   }
 }

@@ -187,7 +187,7 @@ INSTANTIATE_TEST_SUITE_P(
         EarlyCase{"--backend tiled --tile 200", "", "--tile: 200"},
         EarlyCase{"--backend all --cluster-tile 5000", "", "--cluster-tile: 5000"},
         EarlyCase{"--backend clustered --conservative maybe", "", "--conservative: maybe"},
-        EarlyCase{"--seeds 0", "", "--seeds: 0"}, EarlyCase{"--frames 0", "", "--frames: 0"},
+        EarlyCase{"--bias-seeds 0", "", "--bias-seeds: 0"}, EarlyCase{"--frames 0", "", "--frames: 0"},
         EarlyCase{"--scene cornell-box --scene " SLC_SOURCE_DIR "/tests/data/scenes/nan.json", "", "nan.json"},
         EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "error_bounds": [0.01, -1]})", "-1"},
         EarlyCase{"", R"({"scenes": ["cornell-box"], "backends": ["tiled"], "tile": 1000})", "plan.json: tile: 1000"},
