@@ -267,19 +267,19 @@ def test_analyze():
         ee = next(e for e in json.loads(path.read_text())["analysis"]["equal_error"] if e["problem"]["rsm"] == 24)
         assert ee["targets"] == [0.002, 0.01], ee["targets"]
         assert [p.name for p in Path(tmp).iterdir()] == ["r.json"], "a temporary file was left"
-        # Bad input: one message naming the file, exit 1, the file untouched.
+        # Bad input: one message naming the file, exit 2, the file untouched.
         before = path.read_bytes()
         r = analyze(path, "--targets", "fast")
-        assert r.returncode == 1 and "--targets" in r.stderr and path.read_bytes() == before, r.stderr
+        assert r.returncode == 2 and "--targets" in r.stderr and path.read_bytes() == before, r.stderr
         bad = fixture()
         bad["runs"][3]["times_ms"]["backend"]["median"] = "fast"
         bad_path = write(tmp, "bad.json", bad)
         before = bad_path.read_bytes()
         r = analyze(bad_path)
-        assert r.returncode == 1 and "bad.json" in r.stderr and "runs[3].times_ms.backend.median" in r.stderr, r.stderr
+        assert r.returncode == 2 and "bad.json" in r.stderr and "runs[3].times_ms.backend.median" in r.stderr, r.stderr
         assert bad_path.read_bytes() == before, "a bad file was rewritten"
         r = analyze(Path(tmp) / "absent.json")
-        assert r.returncode == 1 and "absent.json" in r.stderr, r.stderr
+        assert r.returncode == 2 and "absent.json" in r.stderr, r.stderr
 
 
 def sentences(page):
