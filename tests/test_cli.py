@@ -249,8 +249,8 @@ def main(argv):
     for name in names or TESTS:
         try:
             TESTS[name](slcbench)
-        except AssertionError as e:
-            print(f"test_cli: FAIL {name}: {e}")
+        except Exception as e:  # an assertion, or a crash on what a script wrote
+            print(f"test_cli: FAIL {name}: {type(e).__name__}: {e}")
             status = 1
             continue
         print(f"test_cli: ok {name}")
