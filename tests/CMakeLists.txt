@@ -23,8 +23,8 @@ foreach(part schema analysis analyze findings report browser perfcheck)
   add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
   set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
-# --version, the exit statuses of the binary and the scripts, export-csv, compare, schema descriptions.
-foreach(part version exit_status csv compare schema)
+# --version, the README's scene, exit statuses of the binary and scripts, export-csv, compare, schema descriptions.
+foreach(part version readme exit_status csv compare schema)
   add_test(NAME cli_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:slcbench> ${part})
   set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
 endforeach()

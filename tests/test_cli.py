@@ -2,7 +2,7 @@
 """Tests of what a newcomer meets first: `slcbench --version`, the exit-status table of the binary
 and of every script (README.md, "Exit status"), scripts/export-csv, scripts/compare, and a
 description on every property of results/schema.json.
-  test_cli.py SLCBENCH [version|exit_status|csv|compare|schema ...]   (no part: all)
+  test_cli.py SLCBENCH [version|readme|exit_status|csv|compare|schema ...]   (no part: all)
 Exit 0: passed; 1: failed."""
 import copy
 import csv
@@ -239,7 +239,21 @@ def test_schema(slcbench):
     assert undescribed(planted) == ["plan.path"], "the check misses a property without a description"
 
 
-TESTS = {"version": test_version, "exit_status": test_exit_status, "csv": test_csv, "compare": test_compare,
+def test_readme(slcbench):
+    """The README's custom scene is complete, and its table is the one `run` prints."""
+    readme = (ROOT / "README.md").read_text()
+    scene = readme.split("## Your own scene", 1)[1].split("```json\n", 1)[1].split("```", 1)[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "my-scene.json"
+        path.write_text(scene)
+        r = run(slcbench, "run", *tiny(scene=path, backend="all", rsm=8))
+        expect(r, OK, "the README's scene")
+    header = r.stdout.splitlines()[0]
+    assert header in readme.splitlines()[:15], f"the README's first screen lacks the table header {header!r}"
+    assert len(r.stdout.splitlines()) == 6, r.stdout
+
+
+TESTS = {"version": test_version, "readme": test_readme, "exit_status": test_exit_status, "csv": test_csv, "compare": test_compare,
          "schema": test_schema}
 
 
