@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
   MergeOptions mo;
   auto* merge_cmd = app.add_subcommand("merge", "one results file from the shards of a sweep (slcbench sweep --shard)");
   merge_cmd->add_option("out", mo.out, "merged results JSON to write")->required()->type_name("FILE");
-  merge_cmd->add_option("inputs", mo.inputs, "results JSON of the shards")->required()->type_name("FILE...");
+  merge_cmd->add_option("inputs", mo.inputs, "results JSON of the shards")->required()->type_name("FILE");
   merge_cmd->add_option("--assets", mo.assets, "folder with the scene assets (default: $SLC_ASSETS)")->type_name("DIR");
 
   app.footer(kExitStatusHelp);
