@@ -1,6 +1,7 @@
 // Effect-driven passes (only what the run's effects call for is built, run and recorded), the
 // radiometry of the front end end to end against an independent quadrature, and the asset
 // scenes through every backend.
+#include "assets.h"
 #include "gpu.h"
 #include "error.h"
 #include "slc_math.h"
@@ -332,40 +333,44 @@ TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The asset scenes: skipped (with the loader's message) where the assets are absent.
-
-std::string asset_dir() {
-  if (const char* env = std::getenv("SLC_ASSETS")) return env;
-  std::string beside = SLC_SOURCE_DIR "/../shared/assets";
-  return std::filesystem::is_directory(beside) ? beside : "";
-}
+// The asset scenes: skipped only where the asset folder is absent (tests/assets.h); a scene
+// that fails to load fails the test.
 
 class AssetScene : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(AssetScene, RendersFiniteWithEveryBackend) {
-  std::string assets = asset_dir();
-  if (assets.empty()) GTEST_SKIP() << "no asset folder: set SLC_ASSETS (see scenes/README.md)";
-  Scene scene;
-  try {
-    scene = load_scene(GetParam(), assets);
-  } catch (const Error& e) {
-    GTEST_SKIP() << e.what();
-  }
+TEST_P(AssetScene, EveryBackendEqualsUnculled) {
+  SLC_SKIP_WITHOUT_ASSETS();
+  Scene scene = load_scene(GetParam(), test::asset_dir());
   FrameSettings s = small_frame(scene, 64, 36, 16, 4);
   Effects effects = scene_effects(scene);
   EXPECT_TRUE(effects.glossy && effects.diffuse && effects.direct);
+  Rendered unculled = render_checked(scene, s, "unculled");
+  EXPECT_GT(unculled.vpls.glossy, 0u);
+  EXPECT_GT(unculled.vpls.diffuse, 0u);
+  double lit = 0;
+  for (size_t i = 0; i < unculled.indirect.size(); i += 4)
+    lit += unculled.indirect[i] + unculled.indirect[i + 1] + unculled.indirect[i + 2];
+  EXPECT_GT(lit, 0) << "no indirect light: the comparison checks nothing";
   for (const std::string& backend : backend_names()) {
     SCOPED_TRACE(backend);
     Rendered r = render_checked(scene, s, backend);
     EXPECT_TRUE(all_finite(r.indirect));
     EXPECT_TRUE(all_finite(r.final_image));
     EXPECT_TRUE(all_finite(r.direct));
-    EXPECT_GT(r.vpls.glossy, 0u);
-    EXPECT_GT(r.vpls.diffuse, 0u);
-    double lit = 0;
-    for (size_t i = 0; i < r.final_image.size(); i += 4)
-      lit += r.final_image[i] + r.final_image[i + 1] + r.final_image[i + 2];
-    EXPECT_GT(lit, 0);
+    EXPECT_EQ(r.direct, unculled.direct);
+    if (backend == "reference" || backend == "unculled") continue;
+    // A culling backend reproduces the unculled estimate: the image to float error, and per
+    // pixel and lobe the VPLs the exact test accepts, exactly, from no more VPLs tested.
+    EXPECT_LT(relative_rmse(r.indirect, unculled.indirect), 1e-5);
+    size_t mismatched = 0, over_tested = 0;
+    for (auto lobe : {&CountImages::diffuse, &CountImages::glossy}) {
+      const std::vector<float>&a = r.counts.*lobe, &b = unculled.counts.*lobe;
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t p = 0; p < a.size(); p += 4) mismatched += a[p + 2] != b[p + 2], over_tested += a[p] > b[p];
+    }
+    EXPECT_EQ(mismatched, 0u) << "pixels whose accepted count differs from unculled";
+    EXPECT_EQ(over_tested, 0u) << "pixels with more VPLs tested than unculled tests";
+    EXPECT_LT(r.stats.all.vpls_per_pixel, unculled.stats.all.vpls_per_pixel) << "culls nothing";
   }
 }
 

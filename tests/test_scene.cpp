@@ -1,4 +1,5 @@
 // Scene loader: built-in scenes, the triangle conventions, and one clear error per bad input.
+#include "assets.h"
 #include "error.h"
 #include "options.h"
 #include "scene.h"
@@ -169,10 +170,10 @@ TEST(Scene, MeshFromAssetFolder) {
   EXPECT_EQ(slc::load_scene(path, kData).vertices.size(), 6u + 8 * 2 * 3 * 3);
 }
 
-// The real asset folder beside the project, where a checkout has one (../shared/assets).
+// The real asset folder (tests/assets.h), where a checkout has one.
 TEST(Scene, BunnyPlyFromAssets) {
-  std::string assets = SLC_SOURCE_DIR "/../shared/assets";
-  if (!std::filesystem::exists(assets + "/bunny/bun_zipper_res4.ply")) GTEST_SKIP() << assets;
+  SLC_SKIP_WITHOUT_ASSETS();
+  std::string assets = slc::test::asset_dir();
   slc::Scene s = slc::load_scene(
       variant("/meshes/0", {{"type", "mesh"}, {"material", "grey"}, {"file", "bunny/bun_zipper_res4.ply"}}), assets);
   EXPECT_EQ(s.vertices.size(), 3u * (948 + 48));  // the bunny and the sphere
@@ -292,25 +293,12 @@ TEST(SceneErrors, Values) {
   }
 }
 
-// The asset folder: $SLC_ASSETS, else ../shared/assets beside the project; "" if neither.
-std::string asset_dir() {
-  if (const char* env = std::getenv("SLC_ASSETS")) return env;
-  std::string beside = SLC_SOURCE_DIR "/../shared/assets";
-  return std::filesystem::is_directory(beside) ? beside : "";
-}
-
-// The asset scenes, loaded once (Sponza takes a second or two); GTEST_SKIP when absent.
-const slc::Scene* asset_scene(const std::string& name, std::string& why) {
+// The asset scenes, loaded once (Sponza takes a second or two). Callers skip first where the
+// asset folder is absent (SLC_SKIP_WITHOUT_ASSETS); a load error then propagates and fails the test.
+const slc::Scene& asset_scene(const std::string& name) {
   static std::map<std::string, slc::Scene> cache;
-  if (auto it = cache.find(name); it != cache.end()) return &it->second;
-  std::string assets = asset_dir();
-  try {
-    if (assets.empty()) throw slc::Error("no asset folder (set SLC_ASSETS or put ../shared/assets beside the project)");
-    return &cache.emplace(name, slc::load_scene(name, assets)).first->second;
-  } catch (const slc::Error& e) {
-    why = e.what();
-    return nullptr;
-  }
+  if (auto it = cache.find(name); it != cache.end()) return it->second;
+  return cache.emplace(name, slc::load_scene(name, slc::test::asset_dir())).first->second;
 }
 
 size_t triangles_with(const slc::Scene& s, const std::string& material) {
@@ -418,9 +406,8 @@ TEST(SceneErrors, MissingAssetSaysWhereToGetIt) {
 }
 
 TEST(Scene, Sponza) {
-  std::string why;
-  const slc::Scene* s = asset_scene("sponza", why);
-  if (!s) GTEST_SKIP() << why;
+  SLC_SKIP_WITHOUT_ASSETS();
+  const slc::Scene* s = &asset_scene("sponza");
   EXPECT_EQ(s->vertices.size(), 3u * 262267);
   EXPECT_EQ(triangles_with(*s, "polished_floor"), 21u);
   EXPECT_EQ(triangles_with(*s, "polished_column"), 2816u + 23208 + 7088);
@@ -437,9 +424,8 @@ TEST(Scene, Sponza) {
 }
 
 TEST(Scene, Bunny) {
-  std::string why;
-  const slc::Scene* s = asset_scene("bunny", why);
-  if (!s) GTEST_SKIP() << why;
+  SLC_SKIP_WITHOUT_ASSETS();
+  const slc::Scene* s = &asset_scene("bunny");
   EXPECT_EQ(s->vertices.size(), 3u * (69451 + 2));
   EXPECT_EQ(triangles_with(*s, "copper"), 69451u);
   EXPECT_TRUE(slc::has_glossy(*s));
@@ -454,7 +440,7 @@ TEST(Scene, Bunny) {
   ASSERT_GT(dist, 0);
   EXPECT_GT((s->light.position + dist * s->light.direction).y, 0.01f);
   // --assets may also name the asset's own folder.
-  EXPECT_EQ(slc::load_scene("bunny", asset_dir() + "/bunny").vertices.size(), s->vertices.size());
+  EXPECT_EQ(slc::load_scene("bunny", slc::test::asset_dir() + "/bunny").vertices.size(), s->vertices.size());
 }
 
 }  // namespace

@@ -16,7 +16,8 @@ using namespace slc;
 using namespace slc::test;
 
 // Same frame through splatting and unculled: image, and per pixel VPLs accepted (exact) and
-// tested (at most the subset's VPLs, since a pixel sees each VPL at most once).
+// tested (at most the subset's VPLs, since a pixel sees each VPL at most once), and fewer VPLs
+// tested per pixel on average than unculled: the volumes cull.
 void expect_same_as_unculled(const Scene& scene, const FrameSettings& s, const std::string& what) {
   SCOPED_TRACE(what);
   Rendered splat = render_checked(scene, s, "splatting");
@@ -38,6 +39,7 @@ void expect_same_as_unculled(const Scene& scene, const FrameSettings& s, const s
   EXPECT_EQ(mismatched, 0u) << "pixels whose accepted count differs from unculled";
   EXPECT_EQ(over_tested, 0u) << "pixels with tested < accepted or more tests than VPLs";
   EXPECT_GT(accepted, 0) << "a test that accepts nothing checks nothing";
+  EXPECT_LT(splat.stats.all.vpls_per_pixel, unculled.stats.all.vpls_per_pixel) << "splatting culls nothing";
 }
 
 TEST(Splatting, EqualsUnculled) {
