@@ -250,7 +250,20 @@ TEST(Dynamic, TemporalMetricsOfAStaticScene) {
     if (exact) {
       EXPECT_LT(rmse[7].get<double>(), 1e-6);
     } else {
-      EXPECT_LT(rmse[7].get<double>(), 0.8 * rmse[0].get<double>());
+      // The mean of k independent frames has rmse ~ 1 / sqrt(k) (results/README.md): the
+      // least-squares slope of log rmse over log k is -1/2 in expectation. Over 8 frames one
+      // draw of the seeds gives -0.79 here (fixed seeds: deterministic); the bugs the bound is
+      // for make frames correlated, which flattens the slope (the same seed every frame: 0), so
+      // it is asserted below -0.35 (above -1: faster than 1/k would be no Monte Carlo mean).
+      double mk = 0, me = 0, skk = 0, ske = 0;
+      for (int k = 0; k < 8; ++k) mk += std::log(k + 1.0) / 8, me += std::log(rmse[k].get<double>()) / 8;
+      for (int k = 0; k < 8; ++k) {
+        double dk = std::log(k + 1.0) - mk;
+        skk += dk * dk, ske += dk * (std::log(rmse[k].get<double>()) - me);
+      }
+      std::printf("[ dynamic ] log-log slope of the running mean's rmse over 8 frames: %.3f\n", ske / skk);
+      EXPECT_GT(ske / skk, -1.0);
+      EXPECT_LT(ske / skk, -0.35);
       EXPECT_NEAR(rmse[0].get<double>(), r["error"]["indirect"]["rmse"].get<double>(), 1e-9)
           << "frame 0 is the record's frame";
     }
