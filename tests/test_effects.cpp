@@ -294,13 +294,18 @@ TEST(Radiometry, VplSumMatchesQuadratureOfOneBounce) {
 }
 
 // The GPU reference at a low RSM (1024 texels) is smooth in the middle of the back wall and
-// already near the quadrature there.
+// already near the quadrature there. At the centre pixel the GPU equals the double-precision
+// sum of the same VPLs to float error (1e-4: see test_oracle.cpp), and that sum is within 4 % of
+// the quadrature: 1024 VPLs are a coarse discretization of the one-bounce integral (measured
+// +1.8 / +2.2 / +3.6 % in R / G / B; 65536 texels are within 0.4 %, VplSumMatchesQuadratureOfOneBounce).
 TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   Scene scene = load_scene("cornell-empty");
   FrameSettings s = small_frame(scene, 256, 256, 32, 1);
   Rendered r = render_checked(scene, s, "reference");
   Frontend f = front_only(scene, s);
   std::vector<gpu::GSample> samples = read_samples(f);
+  std::vector<gpu::Vpl> vpls = read_vpls(f);
+  glm::dvec3 eye(glm::vec3(f.data.eye));
   destroy_frontend(f);
   ASSERT_TRUE(all_finite(r.indirect));
   double worst = 0;
@@ -326,10 +331,18 @@ TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   ASSERT_GT(n.z, 0.5);
   const Material& white = scene.materials[size_t(samples[i].normal_mat.w)];
   glm::dvec3 q = quadrature(scene, p, n, glm::dvec3(white.diffuse), s.dmin, 300);
-  glm::dvec3 gpu = glm::make_vec3(&r.indirect[4 * i]);
+  glm::dvec3 gpu = glm::make_vec3(&r.indirect[4 * i]), sum(0);
+  for (auto& v : vpls)
+    sum += vpl_contribution(unpack_vpl<double>(v), p, n, glm::normalize(eye - p), glm::dvec3(white.diffuse),
+                            glm::dvec3(white.f0), std::max(double(white.alpha), SLC_ALPHA_MIN), double(s.dmin))
+               .c;
   if (getenv("SLC_VERBOSE"))
-    fmt::print("GPU reference / quadrature {:.5f} {:.5f} {:.5f}\n", gpu.x / q.x, gpu.y / q.y, gpu.z / q.z);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(gpu[c] / q[c], 1, 0.05) << "channel " << c;
+    fmt::print("GPU reference / VPL sum {:.6f} {:.6f} {:.6f}, VPL sum / quadrature {:.5f} {:.5f} {:.5f}\n",
+               gpu.x / sum.x, gpu.y / sum.y, gpu.z / sum.z, sum.x / q.x, sum.y / q.y, sum.z / q.z);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(gpu[c] / sum[c], 1, 1e-4) << "channel " << c;
+    EXPECT_NEAR(sum[c] / q[c], 1, 0.04) << "channel " << c;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
