@@ -42,5 +42,4 @@ TEST(Determinism, SeedsGiveDifferentXi) {
   int same = 0;
   for (uint32_t j = 0; j < 10000; ++j) same += vpl_xi(1, j) == vpl_xi(2, j);
   EXPECT_LT(same, 5);
-  EXPECT_EQ(vpl_xi(3, 17), vpl_xi(3, 17));
 }

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include <map>
+#include <regex>
 #include <set>
 #include <unistd.h>
 
@@ -178,15 +179,28 @@ TEST(Shard, ADominantReferenceGroupSpreadsOverTheShards) {
 // The shipped plans that need more than one machine, by the same cost estimate: each shard's runs
 // plus each reference it renders (paper: one glossy-ring group held 71 % of it, so N shards were
 // 1.4x at best while groups stayed whole).
+// The figures are those README.md states ("the estimate gives `paper` A / B / C on 2 / 4 / 8
+// shards and `default` ..."), read from it: the estimate is deterministic, so it must equal them
+// to the README's rounding (0.005); a change of the plans or of assign_shards shows here until
+// the README says what it gives.
 TEST(Shard, ShippedPlansScaleWithShards) {
-  for (auto [name, at2, at4, at8] : {std::tuple{"paper", 1.8, 3.2, 5.5}, std::tuple{"default", 1.7, 2.7, 4.5}}) {
+  std::ifstream in(SLC_SOURCE_DIR "/README.md");
+  std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  const std::regex claim(
+      R"(`paper` ([0-9.]+)x / ([0-9.]+)x / ([0-9.]+)x on 2 / 4 / 8 shards\s+and `default` ([0-9.]+)x / ([0-9.]+)x / ([0-9.]+)x)");
+  ASSERT_TRUE(std::regex_search(readme, m, claim)) << "README.md no longer states the shipped plans' speed-ups";
+  for (int plan = 0; plan < 2; ++plan) {
+    const char* name = plan == 0 ? "paper" : "default";
     std::vector<RunOptions> runs = expand_plan(fmt::format("{}/scripts/plans/{}.json", SLC_SOURCE_DIR, name));
     uint64_t alone = shard_loads(runs, std::vector<int>(runs.size(), 0), 1)[0];
-    for (auto [n, least] : {std::pair{2, at2}, std::pair{4, at4}, std::pair{8, at8}}) {
+    for (int k = 0; k < 3; ++k) {
+      int n = 2 << k;
+      double claimed = std::stod(m[1 + 3 * plan + k].str());
       std::vector<uint64_t> load = shard_loads(runs, assign_shards(runs, n), n);
       double speedup = double(alone) / double(*std::max_element(load.begin(), load.end()));
-      EXPECT_GE(speedup, least) << name << ", " << n << " shards";
-      std::printf("  %-8s %d shards: estimated speed-up %.2f\n", name, n, speedup);
+      EXPECT_NEAR(speedup, claimed, 0.005) << name << ", " << n << " shards: README.md says " << claimed << "x";
+      std::printf("  %-8s %d shards: estimated speed-up %.3f (README.md: %.2f)\n", name, n, speedup, claimed);
     }
   }
 }
