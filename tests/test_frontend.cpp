@@ -4,6 +4,7 @@
 #include "images.h"
 #include "slc_math.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fmt/core.h>
 #include <unistd.h>
@@ -96,7 +97,9 @@ struct CliCase {
 
 class BadInput : public ::testing::TestWithParam<CliCase> {};
 
-TEST_P(BadInput, FailsCleanly) {
+// Runs `slcbench run ARGS` and expects a non-zero exit, one of MESSAGES in its output, and no
+// output left behind.
+static void expect_fails_cleanly(std::string args, const std::vector<std::string>& messages) {
   namespace fs = std::filesystem;
   fs::path dir =
       fs::temp_directory_path() /
@@ -104,17 +107,51 @@ TEST_P(BadInput, FailsCleanly) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string out = (dir / "r.json").string(), images = (dir / "img").string(), log = (dir / "log.txt").string();
-  std::string args = GetParam().args;
   if (args.find("--frames") == std::string::npos) args += " --frames 1 --warmup 0";
   std::string cmd = fmt::format("\"{}\" run {} --out {} --images {} > {} 2>&1", SLC_BIN, args, out, images, log);
   int status = std::system(cmd.c_str());
   std::ifstream file(log);
   std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   EXPECT_NE(status, 0) << cmd;
-  EXPECT_NE(text.find(GetParam().message), std::string::npos) << "output: " << text;
+  EXPECT_TRUE(std::any_of(messages.begin(), messages.end(),
+                          [&](const std::string& m) { return text.find(m) != std::string::npos; }))
+      << "output: " << text;
   EXPECT_FALSE(fs::exists(out)) << "a results file was left behind";
   EXPECT_FALSE(fs::exists(images)) << "images were left behind";
   fs::remove_all(dir);
+}
+
+TEST_P(BadInput, FailsCleanly) { expect_fails_cleanly(GetParam().args, {GetParam().message}); }
+
+// Sizes beyond the device's own limits, derived from what it reports (the tool picks the same
+// default device as the tests): the smallest RSM whose VPL buffer exceeds maxStorageBufferRange,
+// and the smallest square image whose two G-buffer images alone (position and normal, 16 bytes a
+// pixel each, the front end's first allocations) exceed the largest memory heap. Each is tried where
+// it fits the device's largest image side; a device on which it cannot is said so.
+TEST(BadInputLimits, BeyondTheDevicesLimitsFailsCleanly) {
+  const Device& d = device();
+  Scene scene = load_scene("cornell-box");
+  FrameSettings s = small_frame(scene, 16, 16, 16, 1);
+  int cases = 0;
+  while (vpl_slots(s, scene_effects(scene)) * sizeof(gpu::Vpl) <= d.info.max_storage_buffer_range) s.rsm += 16;
+  if (uint32_t(s.rsm) <= d.info.max_image_dimension) {
+    SCOPED_TRACE(fmt::format("--rsm {}", s.rsm));
+    expect_fails_cleanly(fmt::format("--rsm {} --resolution 16x16 --interleave 1", s.rsm), {"maxStorageBufferRange"});
+    ++cases;
+  }
+  uint64_t heap = 0;
+  for (uint32_t i = 0; i < d.memory.memoryHeapCount; ++i) heap = std::max(heap, uint64_t(d.memory.memoryHeaps[i].size));
+  uint64_t side = uint64_t(std::sqrt(double(heap) / 32)) + 1;
+  if (side <= d.info.max_image_dimension) {
+    SCOPED_TRACE(fmt::format("--resolution {}x{}", side, side));
+    expect_fails_cleanly(fmt::format("--resolution {}x{} --rsm 4 --interleave 1", side, side), {"memory heap"});
+    ++cases;
+  }
+  std::printf(
+      "[ limits ] %s: maxStorageBufferRange %.0f MiB, largest heap %.0f MiB, largest image side %u: %d of 2 "
+      "cases fit the device\n",
+      d.info.name.c_str(), double(d.info.max_storage_buffer_range) / (1 << 20), double(heap) / (1 << 20),
+      d.info.max_image_dimension, cases);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -141,9 +178,7 @@ INSTANTIATE_TEST_SUITE_P(
                       CliCase{"--frames 0 --resolution 16x16 --rsm 4", "--frames: 0"},
                       CliCase{"--frames 1 --warmup -1 --resolution 16x16 --rsm 4", "--warmup: -1"},
                       CliCase{"--resolution 20000x10 --rsm 4", "--resolution: 20000x10"},
-                      CliCase{"--resolution 16000x16000 --rsm 4", "memory heap"},
                       CliCase{"--rsm 20000 --resolution 16x16", "--rsm: 20000"},
-                      CliCase{"--rsm 4000 --resolution 16x16", "maxStorageBufferRange"},
                       CliCase{"--effects sparkle --resolution 16x16 --rsm 4", "--effects: sparkle"}));
 
 // Every option, plan field and scene value is checked before any device work: with a device
