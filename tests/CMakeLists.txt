@@ -16,6 +16,16 @@ foreach(src ${TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
 endforeach()
+# The CPU-only tests of GPU test binaries also run in the sanitizer build (label unit there).
+if(SLC_SANITIZE)
+  foreach(part test_tiled:TileCull test_dynamic:Tracks)
+    string(REPLACE ":" ";" part ${part})
+    list(GET part 0 binary)
+    list(GET part 1 suite)
+    add_test(NAME ${suite}_cpu COMMAND ${binary} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite}_cpu PROPERTIES LABELS unit TIMEOUT 600)
+  endforeach()
+endif()
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
@@ -23,6 +33,8 @@ foreach(part schema analysis analyze findings report browser perfcheck)
   add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
   set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# perf-check's time part is advisory with --times advisory (scripts/test), its counts strict.
+add_test(NAME perfcheck_times COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_perfcheck_times.py)
 # The tool's real output validates against the schema, and the report reads it.
 set(SLC_RESULTS_DIR ${CMAKE_CURRENT_BINARY_DIR}/results-check)
 add_test(NAME results_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SLC_RESULTS_DIR})
