@@ -107,9 +107,18 @@ sweeper=$!
 runs() { local n; n=$(grep -c '"config_id":' "$1" 2>/dev/null); echo "${n:-0}"; }  # records in a results file
 shard=$out/shards/1-of-3.json
 for ((i = 0; i < 600 && $(runs "$shard") < 1; i++)); do sleep 0.2; done
+# A known state before the cancel: shard 1's slcbench (found by its own output file, which only
+# this test's task writes) is stopped, so it cannot finish its shard while the test looks; it
+# must then be a RUNNING task with a run recorded and no exit status. scancel resumes and ends it.
+pid=$(pgrep -f -- "--out $shard --images" || true)
+[ -n "$pid" ] || fail "shard 1's slcbench is not running after its first run"
+kill -STOP $pid
 task=$(squeue -h -t RUNNING -o '%i' | grep '_1$' || true)
 [ -n "$task" ] || fail "shard 1 has no running task to cancel"
+[ ! -f "$out/shards/1-of-3.status" ] || fail "shard 1 ended before it was stopped: $(cat "$out/shards/1-of-3.status")"
+(($(runs "$shard") >= 1)) || fail "shard 1 stopped with no run recorded"
 scancel "$task"
+kill -CONT $pid 2>/dev/null || true  # in case Slurm's signals wait for it
 for ((i = 0; i < 100 && $(squeue -h -o '%i' | grep -c "^$task\$") > 0; i++)); do sleep 0.2; done
 cp "$shard" "$tmp/cancelled.json"
 [ ! -f "$out/shards/1-of-3.status" ] || fail "shard 1 ended before it was cancelled: $(cat "$out/shards/1-of-3.status")"
