@@ -18,8 +18,9 @@ foreach(src ${TEST_SOURCES})
 endforeach()
 # The CPU-only tests of GPU test binaries also run in the sanitizer build (label unit there).
 # TileCull.RotationTightens is left out until a miss it finds here is fixed: in this clang Debug
-# build (its random trials come out in another order: unspecified operand order) it meets one
-# witnessed spheroid/tile pair of ~5700 that the rotated test rejects (a conservativeness miss).
+# build its random trials come out in another order (unspecified operand order), and it meets one
+# witnessed spheroid/tile pair of ~5700 that the rotated test rejects; the Release build does
+# too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, reported with issue 31).
 if(SLC_SANITIZE)
   add_test(NAME TileCull_cpu COMMAND test_tiled --gtest_filter=TileCull.Conservative)
   add_test(NAME Tracks_cpu COMMAND test_dynamic --gtest_filter=Tracks.*)
