@@ -77,6 +77,7 @@ struct GlossyCase {
   const char* scene;
   float alpha;  // 0: the scene's own
 };
+static void PrintTo(const GlossyCase& c, std::ostream* os) { *os << c.scene << " alpha " << c.alpha; }
 class GlossyOracle : public ::testing::TestWithParam<GlossyCase> {};
 
 TEST_P(GlossyOracle, ReferenceMatchesCpuOracle) {
