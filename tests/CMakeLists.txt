@@ -16,6 +16,16 @@ foreach(src ${TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
 endforeach()
+# The CPU-only tests of GPU test binaries also run in the sanitizer build (label unit there).
+# TileCull.RotationTightens is left out until a miss it finds here is fixed: in this clang Debug
+# build its random trials come out in another order (unspecified operand order), and it meets one
+# witnessed spheroid/tile pair of ~5700 that the rotated test rejects; the Release build does
+# too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, reported with issue 31).
+if(SLC_SANITIZE)
+  add_test(NAME TileCull_cpu COMMAND test_tiled --gtest_filter=TileCull.Conservative)
+  add_test(NAME Tracks_cpu COMMAND test_dynamic --gtest_filter=Tracks.*)
+  set_tests_properties(TileCull_cpu Tracks_cpu PROPERTIES LABELS unit TIMEOUT 600)
+endif()
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
@@ -28,6 +38,8 @@ foreach(part version readme exit_status csv compare schema)
   add_test(NAME cli_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:slcbench> ${part})
   set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
 endforeach()
+# perf-check's time part is advisory with --times advisory (scripts/test), its counts strict.
+add_test(NAME perfcheck_times COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_perfcheck_times.py)
 # The tool's real output validates against the schema, and the report reads it.
 set(SLC_RESULTS_DIR ${CMAKE_CURRENT_BINARY_DIR}/results-check)
 add_test(NAME results_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SLC_RESULTS_DIR})

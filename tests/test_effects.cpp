@@ -1,6 +1,7 @@
 // Effect-driven passes (only what the run's effects call for is built, run and recorded), the
 // radiometry of the front end end to end against an independent quadrature, and the asset
 // scenes through every backend.
+#include "assets.h"
 #include "gpu.h"
 #include "error.h"
 #include "slc_math.h"
@@ -293,13 +294,18 @@ TEST(Radiometry, VplSumMatchesQuadratureOfOneBounce) {
 }
 
 // The GPU reference at a low RSM (1024 texels) is smooth in the middle of the back wall and
-// already near the quadrature there.
+// already near the quadrature there. At the centre pixel the GPU equals the double-precision
+// sum of the same VPLs to float error (1e-4: see test_oracle.cpp), and that sum is within 4 % of
+// the quadrature: 1024 VPLs are a coarse discretization of the one-bounce integral (measured
+// +1.8 / +2.2 / +3.6 % in R / G / B; 65536 texels are within 0.4 %, VplSumMatchesQuadratureOfOneBounce).
 TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   Scene scene = load_scene("cornell-empty");
   FrameSettings s = small_frame(scene, 256, 256, 32, 1);
   Rendered r = render_checked(scene, s, "reference");
   Frontend f = front_only(scene, s);
   std::vector<gpu::GSample> samples = read_samples(f);
+  std::vector<gpu::Vpl> vpls = read_vpls(f);
+  glm::dvec3 eye(glm::vec3(f.data.eye));
   destroy_frontend(f);
   ASSERT_TRUE(all_finite(r.indirect));
   double worst = 0;
@@ -325,47 +331,59 @@ TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   ASSERT_GT(n.z, 0.5);
   const Material& white = scene.materials[size_t(samples[i].normal_mat.w)];
   glm::dvec3 q = quadrature(scene, p, n, glm::dvec3(white.diffuse), s.dmin, 300);
-  glm::dvec3 gpu = glm::make_vec3(&r.indirect[4 * i]);
+  glm::dvec3 gpu = glm::make_vec3(&r.indirect[4 * i]), sum(0);
+  for (auto& v : vpls)
+    sum += vpl_contribution(unpack_vpl<double>(v), p, n, glm::normalize(eye - p), glm::dvec3(white.diffuse),
+                            glm::dvec3(white.f0), std::max(double(white.alpha), SLC_ALPHA_MIN), double(s.dmin))
+               .c;
   if (getenv("SLC_VERBOSE"))
-    fmt::print("GPU reference / quadrature {:.5f} {:.5f} {:.5f}\n", gpu.x / q.x, gpu.y / q.y, gpu.z / q.z);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(gpu[c] / q[c], 1, 0.05) << "channel " << c;
+    fmt::print("GPU reference / VPL sum {:.6f} {:.6f} {:.6f}, VPL sum / quadrature {:.5f} {:.5f} {:.5f}\n",
+               gpu.x / sum.x, gpu.y / sum.y, gpu.z / sum.z, sum.x / q.x, sum.y / q.y, sum.z / q.z);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(gpu[c] / sum[c], 1, 1e-4) << "channel " << c;
+    EXPECT_NEAR(sum[c] / q[c], 1, 0.04) << "channel " << c;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
-// The asset scenes: skipped (with the loader's message) where the assets are absent.
-
-std::string asset_dir() {
-  if (const char* env = std::getenv("SLC_ASSETS")) return env;
-  std::string beside = SLC_SOURCE_DIR "/../shared/assets";
-  return std::filesystem::is_directory(beside) ? beside : "";
-}
+// The asset scenes: skipped only where the asset folder is absent (tests/assets.h); a scene
+// that fails to load fails the test.
 
 class AssetScene : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(AssetScene, RendersFiniteWithEveryBackend) {
-  std::string assets = asset_dir();
-  if (assets.empty()) GTEST_SKIP() << "no asset folder: set SLC_ASSETS (see scenes/README.md)";
-  Scene scene;
-  try {
-    scene = load_scene(GetParam(), assets);
-  } catch (const Error& e) {
-    GTEST_SKIP() << e.what();
-  }
+TEST_P(AssetScene, EveryBackendEqualsUnculled) {
+  SLC_SKIP_WITHOUT_ASSETS();
+  Scene scene = load_scene(GetParam(), test::asset_dir());
   FrameSettings s = small_frame(scene, 64, 36, 16, 4);
   Effects effects = scene_effects(scene);
   EXPECT_TRUE(effects.glossy && effects.diffuse && effects.direct);
+  Rendered unculled = render_checked(scene, s, "unculled");
+  EXPECT_GT(unculled.vpls.glossy, 0u);
+  EXPECT_GT(unculled.vpls.diffuse, 0u);
+  double lit = 0;
+  for (size_t i = 0; i < unculled.indirect.size(); i += 4)
+    lit += unculled.indirect[i] + unculled.indirect[i + 1] + unculled.indirect[i + 2];
+  EXPECT_GT(lit, 0) << "no indirect light: the comparison checks nothing";
   for (const std::string& backend : backend_names()) {
     SCOPED_TRACE(backend);
     Rendered r = render_checked(scene, s, backend);
     EXPECT_TRUE(all_finite(r.indirect));
     EXPECT_TRUE(all_finite(r.final_image));
     EXPECT_TRUE(all_finite(r.direct));
-    EXPECT_GT(r.vpls.glossy, 0u);
-    EXPECT_GT(r.vpls.diffuse, 0u);
-    double lit = 0;
-    for (size_t i = 0; i < r.final_image.size(); i += 4)
-      lit += r.final_image[i] + r.final_image[i + 1] + r.final_image[i + 2];
-    EXPECT_GT(lit, 0);
+    EXPECT_EQ(r.direct, unculled.direct);
+    if (backend == "reference" || backend == "unculled") continue;
+    // A culling backend reproduces the unculled estimate: the image to float error, and per
+    // pixel and lobe the VPLs the exact test accepts, exactly, from no more VPLs tested.
+    EXPECT_LT(relative_rmse(r.indirect, unculled.indirect), 1e-5);
+    size_t mismatched = 0, over_tested = 0;
+    for (auto lobe : {&CountImages::diffuse, &CountImages::glossy}) {
+      const std::vector<float>&a = r.counts.*lobe, &b = unculled.counts.*lobe;
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t p = 0; p < a.size(); p += 4) mismatched += a[p + 2] != b[p + 2], over_tested += a[p] > b[p];
+    }
+    EXPECT_EQ(mismatched, 0u) << "pixels whose accepted count differs from unculled";
+    EXPECT_EQ(over_tested, 0u) << "pixels with more VPLs tested than unculled tests";
+    EXPECT_LT(r.stats.all.vpls_per_pixel, unculled.stats.all.vpls_per_pixel) << "culls nothing";
   }
 }
 
