@@ -181,7 +181,7 @@ TEST(Shard, ADominantReferenceGroupSpreadsOverTheShards) {
 // 1.4x at best while groups stayed whole).
 // The figures are those docs/sharding.md states ("the estimate gives `paper` A / B / C on 2 / 4 / 8
 // shards and `default` ..."), read from it: the estimate is deterministic, so it must equal them
-// to the page's rounding (0.005, and float slack); a change of the plans or of assign_shards shows here until
+// to the page's rounding (0.005); a change of the plans or of assign_shards shows here until
 // the page says what it gives.
 TEST(Shard, ShippedPlansScaleWithShards) {
   std::ifstream in(SLC_SOURCE_DIR "/docs/sharding.md");
@@ -199,7 +199,7 @@ TEST(Shard, ShippedPlansScaleWithShards) {
       double claimed = std::stod(m[1 + 3 * plan + k].str());
       std::vector<uint64_t> load = shard_loads(runs, assign_shards(runs, n), n);
       double speedup = double(alone) / double(*std::max_element(load.begin(), load.end()));
-      EXPECT_NEAR(speedup, claimed, 0.0051) << name << ", " << n << " shards: docs/sharding.md says " << claimed << "x";
+      EXPECT_NEAR(speedup, claimed, 0.005) << name << ", " << n << " shards: docs/sharding.md says " << claimed << "x";
       std::printf("  %-8s %d shards: estimated speed-up %.3f (docs/sharding.md: %.2f)\n", name, n, speedup, claimed);
     }
   }
