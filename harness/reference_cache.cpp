@@ -32,7 +32,7 @@ static uint64_t file_hash(const std::filesystem::path& path) {
 static const std::string& code_key() {
   static const std::string key = [] {
     std::vector<std::filesystem::path> spirv;
-    for (auto& entry : std::filesystem::directory_iterator(SLC_SPIRV_DIR))
+    for (auto& entry : std::filesystem::directory_iterator(spirv_dir()))
       if (entry.path().extension() == ".spv") spirv.push_back(entry.path());
     std::sort(spirv.begin(), spirv.end());
     uint64_t h = 1469598103934665603ull;

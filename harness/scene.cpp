@@ -145,7 +145,8 @@ static fs::path resolve(const std::string& name) {
     if (!fs::is_regular_file(name)) throw Error(name + ": scene file not found");
     return name;
   }
-  fs::path dir = fs::path(SLC_SOURCE_DIR) / "scenes";
+  const char* relocated = getenv("SLC_SCENES_DIR");  // a copy of scenes/ (scripts/device-bundle)
+  fs::path dir = relocated && *relocated ? fs::path(relocated) : fs::path(SLC_SOURCE_DIR) / "scenes";
   fs::path file = dir / (name + ".json");
   if (fs::is_regular_file(file)) return file;
   std::vector<std::string> stems;

@@ -113,8 +113,15 @@ static VkInstance create_instance(bool validation, Device* device) {
           "validation requested but VK_LAYER_KHRONOS_validation is not installed "
           "(Debian package vulkan-validationlayers)");
     layers.push_back("VK_LAYER_KHRONOS_validation");
-    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
+  // Debug labels and names for captures (RenderDoc, Nsight) and the validation messenger.
+  uint32_t count = 0;
+  vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr);
+  std::vector<VkExtensionProperties> available(count);
+  vkEnumerateInstanceExtensionProperties(nullptr, &count, available.data());
+  bool debug_utils = validation;  // the layer provides it
+  for (auto& e : available) debug_utils |= strcmp(e.extensionName, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) == 0;
+  if (debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   info.pApplicationInfo = &app;
   info.enabledLayerCount = uint32_t(layers.size());
@@ -126,6 +133,13 @@ static VkInstance create_instance(bool validation, Device* device) {
   if (result == VK_ERROR_INCOMPATIBLE_DRIVER || result == VK_ERROR_INITIALIZATION_FAILED)
     throw Error("no Vulkan 1.3 driver found (install mesa-vulkan-drivers for lavapipe, or a GPU driver)");
   VK_CHECK(result);
+  if (debug_utils && device) {
+    device->begin_label =
+        (PFN_vkCmdBeginDebugUtilsLabelEXT)vkGetInstanceProcAddr(instance, "vkCmdBeginDebugUtilsLabelEXT");
+    device->end_label = (PFN_vkCmdEndDebugUtilsLabelEXT)vkGetInstanceProcAddr(instance, "vkCmdEndDebugUtilsLabelEXT");
+    device->set_object_name =
+        (PFN_vkSetDebugUtilsObjectNameEXT)vkGetInstanceProcAddr(instance, "vkSetDebugUtilsObjectNameEXT");
+  }
   if (validation && device) {
     device->validation_messages = new uint32_t(0);
     VkDebugUtilsMessengerCreateInfoEXT messenger{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
@@ -190,8 +204,6 @@ Device create_device(const std::string& selector, bool validation) {
   device.info = infos[chosen];
   if (device.info.api_version < VK_API_VERSION_1_3)
     throw Error(fmt::format("device {}: Vulkan 1.3 is required", device.info.name));
-  if (!device.info.push_descriptor)
-    throw Error(fmt::format("device {}: VK_KHR_push_descriptor is required", device.info.name));
   if (!device.info.timestamps)
     throw Error(fmt::format("device {}: timestamps on graphics and compute queues are required", device.info.name));
   vkGetPhysicalDeviceMemoryProperties(device.physical, &device.memory);
@@ -217,7 +229,10 @@ Device create_device(const std::string& selector, bool validation) {
   features.features.geometryShader = supported.features.geometryShader;
   features.features.fragmentStoresAndAtomics = supported.features.fragmentStoresAndAtomics;
 
-  std::vector<const char*> extensions{VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+  const char* sets = getenv("SLC_DESCRIPTOR_SETS");
+  bool push = device.info.push_descriptor && !(sets && strcmp(sets, "1") == 0);
+  std::vector<const char*> extensions;
+  if (push) extensions.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
   if (device.info.conservative_raster) extensions.push_back(VK_EXT_CONSERVATIVE_RASTERIZATION_EXTENSION_NAME);
   device.conservative_raster = device.info.conservative_raster;
 
@@ -233,8 +248,9 @@ Device create_device(const std::string& selector, bool validation) {
   info.ppEnabledExtensionNames = extensions.data();
   VK_CHECK(vkCreateDevice(device.physical, &info, nullptr, &device.device));
   vkGetDeviceQueue(device.device, device.family, 0, &device.queue);
-  device.push_descriptor_set =
-      (PFN_vkCmdPushDescriptorSetKHR)vkGetDeviceProcAddr(device.device, "vkCmdPushDescriptorSetKHR");
+  if (push)
+    device.push_descriptor_set =
+        (PFN_vkCmdPushDescriptorSetKHR)vkGetDeviceProcAddr(device.device, "vkCmdPushDescriptorSetKHR");
 
   VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -254,6 +270,7 @@ void destroy_device(Device& device) {
   if (device.device) {
     vkDeviceWaitIdle(device.device);
     vkDestroyFence(device.device, device.fence, nullptr);
+    for (VkDescriptorPool p : device.descriptor_pools) vkDestroyDescriptorPool(device.device, p, nullptr);
     vkDestroyCommandPool(device.device, device.pool, nullptr);
     vkDestroyDevice(device.device, nullptr);
   }
@@ -265,6 +282,15 @@ void destroy_device(Device& device) {
   if (device.instance) vkDestroyInstance(device.instance, nullptr);
   delete device.validation_messages;
   device = Device{};
+}
+
+void set_name(Device& device, VkObjectType type, uint64_t handle, const std::string& name) {
+  if (!device.set_object_name) return;
+  VkDebugUtilsObjectNameInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+  info.objectType = type;
+  info.objectHandle = handle;
+  info.pObjectName = name.c_str();
+  VK_CHECK(device.set_object_name(device.device, &info));
 }
 
 static uint32_t memory_type(const Device& device, uint32_t bits, VkMemoryPropertyFlags want) {
@@ -392,8 +418,13 @@ void destroy_image(Device& device, Image& image) {
   image = Image{};
 }
 
+std::string spirv_dir() {
+  const char* dir = getenv("SLC_SPIRV_DIR");
+  return dir && *dir ? dir : SLC_SPIRV_DIR;
+}
+
 static VkShaderModule load_shader(Device& device, const char* name) {
-  std::string path = std::string(SLC_SPIRV_DIR) + "/" + name + ".spv";
+  std::string path = spirv_dir() + "/" + name + ".spv";
   std::ifstream file(path, std::ios::binary | std::ios::ate);
   if (!file) throw Error(fmt::format("{}: SPIR-V not found (was the project built?)", path));
   std::vector<char> code(size_t(file.tellg()));
@@ -413,7 +444,7 @@ static void create_layout(Device& device, Pipeline& pipeline, VkShaderStageFlags
   for (uint32_t i = 0; i < pipeline.bindings.size(); ++i)
     bindings.push_back({i, pipeline.bindings[i], 1, stages, nullptr});
   VkDescriptorSetLayoutCreateInfo set{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  set.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+  if (device.push_descriptor_set) set.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
   set.bindingCount = uint32_t(bindings.size());
   set.pBindings = bindings.data();
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set, nullptr, &pipeline.set_layout));
@@ -454,6 +485,7 @@ Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector
   info.stage.pSpecializationInfo = &specialization.info;
   info.layout = pipeline.layout;
   VK_CHECK(vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline.pipeline));
+  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), shader);
   vkDestroyShaderModule(device.device, info.stage.module, nullptr);
   return pipeline;
 }
@@ -548,6 +580,9 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, st
   info.pDynamicState = &dynamic;
   info.layout = pipeline.layout;
   VK_CHECK(vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline.pipeline));
+  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline),
+           fmt::format("{}{}{}", state.vert, state.geom ? std::string(" ") + state.geom : "",
+                       " " + std::string(state.frag)));
   for (auto& s : shader_stages) vkDestroyShaderModule(device.device, s.module, nullptr);
   return pipeline;
 }
@@ -557,6 +592,33 @@ void destroy_pipeline(Device& device, Pipeline& pipeline) {
   if (pipeline.layout) vkDestroyPipelineLayout(device.device, pipeline.layout, nullptr);
   if (pipeline.set_layout) vkDestroyDescriptorSetLayout(device.device, pipeline.set_layout, nullptr);
   pipeline = Pipeline{};
+}
+
+// A descriptor set for the command buffer being recorded (begin_commands frees them all): from the
+// current pool, or the next one when it is full.
+static VkDescriptorSet allocate_set(Device& device, VkDescriptorSetLayout layout) {
+  for (;; ++device.descriptor_pool) {
+    if (device.descriptor_pool == device.descriptor_pools.size()) {
+      constexpr uint32_t kSets = 1024;
+      VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSets * 8},
+                                      {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kSets * 2}};
+      VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+      info.maxSets = kSets;
+      info.poolSizeCount = 2;
+      info.pPoolSizes = sizes;
+      VkDescriptorPool pool;
+      VK_CHECK(vkCreateDescriptorPool(device.device, &info, nullptr, &pool));
+      device.descriptor_pools.push_back(pool);
+    }
+    VkDescriptorSetAllocateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    info.descriptorPool = device.descriptor_pools[device.descriptor_pool];
+    info.descriptorSetCount = 1;
+    info.pSetLayouts = &layout;
+    VkDescriptorSet set;
+    VkResult result = vkAllocateDescriptorSets(device.device, &info, &set);
+    if (result == VK_SUCCESS) return set;
+    if (result != VK_ERROR_OUT_OF_POOL_MEMORY && result != VK_ERROR_FRAGMENTED_POOL) VK_CHECK(result);
+  }
 }
 
 void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::initializer_list<Resource> resources,
@@ -584,8 +646,14 @@ void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::in
     ++i;
   }
   vkCmdBindPipeline(cmd, pipeline.bind_point, pipeline.pipeline);
-  if (!writes.empty())
+  if (!writes.empty() && device.push_descriptor_set) {
     device.push_descriptor_set(cmd, pipeline.bind_point, pipeline.layout, 0, uint32_t(writes.size()), writes.data());
+  } else if (!writes.empty()) {
+    VkDescriptorSet set = allocate_set(device, pipeline.set_layout);
+    for (auto& w : writes) w.dstSet = set;
+    vkUpdateDescriptorSets(device.device, uint32_t(writes.size()), writes.data(), 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, pipeline.bind_point, pipeline.layout, 0, 1, &set, 0, nullptr);
+  }
   if (push && pipeline.push_size) {
     vkCmdPushConstants(cmd, pipeline.layout, pipeline.stages, 0, pipeline.push_size, push);
   }
@@ -631,6 +699,8 @@ void copy_buffer(VkCommandBuffer cmd, const Buffer& from, const Buffer& to, VkDe
 
 VkCommandBuffer begin_commands(Device& device) {
   VK_CHECK(vkResetCommandBuffer(device.cmd, 0));
+  for (VkDescriptorPool p : device.descriptor_pools) VK_CHECK(vkResetDescriptorPool(device.device, p, 0));
+  device.descriptor_pool = 0;
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VK_CHECK(vkBeginCommandBuffer(device.cmd, &begin));
@@ -654,6 +724,7 @@ GpuTimer create_timer(Device& device, uint32_t max_passes) {
   info.queryType = VK_QUERY_TYPE_TIMESTAMP;
   info.queryCount = timer.capacity;
   VK_CHECK(vkCreateQueryPool(device.device, &info, nullptr, &timer.pool));
+  timer.device = &device;
   return timer;
 }
 
@@ -677,9 +748,15 @@ void timer_begin(VkCommandBuffer cmd, GpuTimer& timer, const std::string& name, 
   vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timer.pool, uint32_t(timer.passes.size() * 2));
   pass_barrier(cmd);
   timer.passes.push_back({name, copy ? PassOwner::Copy : timer.owner});
+  if (timer.device && timer.device->begin_label) {
+    VkDebugUtilsLabelEXT label{VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
+    label.pLabelName = name.c_str();
+    timer.device->begin_label(cmd, &label);
+  }
 }
 
 void timer_end(VkCommandBuffer cmd, GpuTimer& timer) {
+  if (timer.device && timer.device->end_label) timer.device->end_label(cmd);
   pass_barrier(cmd);  // see timer_begin
   vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timer.pool, uint32_t(timer.passes.size() * 2 - 1));
 }

@@ -42,7 +42,15 @@ struct Device {
   DeviceInfo info;
   bool conservative_raster = false;         // VK_EXT_conservative_rasterization enabled
   uint32_t* validation_messages = nullptr;  // counted by the debug callback; tests require 0
+  // Descriptors are pushed (VK_KHR_push_descriptor) where the device has it and SLC_DESCRIPTOR_SETS
+  // is not 1; otherwise bind() writes ordinary sets from these pools, reset with the command buffer.
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_set = nullptr;
+  std::vector<VkDescriptorPool> descriptor_pools;
+  size_t descriptor_pool = 0;  // the pool bind() allocates from now
+  // VK_EXT_debug_utils: passes labelled by the timer's names, pipelines named by their shaders.
+  PFN_vkCmdBeginDebugUtilsLabelEXT begin_label = nullptr;
+  PFN_vkCmdEndDebugUtilsLabelEXT end_label = nullptr;
+  PFN_vkSetDebugUtilsObjectNameEXT set_object_name = nullptr;
   // Bytes allocated per memory heap, so a request beyond a heap fails with a clear message
   // before the driver is asked.
   uint64_t heap_used[VK_MAX_MEMORY_HEAPS] = {};
@@ -53,6 +61,8 @@ std::vector<DeviceInfo> list_devices();
 // VALIDATION: enable the Khronos validation layer (also on when SLC_VALIDATION=1).
 Device create_device(const std::string& selector, bool validation);
 void destroy_device(Device& device);
+// Names HANDLE (of TYPE) NAME in captures and validation messages, where VK_EXT_debug_utils is on.
+void set_name(Device& device, VkObjectType type, uint64_t handle, const std::string& name);
 
 struct Buffer {
   VkBuffer buffer = VK_NULL_HANDLE;
@@ -90,6 +100,9 @@ struct Pipeline {
   uint32_t push_size = 0;
   VkShaderStageFlags stages = 0;  // of the layout's descriptors and push constants
 };
+
+// The folder of the shaders' SPIR-V: $SLC_SPIRV_DIR (a relocated copy, scripts/device-bundle), else the build's.
+std::string spirv_dir();
 
 // Specialization constants: constant_id i takes values[i].
 using SpecConstants = std::vector<uint32_t>;
@@ -148,6 +161,7 @@ struct GpuTimer {
   std::vector<TimedPass> passes;          // begun since the reset
   PassOwner owner = PassOwner::Frontend;  // of the passes begun now: render_frame hands the timer over
   uint32_t capacity = 0;
+  Device* device = nullptr;  // for its debug labels
 };
 // Enough for a frame whose backend works in many batches (clustered at interleave 1).
 constexpr uint32_t kFrameTimedPasses = 4096;
