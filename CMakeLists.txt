@@ -48,6 +48,8 @@ foreach(src ${SHADER_SOURCES})
 endforeach()
 # A variant whose capability a device may lack is a second module, not a specialization constant.
 add_spirv(${CMAKE_SOURCE_DIR}/shaders/tile_cull.comp ${SPIRV_DIR}/tile_cull_ballot.comp.spv -DSLC_LIST_BALLOT)
+# Clustered's conservative vertex pulling, for devices without geometry shaders (issue 27).
+add_spirv(${CMAKE_SOURCE_DIR}/shaders/cluster_raster.vert ${SPIRV_DIR}/cluster_raster_pull.vert.spv -DCLUSTER_PULL)
 add_custom_target(shaders ALL DEPENDS ${SPIRV_FILES})
 
 file(GLOB HARNESS_SOURCES CONFIGURE_DEPENDS harness/*.cpp)

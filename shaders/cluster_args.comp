@@ -7,12 +7,12 @@ layout(local_size_x = SLC_GROUP_1D) in;
 
 layout(binding = 0) readonly buffer Counts { uint counts[]; };  // subset firsts from SLC_COUNT_SUBSETS
 layout(binding = 1) writeonly buffer Args { uvec4 args[]; };  // VkDrawIndirectCommand per (batch, subset)
-layout(push_constant) uniform Push { uint subsets, batches, batch_size, triangles; } pc;
+layout(push_constant) uniform Push { uint subsets, batches, batch_size, vertices; } pc;  // vertices per proxy
 
 void main() {
   uint k = gl_GlobalInvocationID.x;
   if (k >= pc.subsets * pc.batches) return;
   uint s = k % pc.subsets, first = (k / pc.subsets) * pc.batch_size;
   uint size = counts[SLC_COUNT_SUBSETS + s + 1] - counts[SLC_COUNT_SUBSETS + s];
-  args[k] = uvec4(3u * pc.triangles, size > first ? min(size - first, pc.batch_size) : 0u, 0u, 0u);
+  args[k] = uvec4(pc.vertices, size > first ? min(size - first, pc.batch_size) : 0u, 0u, 0u);
 }

@@ -5,6 +5,15 @@
 // triangle's view-space plane, depth range and facing reach the fragment shader as flat values
 // with or without a geometry shader.
 #include "cluster_common.glsl"
+#ifdef CLUSTER_PULL
+// Vertex pulling (no geometry shader, no extension): 6 vertices per triangle, two triangles of
+// the dilated polygon (cluster_dilate.glsl); each vertex dilates the whole triangle and emits its
+// corner, and the fragment shader cuts to the grown bounding box as for the emulation.
+#include "cluster_dilate.glsl"
+const uint CORNERS = 6u;
+#else
+const uint CORNERS = 3u;
+#endif
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
 layout(binding = 1) readonly buffer Bounds { VplBounds bounds[]; };
@@ -16,7 +25,7 @@ layout(push_constant) uniform Push { ClusterPush pc; };
 layout(location = 0) flat out vec4 v_plane;  // view space: n.p = d on the triangle (|n| ~ 1), outside n.p > d
 layout(location = 1) flat out vec4 v_info;   // x, y min and max view depth of the triangle, z 1 front-facing, w 1 valid
 layout(location = 2) flat out uint v_vpl;    // rank in the batch: the VPL's bit in the cluster masks
-layout(location = 3) flat out vec4 v_box;    // written by the geometry shader of the emulation; unused here
+layout(location = 3) flat out vec4 v_box;    // vertex pulling: the grown bounding box (else the geometry shader's)
 
 // Clip space with the far plane at infinity: clip z >= 0 iff view depth >= near, never z > w.
 // x and y are rescaled from the screen to the subset's viewport, its whole block of tiles: tile
@@ -30,7 +39,7 @@ vec4 to_clip(vec3 p) {
 
 void main() {
   uint j = counts[SLC_COUNT_SUBSETS + pc.draw.x] + pc.batch.x + uint(gl_InstanceIndex);
-  uint tri = uint(gl_VertexIndex) / 3u, corner = uint(gl_VertexIndex) % 3u;
+  uint tri = uint(gl_VertexIndex) / CORNERS, corner = uint(gl_VertexIndex) % CORNERS;
   v_vpl = uint(gl_InstanceIndex);
   v_box = vec4(0.0);
   v_plane = vec4(0.0);
@@ -66,5 +75,12 @@ void main() {
   // The eye (the origin) sees the outer side iff 0 > d.
   v_plane = vec4(np, d);
   v_info = vec4(min(-p[0].z, min(-p[1].z, -p[2].z)), max(-p[0].z, max(-p[1].z, -p[2].z)), d < 0.0 ? 1.0 : 0.0, 1.0);
+#ifdef CLUSTER_PULL
+  vec2 strip[4];
+  int count = dilated_polygon(vec4[3](to_clip(p[0]), to_clip(p[1]), to_clip(p[2])), pc.viewport, strip, v_box);
+  uint k = corner < 3u ? corner : corner - 2u;  // triangles (0, 1, 2) and (1, 2, 3) of the strip
+  if (k < uint(count) && (corner < 3u || count == 4)) gl_Position = window_to_clip(strip[k], pc.viewport);
+#else
   gl_Position = to_clip(p[corner]);
+#endif
 }

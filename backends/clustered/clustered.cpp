@@ -27,7 +27,7 @@ struct ClusterPush {
 };
 
 struct ArgsPush {
-  uint32_t subsets, batches, batch_size, triangles;
+  uint32_t subsets, batches, batch_size, vertices;  // vertices: of one proxy instance
 };
 
 // The proxy polytope (backends/proxy_mesh.h; 1e-5 of slack keeps every float face outside the
@@ -51,7 +51,7 @@ struct Clustered : Backend {
   Device& device;
   FrameLayout layout;
   ClusterGrid grid;
-  bool emulated = false;
+  std::string path;  // conservative rasterization: "ext", "emulated" (geometry shader) or "vertex" (pulling)
   uint32_t triangles = 0;
   uint32_t tile_side = 0;
   uint32_t batch = 0, batches = 0;  // VPLs of a subset per batch; batches of the largest subset
@@ -59,23 +59,16 @@ struct Clustered : Backend {
   Pipeline draw_args, raster, assign, shade, shade_stats;
 
   Clustered(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size) : device(d), layout(l) {
-    std::string conservative = o.at("conservative");
-    if (conservative == "ext") {
-      if (!device.conservative_raster)
-        throw Error(
-            fmt::format("--conservative ext: device {} has no VK_EXT_conservative_rasterization "
-                        "(use emulated or auto)",
-                        device.info.name));
-    } else if (conservative == "emulated") {
-      emulated = true;
-    } else {
-      emulated = !device.conservative_raster;  // auto
-    }
-    if (emulated && !device.info.geometry_shader)
+    path = o.at("conservative");
+    if (path == "auto") path = device.conservative_raster ? "ext" : device.info.geometry_shader ? "emulated" : "vertex";
+    if (path == "ext" && !device.conservative_raster)
       throw Error(
-          fmt::format("clustered: device {} has neither VK_EXT_conservative_rasterization nor geometry "
-                      "shaders for the emulation",
+          fmt::format("--conservative ext: device {} has no VK_EXT_conservative_rasterization "
+                      "(use emulated, vertex or auto)",
                       device.info.name));
+    if (path == "emulated" && !device.info.geometry_shader)
+      throw Error(fmt::format("--conservative emulated: device {} has no geometry shaders (use vertex or auto)",
+                              device.info.name));
     if (!device.info.fragment_atomics)
       throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics", device.info.name));
     tile_side = o.at("cluster_tile");
@@ -105,12 +98,13 @@ struct Clustered : Backend {
     memset(readback.data, 0, 16);
 
     GraphicsState state;
-    state.vert = "cluster_raster.vert";
-    state.geom = emulated ? "cluster_raster.geom" : nullptr;
+    state.vert = path == "vertex" ? "cluster_raster_pull.vert" : "cluster_raster.vert";
+    state.geom = path == "emulated" ? "cluster_raster.geom" : nullptr;
     state.frag = "cluster_raster.frag";
-    state.conservative = !emulated;
+    state.conservative = path == "ext";
     draw_args = create_compute_pipeline(device, "cluster_args.comp", {kBuf, kBuf}, sizeof(ArgsPush));
-    raster = create_graphics_pipeline(device, state, std::vector(6, kBuf), sizeof(ClusterPush), {emulated});
+    raster = create_graphics_pipeline(device, state, std::vector(6, kBuf), sizeof(ClusterPush),
+                                      {path != "ext"});  // the fragment shader cuts to the dilated box
     assign = create_compute_pipeline(device, "cluster_assign.comp", std::vector(3, kBuf), sizeof(ClusterPush));
     std::vector<VkDescriptorType> shade_bindings(8, kBuf);
     shade = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {0});
@@ -131,7 +125,7 @@ struct Clustered : Backend {
                     glm::vec4(0)};
       timer_begin(cmd, timer, "cluster_raster");
       if (b == 0) {
-        ArgsPush a{subsets, batches, batch, triangles};
+        ArgsPush a{subsets, batches, batch, triangles * (path == "vertex" ? 6 : 3)};
         bind(device, cmd, draw_args, {in.counts, args}, &a);
         vkCmdDispatch(cmd, groups(subsets * batches, SLC_GROUP_1D), 1, 1);
         fill_buffer(cmd, info, 0);
@@ -184,7 +178,7 @@ struct Clustered : Backend {
 
   nlohmann::json report() override {
     uint64_t entries = static_cast<const uint32_t*>(readback.data)[0];
-    return {{"conservative", emulated ? "emulated" : "ext"},
+    return {{"conservative", path},
             {"grid", {grid.tiles_x, grid.tiles_y, grid.slices}},
             {"clusters", grid.clusters()},
             {"batch", batch},
@@ -221,10 +215,10 @@ const std::vector<Parameter> kClusteredParameters = {
     {.key = "conservative",
      .flag = "--conservative",
      .plan = "conservative",
-     .rule = {.kind = Rule::Text, .choices = {"ext", "emulated", "auto"}},
+     .rule = {.kind = Rule::Text, .choices = {"ext", "emulated", "vertex", "auto"}},
      .fallback = "auto",
-     .help = "clustered: conservative rasterization: the extension, emulated in a geometry shader, or auto (the "
-             "extension where the device has it)"},
+     .help = "clustered: conservative rasterization: the extension, emulated in a geometry shader, by vertex "
+             "pulling (no geometry shader), or auto (the first of these the device has)"},
 };
 
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
