@@ -3,6 +3,7 @@ include(GoogleTest)
 # Vulkan device (label gpu) and runs under the validation layer.
 set(SLC_UNIT_TESTS test_bounds test_scene test_plans test_shard test_parameters)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
+include(drivers.cmake)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -15,6 +16,15 @@ foreach(src ${TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
+  if(name STREQUAL test_drivers AND SLC_SWIFTSHADER_ICD)
+    target_compile_definitions(${name} PRIVATE SLC_SWIFTSHADER_ICD="${SLC_SWIFTSHADER_ICD}")
+  endif()
+  # The second driver (tests/drivers.cmake).
+  if(label STREQUAL gpu AND SLC_SWIFTSHADER_ICD AND name IN_LIST SLC_SWIFTSHADER_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_SUFFIX .swiftshader
+      PROPERTIES ENVIRONMENT "SLC_VALIDATION=1;VK_ICD_FILENAMES=${SLC_SWIFTSHADER_ICD}" TIMEOUT 600
+      LABELS "gpu;swiftshader")
+  endif()
 endforeach()
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).

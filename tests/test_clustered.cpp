@@ -205,7 +205,28 @@ void check_assignment(const std::string& conservative) {
     destroy_buffer(d, *b);
 }
 
-TEST(Clustered, AssignmentIsConservativeEmulated) { check_assignment("emulated"); }
+TEST(Clustered, AssignmentIsConservativeEmulated) {
+  if (!test::device().info.geometry_shader) GTEST_SKIP() << test::device().info.name << ": no geometry shaders";
+  check_assignment("emulated");
+}
+
+TEST(Clustered, AssignmentIsConservativeVertexPulling) { check_assignment("vertex"); }
+
+// Vertex pulling dilates as the geometry shader does (shaders/cluster_dilate.glsl) and draws the
+// same triangles: the same fragments, so the same lists, counts and image, bit for bit.
+TEST(Clustered, VertexPullingEqualsEmulation) {
+  if (!test::device().info.geometry_shader) GTEST_SKIP() << test::device().info.name << ": no geometry shaders";
+  Scene scene = load_scene("glossy-ring", "");
+  FrameSettings s = test::small_frame(scene, 96, 64, 32, 4);
+  BackendOptions options{{"cluster_tile", 4}, {"conservative", "emulated"}};
+  Rendered emulated = test::render_checked(scene, s, "clustered", options);
+  options["conservative"] = "vertex";
+  Rendered pulled = test::render_checked(scene, s, "clustered", options);
+  EXPECT_EQ(pulled.report["conservative"], "vertex");
+  EXPECT_EQ(pulled.report["list_entries"], emulated.report["list_entries"]);
+  EXPECT_EQ(pulled.counts.all, emulated.counts.all) << "per-pixel counts differ";
+  EXPECT_EQ(pulled.indirect, emulated.indirect) << "images differ";
+}
 
 TEST(Clustered, AssignmentIsConservativeExtension) {
   if (!test::device().conservative_raster) GTEST_SKIP() << "no VK_EXT_conservative_rasterization";
