@@ -22,8 +22,8 @@ foreach(src ${TEST_SOURCES})
   # The second driver (tests/drivers.cmake).
   if(label STREQUAL gpu AND SLC_SWIFTSHADER_ICD AND name IN_LIST SLC_SWIFTSHADER_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_SUFFIX .swiftshader
-      PROPERTIES ENVIRONMENT "SLC_VALIDATION=1;VK_ICD_FILENAMES=${SLC_SWIFTSHADER_ICD}" TIMEOUT 600
-      LABELS "gpu;swiftshader")
+      PROPERTIES ENVIRONMENT SLC_VALIDATION=1 ENVIRONMENT_MODIFICATION VK_ICD_FILENAMES=set:${SLC_SWIFTSHADER_ICD}
+      TIMEOUT 600 LABELS swiftshader)
   endif()
 endforeach()
 
