@@ -19,12 +19,7 @@ foreach(src ${TEST_SOURCES})
   if(name STREQUAL test_drivers AND SLC_SWIFTSHADER_ICD)
     target_compile_definitions(${name} PRIVATE SLC_SWIFTSHADER_ICD="${SLC_SWIFTSHADER_ICD}")
   endif()
-  # The second driver (tests/drivers.cmake).
-  if(label STREQUAL gpu AND SLC_SWIFTSHADER_ICD AND name IN_LIST SLC_SWIFTSHADER_TESTS)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_SUFFIX .swiftshader
-      PROPERTIES ENVIRONMENT SLC_VALIDATION=1 ENVIRONMENT_MODIFICATION VK_ICD_FILENAMES=set:${SLC_SWIFTSHADER_ICD}
-      TIMEOUT 600 LABELS swiftshader)
-  endif()
+  slc_swiftshader_test(${name})  # the second driver (tests/drivers.cmake)
 endforeach()
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
