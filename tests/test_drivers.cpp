@@ -66,8 +66,8 @@ TEST(Drivers, SameFrameOnLavapipeAndSwiftShader) {
   // Beside the system's drivers (lavapipe), not instead of them.
   setenv("VK_ADD_DRIVER_FILES", SLC_SWIFTSHADER_ICD, 1);
 #endif
-  // Clustered needs geometry shaders or VK_EXT_conservative_rasterization, which SwiftShader lacks.
-  const std::vector<std::string> backends = {"unculled", "tiled", "splatting"};
+  // Clustered: the geometry-shader emulation on lavapipe, vertex pulling on SwiftShader.
+  const std::vector<std::string> backends = {"unculled", "tiled", "splatting", "clustered"};
   Scene scene = load_scene("cornell-box");
   FrameSettings s = test::small_frame(scene, 64, 48, 16, 2);
   Half lavapipe = render_on("llvmpipe", scene, s, backends);
