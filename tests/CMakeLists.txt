@@ -22,6 +22,10 @@ foreach(src ${TEST_SOURCES})
   slc_swiftshader_test(${name})  # the second driver (tests/drivers.cmake)
 endforeach()
 
+# scripts/device-bundle: a relocated bundle runs under env -i with no library from outside.
+add_test(NAME device_bundle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bundle.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(device_bundle PROPERTIES TIMEOUT 300)
+
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
 foreach(part schema analysis analyze findings report browser perfcheck)
