@@ -3,6 +3,7 @@ include(GoogleTest)
 # Vulkan device (label gpu) and runs under the validation layer.
 set(SLC_UNIT_TESTS test_bounds test_scene test_plans test_shard test_parameters)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
+include(drivers.cmake)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -15,6 +16,10 @@ foreach(src ${TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
+  if(name STREQUAL test_drivers AND SLC_SWIFTSHADER_ICD)
+    target_compile_definitions(${name} PRIVATE SLC_SWIFTSHADER_ICD="${SLC_SWIFTSHADER_ICD}")
+  endif()
+  slc_swiftshader_test(${name})  # the second driver (tests/drivers.cmake)
 endforeach()
 # The CPU-only tests of GPU test binaries also run in the sanitizer build (label unit there).
 # TileCull.RotationTightens is left out until a miss it finds here is fixed: in this clang Debug
@@ -26,6 +31,10 @@ if(SLC_SANITIZE)
   add_test(NAME Tracks_cpu COMMAND test_dynamic --gtest_filter=Tracks.*)
   set_tests_properties(TileCull_cpu Tracks_cpu PROPERTIES LABELS unit TIMEOUT 600)
 endif()
+
+# scripts/device-bundle: a relocated bundle runs under env -i with no library from outside.
+add_test(NAME device_bundle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bundle.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(device_bundle PROPERTIES TIMEOUT 300)
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
