@@ -47,6 +47,11 @@ struct VplBounds {
   vec4 test_x;
   vec4 test_y;
   vec4 test_z;
+  // Per frame (tiled culling), view space: a spheroid's major axis times sqrt(a^2 - b^2), w b^2
+  // (zero for spheres); the VPL's tangent plane, xyz normal, w offset: it emits only towards
+  // points p with n.p + w > 0.
+  vec4 view_axis;
+  vec4 view_plane;
 };
 
 struct Material {
@@ -59,6 +64,13 @@ struct GSample {
   vec4 pos_depth;   // xyz world position, w view depth (0: no geometry)
   vec4 normal_mat;  // xyz unit normal, w material index
 };
+
+// Tiled culling's tests after the bounding sphere's (a bit mask, tile_cull.glsl): the paper's
+// AABB in the spheroid's test space, the spheroid against the sub-frustum's planes, the VPL's
+// tangent plane against the sub-frustum's corners.
+#define SLC_TILE_TEST_AABB 1
+#define SLC_TILE_TEST_PLANES 2
+#define SLC_TILE_TEST_TANGENT 4
 
 #define SLC_FLAG_FIXED_RANGE 1    // FrameData.vpl.z: conventional culling, xi = 1, no division
 #define SLC_FLAG_SPHERE_BOUNDS 2  // FrameData.vpl.z: glossy VPLs bounded by the sphere of max range

@@ -20,6 +20,11 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint TILE = 16;
 layout(constant_id = 2) const uint BATCH = 2048;  // a multiple of 32
 layout(constant_id = 3) const uint STATS = 0;
+layout(constant_id = 4) const uint TESTS = SLC_TILE_TEST_AABB;  // SLC_TILE_TEST_* after the sphere's
+layout(constant_id = 5) const uint BINS = 0;                    // depth bins per tile (2.5D culling), 0: none
+// 1: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume (9
+// multiply-adds on 48 bytes of the record, where the exact test reads 80 and evaluates two BRDFs).
+layout(constant_id = 6) const uint PIXEL_TEST = 0;
 // A group has fewer threads than pixels when TILE^2 exceeds the device's limit.
 const uint THREADS = gl_WorkGroupSize.x;
 const uint PIXELS = (TILE * TILE + THREADS - 1) / THREADS;  // per thread
@@ -39,25 +44,13 @@ shared uint depth_min, depth_max, depth_max2, depth_min2;
 const uint WORDS = BATCH / 32;
 shared uint list_a[WORDS];  // sub-frustum A: depths [min, max2], pixels at or before halfZ
 shared uint list_b[WORDS];  // sub-frustum B: depths [min2, max], pixels beyond halfZ
+shared uint bins_a, bins_b;  // depth bins holding pixels of A, of B
 
 const uint FLOAT_INF_BITS = 0x7f800000u;
 const uint NO_PIXEL = 0xffffffffu;  // a thread's pixel slot beyond the tile or the sub-image
 
-struct Culling {
-  uint first;  // the subset's first VPL
-  TileFrustum frustum;
-  vec2 depth_a, depth_b;
-  bool has_b;
-};
-
 // Does candidate J meet sub-frustum A, B?
-bvec2 cull_candidate(Culling t, uint j) {
-  vec4 sphere = spheres[j];
-  if (sphere.w == 0.0) return bvec2(false);  // radius 0: the VPL reaches nothing
-  bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
-  if (sphere.w < 0.0 && (hit.x || hit.y)) hit = spheroid_test(bounds[j], hit, t.frustum.slopes, t.depth_a, t.depth_b);
-  return hit;
-}
+bvec2 cull_candidate(TileCulling t, uint j) { return candidate_test(spheres[j], bounds[j], t, TESTS, BINS); }
 
 #ifdef SLC_LIST_BALLOT
 // A subgroup's lanes take consecutive candidates (full subgroups: the lanes of all subgroups are
@@ -85,13 +78,13 @@ void add_hits(uint c, bvec2 hit) {
 
 // Culls candidates [batch, batch + size) of the subset into the two lists (cleared first), THREADS
 // candidates a round; every thread takes part in every round, as the ballots need.
-void cull_batch(Culling t, uint batch, uint size) {
+void cull_batch(TileCulling t, uint first, uint batch, uint size) {
   uint tid = gl_LocalInvocationIndex, lane = candidate_lane();
   for (uint w = tid; w < (size + 31) / 32; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
   barrier();
   for (uint round = 0; round < size; round += THREADS) {
     uint c = round + lane;
-    add_hits(c, c < size ? cull_candidate(t, t.first + batch + c) : bvec2(false));
+    add_hits(c, c < size ? cull_candidate(t, first + batch + c) : bvec2(false));
   }
   barrier();
 }
@@ -106,6 +99,7 @@ void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, fl
     uint bits = in_b ? list_b[w] : list_a[w];
     for (; bits != 0u; bits &= bits - 1u) {
       uint j = start + w * 32 + findLSB(bits);
+      if (PIXEL_TEST == 1u && !inside_bounds(bounds[j], s.p)) continue;
       Vpl v = vpls[j];
       Contribution c = surface_contribution(s, v, frame.culling.y);
       bool ok;
@@ -122,6 +116,7 @@ void main() {
   uvec2 sub = gl_WorkGroupID.xy / tiles, origin = (gl_WorkGroupID.xy % tiles) * TILE;
   if (tid == 0) {
     depth_min = FLOAT_INF_BITS, depth_max = 0u, depth_max2 = 0u, depth_min2 = FLOAT_INF_BITS;
+    bins_a = 0u, bins_b = 0u;
   }
   barrier();
 
@@ -149,11 +144,17 @@ void main() {
     return;
   }
   // Modified Half-Z: the farthest depth at or before halfZ and the nearest beyond it.
-  float half_z = 0.5 * (z_min + z_max);
+  float half_z = 0.5 * (z_min + z_max), bin_scale = depth_bin_scale(z_min, z_max, BINS);
   for (uint i = 0; i < PIXELS; ++i) {
     if (!(depth[i] > 0.0)) continue;
-    if (depth[i] <= half_z) atomicMax(depth_max2, floatBitsToUint(depth[i]));
-    else atomicMin(depth_min2, floatBitsToUint(depth[i]));
+    uint bin = BINS > 0u ? 1u << depth_bin(depth[i], z_min, bin_scale, BINS) : 0u;
+    if (depth[i] <= half_z) {
+      atomicMax(depth_max2, floatBitsToUint(depth[i]));
+      if (BINS > 0u) atomicOr(bins_a, bin);
+    } else {
+      atomicMin(depth_min2, floatBitsToUint(depth[i]));
+      if (BINS > 0u) atomicOr(bins_b, bin);
+    }
   }
   barrier();
   vec2 depth_a = tile_depth_range(z_min, uintBitsToFloat(depth_max2));
@@ -178,17 +179,17 @@ void main() {
 
   uint subset = SLC_COUNT_SUBSETS + sub.x + n * sub.y, stride = n * n;
   uint first = counts[subset], subset_count = counts[subset + 1] - first, batch = 0;
-  Culling culling = Culling(first, frustum, depth_a, depth_b, has_b);
+  TileCulling culling = TileCulling(frustum, depth_a, depth_b, has_b, bins_a, bins_b, z_min, bin_scale);
   // The last batch (for most tiles the only one) runs after the loop, not in it: on lavapipe a
   // barrier is a coroutine suspend, and with every batch inside a loop around barriers this
   // pass ran 1.3x slower (640x360), the loop's state apparently kept in the coroutine frame.
   for (; batch + BATCH < subset_count; batch += BATCH) {
-    cull_batch(culling, batch, BATCH);
+    cull_batch(culling, first, batch, BATCH);
     for (uint i = 0; i < PIXELS; ++i)
       shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, BATCH);
     barrier();  // the lists are read before the next batch clears them
   }
-  cull_batch(culling, batch, subset_count - batch);
+  cull_batch(culling, first, batch, subset_count - batch);
   for (uint i = 0; i < PIXELS; ++i)
     shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, subset_count - batch);
 

@@ -113,6 +113,73 @@ TestSpace stored_test_space(VplBounds b) {
   return s;
 }
 
+// B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
+// the VPL's position POS and normal NORMAL: the spheroid's scaled major axis and b^2, and the
+// tangent plane (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
+VplBounds with_view_planes(VplBounds b, mat4 view, vec3 pos, vec3 normal) {
+  mat3 r = mat3(view);
+  float k = b.axis.w > 0.0 ? sqrt(max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0)) : 0.0;
+  b.view_axis = vec4(r * b.axis.xyz * k, b.shape.y * b.shape.y);
+  vec3 n = r * normal, q = (view * vec4(pos, 1.0)).xyz;
+  b.view_plane = vec4(n, -dot(n, q));
+  return b;
+}
+
+// The spheroid (view-space centre C, VIEW_AXIS as stored) against the sub-frustum's six planes.
+// Its support along a plane's normal n, how far it reaches past the plane through its centre, is
+// sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the plane is a plane at distance
+// (n.c + offset) / support from the origin, so each plane's test is exact (planes stay planes
+// under the stretch). The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
+bool spheroid_vs_planes(vec3 c, vec4 view_axis, TileFrustum t, vec2 depth) {
+  float m = 1.0 + TILE_MARGIN, d = -c.z;
+  vec3 w = view_axis.xyz;
+  vec4 s = t.slopes;
+  float hz = m * sqrt(view_axis.w + w.z * w.z);
+  if (d + hz < depth.x || d - hz > depth.y) return false;
+  vec4 nw = vec4(w.x, w.x, w.y, w.y) + s * w.z;  // n.w of each side, up to its sign
+  vec4 h = m * sqrt(view_axis.w * t.norms * t.norms + nw * nw);
+  if (c.x - s.x * d < -h.x) return false;
+  if (s.y * d - c.x < -h.y) return false;
+  if (c.y - s.z * d < -h.z) return false;
+  if (s.w * d - c.y < -h.w) return false;
+  return true;
+}
+
+// Is part of the sub-frustum in front of the VPL's tangent plane PLANE? n.p is linear, so its
+// largest value over the sub-frustum is at a corner depth (x, y, -1): per term the larger slope,
+// then the larger depth. A NaN plane (degenerate normal) keeps the VPL.
+bool tangent_plane_vs_frustum(vec4 plane, vec4 s, vec2 depth) {
+  float e = max(plane.x * s.x, plane.x * s.y) + max(plane.y * s.z, plane.y * s.w) - plane.z;
+  float reach = max(depth.x * e, depth.y * e);
+  return !(reach + plane.w < -TILE_MARGIN * (abs(reach) + abs(plane.w)));
+}
+
+// 2.5D culling [Harada12]: a tile's depth range [z_min, z_max] in BINS equal bins, a bit mask of
+// the bins holding pixels per sub-frustum; a volume reaches the bins its view-depth extent
+// overlaps. Rounding is monotone, so a depth between two others falls in a bin between theirs.
+float depth_bin_scale(float z_min, float z_max, uint bins) { return z_max > z_min ? float(bins) / (z_max - z_min) : 0.0; }
+
+uint depth_bin(float depth, float z_min, float scale, uint bins) {
+  return uint(clamp((depth - z_min) * scale, 0.0, float(bins - 1)));
+}
+
+// The bins a volume of view-space centre C and depth support HZ (its reach along view z) overlaps.
+uint volume_bins(vec3 c, float hz, float z_min, float scale, uint bins) {
+  float d = -c.z, slack = TILE_MARGIN * (abs(d) + hz);
+  uint lo = depth_bin(d - hz - slack, z_min, scale, bins), hi = depth_bin(d + hz + slack, z_min, scale, bins);
+  return (2u << hi) - (1u << lo);  // bits lo .. hi; 2u << 31 wraps to 0, as it should
+}
+
+// A tile's culling state: its sides, Half-Z's two depth ranges and, with depth bins, each
+// range's mask (bins_a, bins_b) over [z_min, z_min + bins / bin_scale].
+struct TileCulling {
+  TileFrustum frustum;
+  vec2 depth_a, depth_b;
+  bool has_b;
+  uint bins_a, bins_b;
+  float z_min, bin_scale;
+};
+
 // The extreme edge directions of the sub-frustum in test space, per axis: a corner is
 // eye'' + d (s x'' + t y'' - z'') with s in {x0, x1}, t in {y0, y1} and d > 0, so over the four
 // edges the smallest and largest terms separate. Shared by both Half-Z ranges.
@@ -154,6 +221,31 @@ bvec2 spheroid_test(VplBounds b, bvec2 hit, vec4 slopes, vec2 depth_a, vec2 dept
   TestSpace s = stored_test_space(b);
   EdgeBounds e = edge_bounds(s, slopes);
   return bvec2(hit.x && unit_sphere_vs_frustum(s.eye, e, depth_a), hit.y && unit_sphere_vs_frustum(s.eye, e, depth_b));
+}
+
+// Candidate SPHERE (view_sphere) with record B against tile T, as tile_cull.comp runs it: the
+// sphere, then the TESTS (SLC_TILE_TEST_*) where it hit, the depth bins last if BINS > 0.
+bvec2 candidate_test(vec4 sphere, VplBounds b, TileCulling t, uint tests, uint bins) {
+  if (sphere.w == 0.0) return bvec2(false);  // radius 0: the VPL reaches nothing
+  bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
+  if (!(hit.x || hit.y)) return hit;
+  vec3 c = sphere.xyz;
+  bool spheroid = sphere.w < 0.0;
+  if (spheroid && (tests & SLC_TILE_TEST_PLANES) != 0u)
+    hit = bvec2(hit.x && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_a),
+                hit.y && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_b));
+  if (spheroid && (tests & SLC_TILE_TEST_AABB) != 0u && (hit.x || hit.y))
+    hit = spheroid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
+  if ((tests & SLC_TILE_TEST_TANGENT) != 0u && (hit.x || hit.y))
+    hit = bvec2(hit.x && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_a),
+                hit.y && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_b));
+  if (bins > 0u && (hit.x || hit.y)) {
+    float hz = spheroid ? (1.0 + TILE_MARGIN) * sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
+                        : abs(sphere.w) * (1.0 + TILE_MARGIN);
+    uint reach = volume_bins(c, hz, t.z_min, t.bin_scale, bins);
+    hit = bvec2(hit.x && (reach & t.bins_a) != 0u, hit.y && (reach & t.bins_b) != 0u);
+  }
+  return hit;
 }
 
 #endif

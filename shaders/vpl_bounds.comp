@@ -23,6 +23,7 @@ void main() {
   if (GLOSSY_ON == 0) v.kind = SLC_KIND_DIFFUSE;
   VplBounds b = vpl_bounds(v, xi, frame.culling.x, frame.culling.z, (frame.vpl.z & SLC_FLAG_SPHERE_BOUNDS) != 0);
   if (b.axis.w > 0.0) b = with_test_space(b, frame.view, frame.eye.xyz);
+  b = with_view_planes(b, frame.view, v.pos, v.normal);
   bounds[j] = b;
   spheres[j] = view_sphere(b, frame.view);
   vpls[j].flux.w = xi;

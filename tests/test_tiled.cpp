@@ -211,7 +211,8 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
       Scene scene = load_scene(name);
       FrameSettings s = small_frame(scene, 96, 64, 32, n);
       const uint32_t tile = 16;
-      BackendOptions o = {{"tile", tile}};
+      // The paper's test and every list entry shaded (test_tile_culling.cpp recounts the others).
+      BackendOptions o = {{"tile", tile}, {"tile_test", "aabb"}, {"pixel_test", "none"}};
       Frame t = render_stats(scene, s, "tiled", o);
       const FrameLayout& l = t.layout;
       const gpu::FrameData& f = t.data;
@@ -390,8 +391,8 @@ TEST(TileCull, Conservative) {
     glm::vec2 depth_a = tile_depth_range(t.depth[0].x, t.depth[0].y),
               depth_b = tile_depth_range(t.depth[1].x, t.depth[1].y);
     TileFrustum frustum = tile_frustum(t.slopes);
-    glm::bvec2 hit = tile_test(b, t.view, frustum, depth_a, depth_b, true);
-    ASSERT_EQ(tile_test(b, t.view, frustum, depth_a, depth_b, false), glm::bvec2(hit.x, false));
+    glm::bvec2 hit = tile_test(b, t.view, frustum, depth_a, depth_b, true, SLC_TILE_TEST_AABB);
+    ASSERT_EQ(tile_test(b, t.view, frustum, depth_a, depth_b, false, SLC_TILE_TEST_AABB), glm::bvec2(hit.x, false));
     for (int k = 0; k < 2; ++k) {
       ++trials;
       bool witness = false;

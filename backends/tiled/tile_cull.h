@@ -10,6 +10,7 @@
 #include "config.h"
 #include "slc_math.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/glm.hpp>
 
@@ -117,6 +118,75 @@ inline TestSpace stored_test_space(const gpu::VplBounds& b) {
   return {glm::vec3(b.test_eye), glm::vec3(b.test_x), glm::vec3(b.test_y), glm::vec3(b.test_z)};
 }
 
+// B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
+// the VPL's position POS and normal NORMAL: the spheroid's scaled major axis and b^2, and the
+// tangent plane (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
+inline gpu::VplBounds with_view_planes(gpu::VplBounds b, const glm::mat4& view, glm::vec3 pos, glm::vec3 normal) {
+  glm::mat3 r(view);
+  float k = b.axis.w > 0.0f ? std::sqrt(std::max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0f)) : 0.0f;
+  b.view_axis = glm::vec4(r * glm::vec3(b.axis) * k, b.shape.y * b.shape.y);
+  glm::vec3 n = r * normal, q = glm::vec3(view * glm::vec4(pos, 1.0f));
+  b.view_plane = glm::vec4(n, -glm::dot(n, q));
+  return b;
+}
+
+// The spheroid (view-space centre C, VIEW_AXIS as stored) against the sub-frustum's six planes.
+// Its support along a plane's normal n, how far it reaches past the plane through its centre, is
+// sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the plane is a plane at distance
+// (n.c + offset) / support from the origin, so each plane's test is exact (planes stay planes
+// under the stretch). The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
+inline bool spheroid_vs_planes(glm::vec3 c, glm::vec4 view_axis, const TileFrustum& t, glm::vec2 depth) {
+  float m = 1.0f + kTileMargin, d = -c.z;
+  glm::vec3 w(view_axis);
+  glm::vec4 s = t.slopes;
+  float hz = m * std::sqrt(view_axis.w + w.z * w.z);
+  if (d + hz < depth.x || d - hz > depth.y) return false;
+  glm::vec4 nw = glm::vec4(w.x, w.x, w.y, w.y) + s * w.z;  // n.w of each side, up to its sign
+  glm::vec4 h = m * glm::sqrt(view_axis.w * t.norms * t.norms + nw * nw);
+  if (c.x - s.x * d < -h.x) return false;
+  if (s.y * d - c.x < -h.y) return false;
+  if (c.y - s.z * d < -h.z) return false;
+  if (s.w * d - c.y < -h.w) return false;
+  return true;
+}
+
+// Is part of the sub-frustum in front of the VPL's tangent plane PLANE? n.p is linear, so its
+// largest value over the sub-frustum is at a corner depth (x, y, -1): per term the larger slope,
+// then the larger depth. A NaN plane (degenerate normal) keeps the VPL.
+inline bool tangent_plane_vs_frustum(glm::vec4 plane, glm::vec4 s, glm::vec2 depth) {
+  float e = std::max(plane.x * s.x, plane.x * s.y) + std::max(plane.y * s.z, plane.y * s.w) - plane.z;
+  float reach = std::max(depth.x * e, depth.y * e);
+  return !(reach + plane.w < -kTileMargin * (std::abs(reach) + std::abs(plane.w)));
+}
+
+// 2.5D culling [Harada12]: a tile's depth range [z_min, z_max] in BINS equal bins, a bit mask of
+// the bins holding pixels per sub-frustum; a volume reaches the bins its view-depth extent
+// overlaps. Rounding is monotone, so a depth between two others falls in a bin between theirs.
+inline float depth_bin_scale(float z_min, float z_max, uint32_t bins) {
+  return z_max > z_min ? float(bins) / (z_max - z_min) : 0.0f;
+}
+
+inline uint32_t depth_bin(float depth, float z_min, float scale, uint32_t bins) {
+  return uint32_t(std::clamp((depth - z_min) * scale, 0.0f, float(bins - 1)));
+}
+
+// The bins a volume of view-space centre C and depth support HZ (its reach along view z) overlaps.
+inline uint32_t volume_bins(glm::vec3 c, float hz, float z_min, float scale, uint32_t bins) {
+  float d = -c.z, slack = kTileMargin * (std::abs(d) + hz);
+  uint32_t lo = depth_bin(d - hz - slack, z_min, scale, bins), hi = depth_bin(d + hz + slack, z_min, scale, bins);
+  return (2u << hi) - (1u << lo);  // bits lo .. hi; 2u << 31 wraps to 0, as it should
+}
+
+// A tile's culling state: its sides, Half-Z's two depth ranges and, with depth bins, each
+// range's mask (bins_a, bins_b) over [z_min, z_min + bins / bin_scale].
+struct TileCulling {
+  TileFrustum frustum;
+  glm::vec2 depth_a, depth_b;
+  bool has_b;
+  uint32_t bins_a, bins_b;
+  float z_min, bin_scale;
+};
+
 // The extreme edge directions of the sub-frustum in test space, per axis: a corner is
 // eye'' + d (s x'' + t y'' - z'') with s in {x0, x1}, t in {y0, y1} and d > 0, so over the four
 // edges the smallest and largest terms separate. Shared by both Half-Z ranges.
@@ -158,14 +228,38 @@ inline glm::bvec2 spheroid_test(const gpu::VplBounds& b, glm::bvec2 hit, glm::ve
   return {hit.x && unit_sphere_vs_frustum(s.eye, e, depth_a), hit.y && unit_sphere_vs_frustum(s.eye, e, depth_b)};
 }
 
-// The whole test of a VPL against a tile, as tile_cull.comp runs it: its sphere, then a
-// spheroid's own test where the sphere hit. B carries its test space (with_test_space).
-inline glm::bvec2 tile_test(const gpu::VplBounds& b, const glm::mat4& view, const TileFrustum& t, glm::vec2 depth_a,
-                            glm::vec2 depth_b, bool has_b) {
-  glm::vec4 s = view_sphere(b, view);
-  glm::bvec2 hit = sphere_test(s, t, depth_a, depth_b, has_b);
-  if (s.w < 0.0f && (hit.x || hit.y)) hit = spheroid_test(b, hit, t.slopes, depth_a, depth_b);
+// Candidate SPHERE (view_sphere) with record B against tile T, as tile_cull.comp runs it: the
+// sphere, then the TESTS (SLC_TILE_TEST_*) where it hit, the depth bins last if BINS > 0.
+inline glm::bvec2 candidate_test(glm::vec4 sphere, const gpu::VplBounds& b, const TileCulling& t, uint32_t tests,
+                                 uint32_t bins) {
+  if (sphere.w == 0.0f) return glm::bvec2(false);  // radius 0: the VPL reaches nothing
+  glm::bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
+  if (!(hit.x || hit.y)) return hit;
+  glm::vec3 c(sphere);
+  bool spheroid = sphere.w < 0.0f;
+  if (spheroid && (tests & SLC_TILE_TEST_PLANES))
+    hit = glm::bvec2(hit.x && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_a),
+                     hit.y && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_b));
+  if (spheroid && (tests & SLC_TILE_TEST_AABB) && (hit.x || hit.y))
+    hit = spheroid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
+  if ((tests & SLC_TILE_TEST_TANGENT) && (hit.x || hit.y))
+    hit = glm::bvec2(hit.x && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_a),
+                     hit.y && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_b));
+  if (bins > 0 && (hit.x || hit.y)) {
+    float hz = spheroid ? (1.0f + kTileMargin) * std::sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
+                        : std::abs(sphere.w) * (1.0f + kTileMargin);
+    uint32_t reach = volume_bins(c, hz, t.z_min, t.bin_scale, bins);
+    hit = glm::bvec2(hit.x && (reach & t.bins_a) != 0u, hit.y && (reach & t.bins_b) != 0u);
+  }
   return hit;
+}
+
+// The whole test of a VPL against a tile without depth bins: B carries its per-frame records
+// (with_test_space, with_view_planes).
+inline glm::bvec2 tile_test(const gpu::VplBounds& b, const glm::mat4& view, const TileFrustum& t, glm::vec2 depth_a,
+                            glm::vec2 depth_b, bool has_b, uint32_t tests) {
+  TileCulling c{t, depth_a, depth_b, has_b, 0u, 0u, 0.0f, 0.0f};
+  return candidate_test(view_sphere(b, view), b, c, tests, 0);
 }
 
 }  // namespace slc

@@ -1,4 +1,5 @@
 #include "tiled.h"
+#include "config.h"
 #include "error.h"
 
 #include <algorithm>
@@ -25,15 +26,31 @@ bool use_ballot(const Device& device, const std::string& list_bits, uint32_t thr
   return list_bits == "ballot" || (list_bits == "auto" && lacks.empty() && i.type != "cpu");
 }
 
+// The tests after the bounding sphere's, by --tile-test: the paper's AABB of the frustum in the
+// spheroid's test space, the spheroid against the frustum's planes and the VPL's tangent plane,
+// or all three.
+uint32_t tile_tests(const std::string& name) {
+  if (name == "aabb") return SLC_TILE_TEST_AABB;
+  if (name == "planes") return SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT;
+  return SLC_TILE_TEST_AABB | SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT;
+}
+
 struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
-  uint32_t tile, threads, batch;
+  uint32_t tile, threads, batch, tests, bins, pixel_test;
+  std::string test_name;
   bool ballot;
   Pipeline cull, cull_stats;
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
-      : device(d), layout(l), tile(o.at("tile")) {
+      : device(d),
+        layout(l),
+        tile(o.at("tile")),
+        tests(tile_tests(o.at("tile_test"))),
+        bins(o.at("depth_bins")),
+        pixel_test(o.at("pixel_test") == "volume"),
+        test_name(o.at("tile_test")) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
     uint32_t max_threads =
@@ -49,8 +66,10 @@ struct Tiled : Backend {
     ballot = use_ballot(device, o.at("list_bits"), threads);
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
     std::vector<VkDescriptorType> bindings(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    cull = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 0}, ballot);
-    cull_stats = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 1}, ballot);
+    cull = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 0, tests, bins, pixel_test},
+                                   ballot);
+    cull_stats = create_compute_pipeline(device, shader, bindings, 0,
+                                         {threads, tile, batch, 1, tests, bins, pixel_test}, ballot);
   }
   ~Tiled() override {
     destroy_pipeline(device, cull);
@@ -66,7 +85,13 @@ struct Tiled : Backend {
   }
   uint64_t memory_bytes() const override { return 0; }
   nlohmann::json report() override {
-    return {{"tile", tile}, {"threads", threads}, {"batch", batch}, {"list_bits", ballot ? "ballot" : "atomic"}};
+    return {{"tile", tile},
+            {"threads", threads},
+            {"batch", batch},
+            {"list_bits", ballot ? "ballot" : "atomic"},
+            {"tile_test", test_name},
+            {"depth_bins", bins},
+            {"pixel_test", pixel_test ? "volume" : "none"}};
   }
 };
 }  // namespace
@@ -87,6 +112,28 @@ const std::vector<Parameter> kTiledParameters = {
      .fallback = "auto",
      .help = "tiled: light-list bits set by a subgroup ballot or by an atomic per hit; auto: ballot where the device "
              "has it, except on CPU devices (measured slower there)"},
+    {.key = "tile_test",
+     .flag = "--tile-test",
+     .plan = "tile_test",
+     .rule = {.kind = Rule::Text, .choices = {"aabb", "planes", "all"}},
+     .fallback = "all",
+     .help = "tiled: tests after the bounding sphere's: aabb (the paper's: the frustum's AABB in the spheroid's "
+             "unit-sphere space), planes (the spheroid against the frustum's planes, the VPL's tangent plane against "
+             "its corners), all (both)"},
+    {.key = "depth_bins",
+     .flag = "--depth-bins",
+     .plan = "depth_bins",
+     .rule = {.kind = Rule::Integer, .min = 0, .max = 32},
+     .fallback = 0,
+     .help = "tiled: 2.5D culling, a mask of the depth bins holding pixels per Half-Z range (equal bins over the "
+             "tile's depth range) against each volume's depth extent; 0: none"},
+    {.key = "pixel_test",
+     .flag = "--pixel-test",
+     .plan = "pixel_test",
+     .rule = {.kind = Rule::Text, .choices = {"volume", "none"}},
+     .fallback = "volume",
+     .help = "tiled: volume: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume; "
+             "none: every entry of the tile's list does (the paper)"},
 };
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,

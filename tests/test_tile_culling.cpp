@@ -1,0 +1,330 @@
+// Tiled culling's tighter tests (issue #29): the spheroid against the sub-frustum's planes, the
+// VPL's tangent plane, depth bins (2.5D culling) and the per-pixel volume test. Each is
+// conservative on sampled points, the GLSL agrees with tile_cull.h on every pixel's list length,
+// and every option gives the unculled image and accepted counts bit for bit.
+#include "gpu.h"
+#include "tiled/tile_cull.h"
+
+#include <cstdio>
+#include <fmt/core.h>
+#include <glm/gtc/matrix_transform.hpp>
+#include <random>
+
+using namespace slc;
+using namespace slc::test;
+
+namespace {
+
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(uint64_t seed) : g(seed) {}
+  double u() { return double(g() >> 11) * 0x1.0p-53; }
+  double range(double lo, double hi) { return lo + (hi - lo) * u(); }
+  double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
+  glm::dvec3 unit() {
+    double z = 2 * u() - 1, phi = 2 * kPi * u(), s = std::sqrt(std::max(0.0, 1 - z * z));
+    return {s * std::cos(phi), s * std::sin(phi), z};
+  }
+  glm::dvec3 ball() { return unit() * std::cbrt(u()); }
+};
+
+// A random camera, a tile's screen rectangle and Half-Z's two depth ranges.
+struct Tile {
+  glm::mat4 view;
+  glm::vec3 eye;
+  glm::vec4 slopes;
+  glm::vec2 depth[2];
+};
+
+Tile random_tile(Rng& r) {
+  Tile t;
+  t.eye = glm::vec3(r.range(-3, 3), r.range(-3, 3), r.range(-3, 3));
+  glm::vec3 target = t.eye + glm::vec3(r.unit());
+  glm::vec3 up = std::abs(glm::normalize(target - t.eye).y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+  t.view = glm::lookAt(t.eye, target, up);
+  glm::uvec2 screen(uint32_t(r.range(32, 2000)), uint32_t(r.range(32, 1200)));
+  float tan_y = float(r.range(0.1, 1.5));
+  glm::uvec2 size = glm::min(glm::uvec2(uint32_t(r.log_range(1, 400)), uint32_t(r.log_range(1, 400))), screen);
+  glm::uvec2 lo(uint32_t(r.u() * (screen.x - size.x + 1)), uint32_t(r.u() * (screen.y - size.y + 1)));
+  t.slopes = tile_slopes(lo, lo + size, screen, glm::vec2(tan_y * float(screen.x) / float(screen.y), tan_y));
+  float d0 = float(r.log_range(1e-3, 10)), d1 = d0 * float(1 + r.log_range(1e-5, r.u() < 0.5 ? 0.3 : 19));
+  float split = float(r.range(d0, d1)), gap = float(r.range(0, 1)) * (d1 - split);
+  t.depth[0] = {d0, split}, t.depth[1] = {split + gap, d1};
+  return t;
+}
+
+glm::dvec3 to_view(const Tile& t, glm::vec3 p) { return glm::dvec3(glm::dmat4(t.view) * glm::dvec4(glm::dvec3(p), 1)); }
+
+glm::vec3 point_in_frustum(Rng& r, const Tile& t, glm::vec2 d) {
+  double depth = r.range(d.x, d.y);
+  glm::dvec3 v(r.range(t.slopes.x, t.slopes.y) * depth, r.range(t.slopes.z, t.slopes.w) * depth, -depth);
+  return glm::vec3(glm::inverse(glm::dmat4(t.view)) * glm::dvec4(v, 1));
+}
+
+bool in_frustum(const Tile& t, glm::vec2 d, glm::vec3 p) {
+  glm::dvec3 v = to_view(t, p);
+  double depth = -v.z;
+  return depth >= d.x && depth <= d.y && v.x >= t.slopes.x * depth && v.x <= t.slopes.y * depth &&
+         v.y >= t.slopes.z * depth && v.y <= t.slopes.w * depth;
+}
+
+// A point of the volume: p = centre + sum u_i s_i^2 m_i inverts the stretch (rows m_i = r_i / s_i).
+glm::vec3 point_in_volume(Rng& r, const gpu::VplBounds& b) {
+  glm::dvec3 u = r.ball(), c(glm::vec3(b.sphere));
+  if (!(b.axis.w > 0)) return glm::vec3(c + double(b.sphere.w) * u);
+  double a = b.shape.x, s = b.shape.y;
+  return glm::vec3(c + u.x * a * a * glm::dvec3(glm::vec3(b.m0)) + u.y * s * s * glm::dvec3(glm::vec3(b.m1)) +
+                   u.z * s * s * glm::dvec3(glm::vec3(b.m2)));
+}
+
+// A random VPL near the tile (diffuse spheres, GGX spheroids down to needles, their spheres)
+// and its volume with every per-frame record.
+struct Volume {
+  VplT<float> vpl;
+  gpu::VplBounds bounds;
+};
+
+Volume random_volume(Rng& r, const Tile& t, int trial) {
+  Volume o;
+  VplT<float>& v = o.vpl;
+  v.pos = point_in_frustum(r, t, {t.depth[0].x, t.depth[1].y}) + glm::vec3(r.ball()) * float(r.log_range(1e-3, 2));
+  if (trial % 5 == 0) v.pos = t.eye + glm::vec3(r.ball()) * 0.05f;  // around the eye
+  v.normal = glm::vec3(r.unit());
+  glm::dvec3 wi = r.unit();
+  if (glm::dot(wi, glm::dvec3(v.normal)) < 0) wi = -wi;
+  v.wi = glm::vec3(wi);
+  v.cos_i = std::max(glm::dot(v.wi, v.normal), 1e-6f);
+  v.kind = trial % 4 ? SLC_KIND_GLOSSY : SLC_KIND_DIFFUSE;
+  v.alpha = float(trial % 3 == 0 ? 1e-3 : r.log_range(1e-3, 1));
+  v.flux = glm::vec3(float(r.log_range(1e-4, 10)));
+  v.f0 = glm::vec3(1);
+  gpu::VplBounds b = vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, trial % 7 == 0);
+  if (b.axis.w > 0) b = with_test_space(b, t.view, t.eye);
+  o.bounds = with_view_planes(b, t.view, v.pos, v.normal);
+  return o;
+}
+
+// A point the exact test may accept: inside the volume and in front of the VPL's surface.
+bool may_accept(const Volume& v, glm::vec3 p) {
+  return inside_bounds(v.bounds, p) && glm::dot(glm::dvec3(v.vpl.normal), glm::dvec3(p) - glm::dvec3(v.vpl.pos)) > 0;
+}
+
+const uint32_t kAllTests = SLC_TILE_TEST_AABB | SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT;
+
+}  // namespace
+
+// Whenever a point the exact test may accept lies in a sub-frustum (sampled from the frustum and
+// from the volume), every combination of tests keeps the VPL there; with depth bins, even when
+// the range's mask holds only that point's bin. Planes and AABB each reject pairs the other keeps.
+TEST(TileCulling, TestsConservative) {
+  Rng r(29);
+  const uint32_t bins = 32;
+  size_t trials = 0, witnessed = 0, missed = 0;
+  size_t kept[8] = {}, only_planes = 0, only_aabb = 0, by_tangent = 0, by_bins = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Tile t = random_tile(r);
+    Volume v = random_volume(r, t, trial);
+    if (!(v.bounds.sphere.w > 0)) continue;
+    glm::vec4 sphere = view_sphere(v.bounds, t.view);
+    for (int k = 0; k < 2; ++k) {
+      glm::vec3 witness(NAN);
+      for (int i = 0; i < 200 && std::isnan(witness.x); ++i) {
+        glm::vec3 p = point_in_frustum(r, t, t.depth[k]);
+        if (may_accept(v, p)) witness = p;
+      }
+      for (int i = 0; i < 200 && std::isnan(witness.x); ++i) {
+        glm::vec3 p = point_in_volume(r, v.bounds);
+        if (may_accept(v, p) && in_frustum(t, t.depth[k], p)) witness = p;
+      }
+      ++trials;
+      TileCulling c{tile_frustum(t.slopes),
+                    tile_depth_range(t.depth[0].x, t.depth[0].y),
+                    tile_depth_range(t.depth[1].x, t.depth[1].y),
+                    true,
+                    0,
+                    0,
+                    t.depth[0].x,
+                    0};
+      c.bin_scale = depth_bin_scale(t.depth[0].x, t.depth[1].y, bins);
+      // The range's bins: the witness's only, or (no witness) a random bin of the range.
+      float d = std::isnan(witness.x) ? float(r.range(t.depth[k].x, t.depth[k].y)) : float(-to_view(t, witness).z);
+      (k ? c.bins_b : c.bins_a) = 1u << depth_bin(d, c.z_min, c.bin_scale, bins);
+      bool hit[8];
+      for (uint32_t tests = 0; tests < 8; ++tests) hit[tests] = candidate_test(sphere, v.bounds, c, tests, 0)[k];
+      bool binned = candidate_test(sphere, v.bounds, c, kAllTests, bins)[k];
+      for (uint32_t tests = 0; tests < 8; ++tests) kept[tests] += hit[tests];
+      only_planes += hit[SLC_TILE_TEST_AABB] && !hit[SLC_TILE_TEST_PLANES];
+      only_aabb += hit[SLC_TILE_TEST_PLANES] && !hit[SLC_TILE_TEST_AABB];
+      by_tangent += hit[0] && !hit[SLC_TILE_TEST_TANGENT];
+      by_bins += hit[kAllTests] && !binned;
+      if (std::isnan(witness.x)) continue;
+      ++witnessed;
+      bool lost = !binned;
+      for (bool h : hit) lost |= !h;
+      if (lost && ++missed < 10) ADD_FAILURE() << "trial " << trial << " range " << k << " kind " << v.vpl.kind;
+    }
+  }
+  printf(
+      "  %zu pairs, %zu witnessed: kept by sphere %zu, +aabb %zu, +planes %zu, +both %zu, +all %zu; planes alone "
+      "reject %zu the AABB keeps, the AABB %zu; tangent plane rejects %zu, bins %zu\n",
+      trials, witnessed, kept[0], kept[1], kept[2], kept[3], kept[kAllTests], only_planes, only_aabb, by_tangent,
+      by_bins);
+  EXPECT_EQ(missed, 0u);
+  EXPECT_GT(witnessed, trials / 5);
+  EXPECT_GT(only_planes, 0u);
+  EXPECT_GT(only_aabb, 0u);
+  EXPECT_GT(by_tangent, trials / 100);
+  EXPECT_GT(by_bins, 0u);  // only where the one bin misses the volume: no witness there
+}
+
+namespace {
+
+// One stats frame of a backend, with what a CPU recount needs.
+struct Frame {
+  FrameLayout layout;
+  gpu::FrameData data;
+  std::vector<glm::vec4> shading;
+  std::vector<glm::uvec4> stats;
+  std::vector<uint32_t> firsts;
+  std::vector<gpu::GSample> samples;
+  std::vector<gpu::VplBounds> bounds;
+  std::vector<glm::vec4> spheres;
+  std::vector<gpu::Vpl> vpls;
+};
+
+Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string& backend, const BackendOptions& o) {
+  Device& d = device();
+  uint32_t before = *d.validation_messages;
+  Frontend f = create_frontend(d, scene, s, scene_effects(scene));
+  Frame out;
+  {
+    auto b = create_backend(d, backend, f.layout, o);
+    GpuTimer timer = create_timer(d, 64);
+    render_frame(d, f, *b, timer, true);
+    destroy_timer(d, timer);
+  }
+  out.layout = f.layout;
+  out.data = f.data;
+  out.shading = read_shading(f);
+  const glm::uvec4* stats = static_cast<const glm::uvec4*>(f.stats.data);
+  out.stats.assign(stats, stats + out.shading.size());
+  out.firsts = read_subset_firsts(f);
+  out.samples = read_samples(f);
+  out.bounds = read_bounds(f);
+  out.spheres = read_spheres(f);
+  out.vpls = read_vpls(f);
+  destroy_frontend(f);
+  EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
+  return out;
+}
+
+uint64_t tested(const Frame& f) {
+  uint64_t n = 0;
+  for (glm::uvec4 s : f.stats) n += s.x + s.z;
+  return n;
+}
+
+}  // namespace
+
+// Every option of the tiled tests gives the unculled image and per-pixel accepted counts bit for
+// bit, and never tests more than the paper's test; the pixel test tests at most as many.
+TEST(TileCullingGpu, OptionsMatchUnculled) {
+  for (std::string name : {"cornell-box", "glossy-ring"}) {
+    Scene scene = load_scene(name);
+    FrameSettings s = small_frame(scene, 96, 64, 32, 4);
+    Frame u = render_stats(scene, s, "unculled", {});
+    Frame paper = render_stats(scene, s, "tiled", {{"tile_test", "aabb"}, {"pixel_test", "none"}});
+    struct Case {
+      const char* test;
+      uint32_t bins;
+      const char* pixel;
+    };
+    for (Case k : {Case{"planes", 0, "none"}, Case{"all", 0, "none"}, Case{"all", 32, "none"}, Case{"all", 8, "none"},
+                   Case{"aabb", 0, "volume"}, Case{"all", 32, "volume"}}) {
+      std::string what = fmt::format("{} tile_test {} depth_bins {} pixel_test {}", name, k.test, k.bins, k.pixel);
+      Frame t =
+          render_stats(scene, s, "tiled", {{"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", k.pixel}});
+      EXPECT_EQ(t.shading, u.shading) << what << ": image";
+      size_t lost = 0;
+      for (size_t i = 0; i < t.stats.size(); ++i) lost += t.stats[i].y != u.stats[i].y || t.stats[i].w != u.stats[i].w;
+      EXPECT_EQ(lost, 0u) << what << ": pixels whose accepted counts differ from the unculled ones";
+      EXPECT_LE(tested(t), tested(paper)) << what;
+      printf("  %-55s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f)\n", what.c_str(),
+             double(tested(t)) / t.stats.size(), double(tested(paper)) / t.stats.size(),
+             double(tested(u)) / t.stats.size());
+    }
+  }
+}
+
+// The GLSL tests agree with tile_cull.h: vpl_bounds.comp's view-space records equal the C++
+// ones to float precision, and a CPU recount of every pixel's list length through
+// candidate_test, with the tile's depth bins, equals the GPU's, for each test and bin count.
+TEST(TileCullingGpu, GlslMatchesCpuRecount) {
+  for (std::string name : {"cornell-box", "glossy-ring"}) {
+    Scene scene = load_scene(name);
+    FrameSettings s = small_frame(scene, 96, 64, 32, 4);
+    const uint32_t tile = 8, n = 4;
+    struct Case {
+      const char* test;
+      uint32_t tests, bins;
+    };
+    for (Case k : {Case{"planes", SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT, 0}, Case{"all", kAllTests, 16}}) {
+      Frame t = render_stats(scene, s, "tiled",
+                             {{"tile", tile}, {"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", "none"}});
+      const FrameLayout& l = t.layout;
+      const gpu::FrameData& f = t.data;
+      size_t records_off = 0;
+      for (size_t j = 0; j < t.bounds.size(); ++j) {
+        const gpu::VplBounds& b = t.bounds[j];
+        gpu::VplBounds cpu = with_view_planes(b, f.view, glm::vec3(t.vpls[j].pos), glm::vec3(t.vpls[j].normal));
+        auto near = [](glm::vec4 a, glm::vec4 c) { return glm::length(a - c) <= 1e-5f * (glm::length(c) + 1); };
+        records_off += !near(b.view_axis, cpu.view_axis) || !near(b.view_plane, cpu.view_plane);
+      }
+      EXPECT_EQ(records_off, 0u) << name << " " << k.test;
+      uint32_t tiles_x = groups(l.sub_width, tile), tiles_y = groups(l.sub_height, tile);
+      size_t pixels = 0, mismatched = 0;
+      for (uint32_t gy = 0; gy < tiles_y * n; ++gy)
+        for (uint32_t gx = 0; gx < tiles_x * n; ++gx) {
+          glm::uvec2 sub(gx / tiles_x, gy / tiles_y), origin = glm::uvec2(gx % tiles_x, gy % tiles_y) * tile;
+          glm::uvec2 last = glm::min(origin + tile, glm::uvec2(l.sub_width, l.sub_height)) - 1u;
+          std::vector<size_t> index;
+          float z_min = INFINITY, z_max = 0;
+          for (uint32_t y = origin.y; y <= last.y; ++y)
+            for (uint32_t x = origin.x; x <= last.x; ++x) {
+              size_t i = size_t(sub.y * l.sub_height + y) * l.shading_width + sub.x * l.sub_width + x;
+              float d = t.samples[i].pos_depth.w;
+              if (!(d > 0)) continue;
+              index.push_back(i);
+              z_min = std::min(z_min, d), z_max = std::max(z_max, d);
+            }
+          if (index.empty()) continue;
+          float half_z = 0.5f * (z_min + z_max), max2 = 0, min2 = INFINITY;
+          TileCulling c{};
+          c.z_min = z_min, c.bin_scale = depth_bin_scale(z_min, z_max, k.bins);
+          for (size_t i : index) {
+            float d = t.samples[i].pos_depth.w;
+            uint32_t bin = k.bins ? 1u << depth_bin(d, z_min, c.bin_scale, k.bins) : 0u;
+            if (d <= half_z)
+              max2 = std::max(max2, d), c.bins_a |= bin;
+            else
+              min2 = std::min(min2, d), c.bins_b |= bin;
+          }
+          c.depth_a = tile_depth_range(z_min, max2), c.depth_b = tile_depth_range(min2, z_max);
+          c.has_b = std::isfinite(min2);
+          c.frustum =
+              tile_frustum(tile_slopes(origin * n + sub, last * n + sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
+          uint32_t in_a = 0, in_b = 0, subset = sub.x + n * sub.y;
+          for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
+            glm::bvec2 hit = candidate_test(t.spheres[j], t.bounds[j], c, k.tests, k.bins);
+            in_a += hit.x, in_b += hit.y;
+          }
+          for (size_t i : index) {
+            ++pixels;
+            mismatched += t.stats[i].x + t.stats[i].z != (t.samples[i].pos_depth.w > half_z ? in_b : in_a);
+          }
+        }
+      ASSERT_GT(pixels, 0u);
+      EXPECT_EQ(mismatched, 0u) << name << " " << k.test << " bins " << k.bins << ": of " << pixels << " pixels";
+    }
+  }
+}
