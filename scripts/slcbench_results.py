@@ -89,6 +89,7 @@ METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
 # error bound (the curve's parameter) and what only changes timing or extra outputs.
 NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "per_frame_stats",
                                     "time_step", "tile", "cluster_tile", "cluster_slices", "conservative", "list_bits",
+                                    "tile_test", "depth_bins", "pixel_test",
                                     "errors"}
 BACKEND_ORDER = ["tiled", "clustered", "splatting", "unculled", "reference"]
 CULLING = ("tiled", "clustered", "splatting")
