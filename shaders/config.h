@@ -67,10 +67,11 @@ struct GSample {
 
 // Tiled culling's tests after the bounding sphere's (a bit mask, tile_cull.glsl): the paper's
 // AABB in the spheroid's test space, the spheroid against the sub-frustum's planes, the VPL's
-// tangent plane against the sub-frustum's corners.
+// tangent plane against the sub-frustum's corners, the volume against the slab of its pixels.
 #define SLC_TILE_TEST_AABB 1
 #define SLC_TILE_TEST_PLANES 2
 #define SLC_TILE_TEST_TANGENT 4
+#define SLC_TILE_TEST_SLAB 8
 
 #define SLC_FLAG_FIXED_RANGE 1    // FrameData.vpl.z: conventional culling, xi = 1, no division
 #define SLC_FLAG_SPHERE_BOUNDS 2  // FrameData.vpl.z: glossy VPLs bounded by the sphere of max range

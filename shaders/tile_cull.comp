@@ -45,6 +45,15 @@ const uint WORDS = BATCH / 32;
 shared uint list_a[WORDS];  // sub-frustum A: depths [min, max2], pixels at or before halfZ
 shared uint list_b[WORDS];  // sub-frustum B: depths [min2, max], pixels beyond halfZ
 shared uint bins_a, bins_b;  // depth bins holding pixels of A, of B
+shared vec3 slab_n;          // the slab's normal: the tile's first pixel's, 0 if it has no geometry
+shared uint slab_a_lo, slab_a_hi, slab_b_lo, slab_b_hi;  // n.p over A's, B's pixels, as ordered_bits
+
+// Float bits as a uint that orders like the float, negative ones included (the slab's n.p).
+uint ordered_bits(float f) {
+  uint u = floatBitsToUint(f);
+  return (u & 0x80000000u) != 0u ? ~u : u | 0x80000000u;
+}
+float from_ordered_bits(uint u) { return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7fffffffu : ~u); }
 
 const uint FLOAT_INF_BITS = 0x7f800000u;
 const uint NO_PIXEL = 0xffffffffu;  // a thread's pixel slot beyond the tile or the sub-image
@@ -117,6 +126,7 @@ void main() {
   if (tid == 0) {
     depth_min = FLOAT_INF_BITS, depth_max = 0u, depth_max2 = 0u, depth_min2 = FLOAT_INF_BITS;
     bins_a = 0u, bins_b = 0u;
+    slab_a_lo = slab_b_lo = 0xffffffffu, slab_a_hi = slab_b_hi = 0u;
   }
   barrier();
 
@@ -133,6 +143,8 @@ void main() {
       atomicMax(depth_max, floatBitsToUint(depth[i]));
     }
   }
+  bool slab = (TESTS & SLC_TILE_TEST_SLAB) != 0u;
+  if (slab && tid == 0) slab_n = depth[0] > 0.0 ? samples[index[0]].normal_mat.xyz : vec3(0.0);
   barrier();
   float z_min = uintBitsToFloat(depth_min), z_max = uintBitsToFloat(depth_max);
   if (!(z_max > 0.0)) {  // no geometry in the tile: nothing to cull or shade
@@ -148,12 +160,15 @@ void main() {
   for (uint i = 0; i < PIXELS; ++i) {
     if (!(depth[i] > 0.0)) continue;
     uint bin = BINS > 0u ? 1u << depth_bin(depth[i], z_min, bin_scale, BINS) : 0u;
+    uint along = slab ? ordered_bits(dot(slab_n, samples[index[i]].pos_depth.xyz)) : 0u;
     if (depth[i] <= half_z) {
       atomicMax(depth_max2, floatBitsToUint(depth[i]));
       if (BINS > 0u) atomicOr(bins_a, bin);
+      if (slab) atomicMin(slab_a_lo, along), atomicMax(slab_a_hi, along);
     } else {
       atomicMin(depth_min2, floatBitsToUint(depth[i]));
       if (BINS > 0u) atomicOr(bins_b, bin);
+      if (slab) atomicMin(slab_b_lo, along), atomicMax(slab_b_hi, along);
     }
   }
   barrier();
@@ -179,7 +194,10 @@ void main() {
 
   uint subset = SLC_COUNT_SUBSETS + sub.x + n * sub.y, stride = n * n;
   uint first = counts[subset], subset_count = counts[subset + 1] - first, batch = 0;
-  TileCulling culling = TileCulling(frustum, depth_a, depth_b, has_b, bins_a, bins_b, z_min, bin_scale);
+  vec2 slab_a = vec2(from_ordered_bits(slab_a_lo), from_ordered_bits(slab_a_hi));
+  vec2 slab_b = has_b ? vec2(from_ordered_bits(slab_b_lo), from_ordered_bits(slab_b_hi)) : vec2(0.0);
+  TileCulling culling = TileCulling(frustum, depth_a, depth_b, has_b, bins_a, bins_b, z_min, bin_scale,
+                                    slab ? slab_n : vec3(0.0), slab ? slab_a : vec2(0.0), slab ? slab_b : vec2(0.0));
   // The last batch (for most tiles the only one) runs after the loop, not in it: on lavapipe a
   // barrier is a coroutine suspend, and with every batch inside a loop around barriers this
   // pass ran 1.3x slower (640x360), the loop's state apparently kept in the coroutine frame.

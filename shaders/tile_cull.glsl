@@ -154,6 +154,20 @@ bool tangent_plane_vs_frustum(vec4 plane, vec4 s, vec2 depth) {
   return !(reach + plane.w < -TILE_MARGIN * (abs(reach) + abs(plane.w)));
 }
 
+// The slab of a tile's surface: the range of n.p over the (world-space) pixels of a Half-Z
+// range, for one normal n of the tile's (its first pixel's). Every pixel lies in it whatever n
+// is, and where the frustum is a thick wedge over a slanted surface a plane makes it thin. A
+// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2),
+// reaches the range from its centre. The slack covers the float error of n.p and n.c, relative
+// to |n|.|c| and the volume's reach (a pixel in the volume is within its radius of the centre).
+bool volume_vs_slab(VplBounds b, vec3 n, vec2 slab) {
+  vec3 c = b.sphere.xyz, w = b.axis.xyz;
+  float na = dot(n, w), b2 = b.shape.y * b.shape.y;
+  float h = b.axis.w > 0.0 ? sqrt(b2 * dot(n, n) + (b.shape.x * b.shape.x - b2) * na * na) : b.sphere.w * length(n);
+  float s = dot(n, c), slack = TILE_MARGIN * (h + 2.0 * (dot(abs(n), abs(c)) + b.sphere.w));
+  return !(s + h + slack < slab.x || s - h - slack > slab.y);
+}
+
 // 2.5D culling [Harada12]: a tile's depth range [z_min, z_max] in BINS equal bins, a bit mask of
 // the bins holding pixels per sub-frustum; a volume reaches the bins its view-depth extent
 // overlaps. Rounding is monotone, so a depth between two others falls in a bin between theirs.
@@ -171,13 +185,15 @@ uint volume_bins(vec3 c, float hz, float z_min, float scale, uint bins) {
 }
 
 // A tile's culling state: its sides, Half-Z's two depth ranges and, with depth bins, each
-// range's mask (bins_a, bins_b) over [z_min, z_min + bins / bin_scale].
+// range's mask (bins_a, bins_b) over [z_min, z_min + bins / bin_scale], and each range's slab.
 struct TileCulling {
   TileFrustum frustum;
   vec2 depth_a, depth_b;
   bool has_b;
   uint bins_a, bins_b;
   float z_min, bin_scale;
+  vec3 slab_n;  // the slab's normal, (0, 0, 0): no slab
+  vec2 slab_a, slab_b;
 };
 
 // The extreme edge directions of the sub-frustum in test space, per axis: a corner is
@@ -239,6 +255,8 @@ bvec2 candidate_test(vec4 sphere, VplBounds b, TileCulling t, uint tests, uint b
   if ((tests & SLC_TILE_TEST_TANGENT) != 0u && (hit.x || hit.y))
     hit = bvec2(hit.x && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_a),
                 hit.y && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_b));
+  if ((tests & SLC_TILE_TEST_SLAB) != 0u && (hit.x || hit.y))
+    hit = bvec2(hit.x && volume_vs_slab(b, t.slab_n, t.slab_a), hit.y && volume_vs_slab(b, t.slab_n, t.slab_b));
   if (bins > 0u && (hit.x || hit.y)) {
     float hz = spheroid ? (1.0 + TILE_MARGIN) * sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
                         : abs(sphere.w) * (1.0 + TILE_MARGIN);

@@ -109,18 +109,19 @@ bool may_accept(const Volume& v, glm::vec3 p) {
   return inside_bounds(v.bounds, p) && glm::dot(glm::dvec3(v.vpl.normal), glm::dvec3(p) - glm::dvec3(v.vpl.pos)) > 0;
 }
 
-const uint32_t kAllTests = SLC_TILE_TEST_AABB | SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT;
+const uint32_t kAllTests = SLC_TILE_TEST_AABB | SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT | SLC_TILE_TEST_SLAB;
 
 }  // namespace
 
 // Whenever a point the exact test may accept lies in a sub-frustum (sampled from the frustum and
-// from the volume), every combination of tests keeps the VPL there; with depth bins, even when
-// the range's mask holds only that point's bin. Planes and AABB each reject pairs the other keeps.
+// from the volume), every combination of tests keeps the VPL there; with depth bins and a slab
+// even when the range's bin mask and slab (along a random normal) hold only that point. Planes and
+// AABB each reject pairs the other keeps; the tangent plane, the slab and the bins reject pairs.
 TEST(TileCulling, TestsConservative) {
   Rng r(29);
   const uint32_t bins = 32;
   size_t trials = 0, witnessed = 0, missed = 0;
-  size_t kept[8] = {}, only_planes = 0, only_aabb = 0, by_tangent = 0, by_bins = 0;
+  size_t kept[16] = {}, only_planes = 0, only_aabb = 0, by_tangent = 0, by_slab = 0, by_bins = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     Tile t = random_tile(r);
     Volume v = random_volume(r, t, trial);
@@ -149,13 +150,18 @@ TEST(TileCulling, TestsConservative) {
       // The range's bins: the witness's only, or (no witness) a random bin of the range.
       float d = std::isnan(witness.x) ? float(r.range(t.depth[k].x, t.depth[k].y)) : float(-to_view(t, witness).z);
       (k ? c.bins_b : c.bins_a) = 1u << depth_bin(d, c.z_min, c.bin_scale, bins);
-      bool hit[8];
-      for (uint32_t tests = 0; tests < 8; ++tests) hit[tests] = candidate_test(sphere, v.bounds, c, tests, 0)[k];
+      // The range's slab: the witness's n.p only, or (no witness) that of a random frustum point.
+      c.slab_n = glm::vec3(r.unit());
+      glm::vec3 p = std::isnan(witness.x) ? point_in_frustum(r, t, t.depth[k]) : witness;
+      (k ? c.slab_b : c.slab_a) = glm::vec2(glm::dot(c.slab_n, p));
+      bool hit[16];
+      for (uint32_t tests = 0; tests < 16; ++tests) hit[tests] = candidate_test(sphere, v.bounds, c, tests, 0)[k];
       bool binned = candidate_test(sphere, v.bounds, c, kAllTests, bins)[k];
-      for (uint32_t tests = 0; tests < 8; ++tests) kept[tests] += hit[tests];
+      for (uint32_t tests = 0; tests < 16; ++tests) kept[tests] += hit[tests];
       only_planes += hit[SLC_TILE_TEST_AABB] && !hit[SLC_TILE_TEST_PLANES];
       only_aabb += hit[SLC_TILE_TEST_PLANES] && !hit[SLC_TILE_TEST_AABB];
       by_tangent += hit[0] && !hit[SLC_TILE_TEST_TANGENT];
+      by_slab += hit[0] && !hit[SLC_TILE_TEST_SLAB];
       by_bins += hit[kAllTests] && !binned;
       if (std::isnan(witness.x)) continue;
       ++witnessed;
@@ -166,14 +172,15 @@ TEST(TileCulling, TestsConservative) {
   }
   printf(
       "  %zu pairs, %zu witnessed: kept by sphere %zu, +aabb %zu, +planes %zu, +both %zu, +all %zu; planes alone "
-      "reject %zu the AABB keeps, the AABB %zu; tangent plane rejects %zu, bins %zu\n",
+      "reject %zu the AABB keeps, the AABB %zu; tangent plane rejects %zu, slab %zu, bins %zu\n",
       trials, witnessed, kept[0], kept[1], kept[2], kept[3], kept[kAllTests], only_planes, only_aabb, by_tangent,
-      by_bins);
+      by_slab, by_bins);
   EXPECT_EQ(missed, 0u);
   EXPECT_GT(witnessed, trials / 5);
   EXPECT_GT(only_planes, 0u);
   EXPECT_GT(only_aabb, 0u);
   EXPECT_GT(by_tangent, trials / 100);
+  EXPECT_GT(by_slab, trials / 100);
   EXPECT_GT(by_bins, 0u);  // only where the one bin misses the volume: no witness there
 }
 
@@ -268,7 +275,7 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
       const char* test;
       uint32_t tests, bins;
     };
-    for (Case k : {Case{"planes", SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT, 0}, Case{"all", kAllTests, 16}}) {
+    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0}, Case{"all", kAllTests, 16}}) {
       Frame t = render_stats(scene, s, "tiled",
                              {{"tile", tile}, {"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", "none"}});
       const FrameLayout& l = t.layout;
@@ -301,9 +308,17 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
           float half_z = 0.5f * (z_min + z_max), max2 = 0, min2 = INFINITY;
           TileCulling c{};
           c.z_min = z_min, c.bin_scale = depth_bin_scale(z_min, z_max, k.bins);
+          // The slab's normal: the tile's first pixel's (0: no geometry there, no slab).
+          const gpu::GSample& first =
+              t.samples[size_t(sub.y * l.sub_height + origin.y) * l.shading_width + sub.x * l.sub_width + origin.x];
+          c.slab_n = first.pos_depth.w > 0 ? glm::vec3(first.normal_mat) : glm::vec3(0);
+          c.slab_a = c.slab_b = glm::vec2(INFINITY, -INFINITY);
           for (size_t i : index) {
             float d = t.samples[i].pos_depth.w;
             uint32_t bin = k.bins ? 1u << depth_bin(d, z_min, c.bin_scale, k.bins) : 0u;
+            float along = glm::dot(c.slab_n, glm::vec3(t.samples[i].pos_depth));
+            glm::vec2& slab = d <= half_z ? c.slab_a : c.slab_b;
+            slab = glm::vec2(std::min(slab.x, along), std::max(slab.y, along));
             if (d <= half_z)
               max2 = std::max(max2, d), c.bins_a |= bin;
             else
@@ -311,6 +326,7 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
           }
           c.depth_a = tile_depth_range(z_min, max2), c.depth_b = tile_depth_range(min2, z_max);
           c.has_b = std::isfinite(min2);
+          if (!c.has_b) c.slab_b = glm::vec2(0);
           c.frustum =
               tile_frustum(tile_slopes(origin * n + sub, last * n + sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
           uint32_t in_a = 0, in_b = 0, subset = sub.x + n * sub.y;

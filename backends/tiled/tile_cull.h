@@ -159,6 +159,21 @@ inline bool tangent_plane_vs_frustum(glm::vec4 plane, glm::vec4 s, glm::vec2 dep
   return !(reach + plane.w < -kTileMargin * (std::abs(reach) + std::abs(plane.w)));
 }
 
+// The slab of a tile's surface: the range of n.p over the (world-space) pixels of a Half-Z
+// range, for one normal n of the tile's (its first pixel's). Every pixel lies in it whatever n
+// is, and where the frustum is a thick wedge over a slanted surface a plane makes it thin. A
+// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2),
+// reaches the range from its centre. The slack covers the float error of n.p and n.c, relative
+// to |n|.|c| and the volume's reach (a pixel in the volume is within its radius of the centre).
+inline bool volume_vs_slab(const gpu::VplBounds& b, glm::vec3 n, glm::vec2 slab) {
+  glm::vec3 c(b.sphere), w(b.axis);
+  float na = glm::dot(n, w), b2 = b.shape.y * b.shape.y;
+  float h = b.axis.w > 0.0f ? std::sqrt(b2 * glm::dot(n, n) + (b.shape.x * b.shape.x - b2) * na * na)
+                            : b.sphere.w * glm::length(n);
+  float s = glm::dot(n, c), slack = kTileMargin * (h + 2.0f * (glm::dot(glm::abs(n), glm::abs(c)) + b.sphere.w));
+  return !(s + h + slack < slab.x || s - h - slack > slab.y);
+}
+
 // 2.5D culling [Harada12]: a tile's depth range [z_min, z_max] in BINS equal bins, a bit mask of
 // the bins holding pixels per sub-frustum; a volume reaches the bins its view-depth extent
 // overlaps. Rounding is monotone, so a depth between two others falls in a bin between theirs.
@@ -178,13 +193,15 @@ inline uint32_t volume_bins(glm::vec3 c, float hz, float z_min, float scale, uin
 }
 
 // A tile's culling state: its sides, Half-Z's two depth ranges and, with depth bins, each
-// range's mask (bins_a, bins_b) over [z_min, z_min + bins / bin_scale].
+// range's mask (bins_a, bins_b) over [z_min, z_min + bins / bin_scale], and each range's slab.
 struct TileCulling {
   TileFrustum frustum;
   glm::vec2 depth_a, depth_b;
   bool has_b;
   uint32_t bins_a, bins_b;
   float z_min, bin_scale;
+  glm::vec3 slab_n;  // the slab's normal, (0, 0, 0): no slab
+  glm::vec2 slab_a, slab_b;
 };
 
 // The extreme edge directions of the sub-frustum in test space, per axis: a corner is
@@ -245,6 +262,8 @@ inline glm::bvec2 candidate_test(glm::vec4 sphere, const gpu::VplBounds& b, cons
   if ((tests & SLC_TILE_TEST_TANGENT) && (hit.x || hit.y))
     hit = glm::bvec2(hit.x && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_a),
                      hit.y && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_b));
+  if ((tests & SLC_TILE_TEST_SLAB) && (hit.x || hit.y))
+    hit = glm::bvec2(hit.x && volume_vs_slab(b, t.slab_n, t.slab_a), hit.y && volume_vs_slab(b, t.slab_n, t.slab_b));
   if (bins > 0 && (hit.x || hit.y)) {
     float hz = spheroid ? (1.0f + kTileMargin) * std::sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
                         : std::abs(sphere.w) * (1.0f + kTileMargin);
@@ -258,7 +277,7 @@ inline glm::bvec2 candidate_test(glm::vec4 sphere, const gpu::VplBounds& b, cons
 // (with_test_space, with_view_planes).
 inline glm::bvec2 tile_test(const gpu::VplBounds& b, const glm::mat4& view, const TileFrustum& t, glm::vec2 depth_a,
                             glm::vec2 depth_b, bool has_b, uint32_t tests) {
-  TileCulling c{t, depth_a, depth_b, has_b, 0u, 0u, 0.0f, 0.0f};
+  TileCulling c{t, depth_a, depth_b, has_b, 0u, 0u, 0.0f, 0.0f, glm::vec3(0.0f), glm::vec2(0.0f), glm::vec2(0.0f)};
   return candidate_test(view_sphere(b, view), b, c, tests, 0);
 }
 

@@ -27,12 +27,12 @@ bool use_ballot(const Device& device, const std::string& list_bits, uint32_t thr
 }
 
 // The tests after the bounding sphere's, by --tile-test: the paper's AABB of the frustum in the
-// spheroid's test space, the spheroid against the frustum's planes and the VPL's tangent plane,
-// or all three.
+// spheroid's test space, plane tests (the spheroid against the frustum's planes, the VPL's
+// tangent plane against its corners, the volume against the slab of the tile's pixels), or all.
 uint32_t tile_tests(const std::string& name) {
   if (name == "aabb") return SLC_TILE_TEST_AABB;
-  if (name == "planes") return SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT;
-  return SLC_TILE_TEST_AABB | SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT;
+  uint32_t planes = SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT | SLC_TILE_TEST_SLAB;
+  return name == "planes" ? planes : planes | SLC_TILE_TEST_AABB;
 }
 
 struct Tiled : Backend {
@@ -119,7 +119,7 @@ const std::vector<Parameter> kTiledParameters = {
      .fallback = "all",
      .help = "tiled: tests after the bounding sphere's: aabb (the paper's: the frustum's AABB in the spheroid's "
              "unit-sphere space), planes (the spheroid against the frustum's planes, the VPL's tangent plane against "
-             "its corners), all (both)"},
+             "its corners, the volume against the slab of the tile's pixels along one of their normals), all (both)"},
     {.key = "depth_bins",
      .flag = "--depth-bins",
      .plan = "depth_bins",
