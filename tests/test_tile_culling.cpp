@@ -251,9 +251,12 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
       std::string what = fmt::format("{} tile_test {} depth_bins {} pixel_test {}", name, k.test, k.bins, k.pixel);
       Frame t =
           render_stats(scene, s, "tiled", {{"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", k.pixel}});
-      EXPECT_EQ(t.shading, u.shading) << what << ": image";
-      size_t lost = 0;
-      for (size_t i = 0; i < t.stats.size(); ++i) lost += t.stats[i].y != u.stats[i].y || t.stats[i].w != u.stats[i].w;
+      size_t differ = 0, lost = 0;
+      for (size_t i = 0; i < t.stats.size(); ++i) {
+        differ += t.shading[i] != u.shading[i];
+        lost += t.stats[i].y != u.stats[i].y || t.stats[i].w != u.stats[i].w;
+      }
+      EXPECT_EQ(differ, 0u) << what << ": pixels whose shading differs from the unculled one's (bit for bit)";
       EXPECT_EQ(lost, 0u) << what << ": pixels whose accepted counts differ from the unculled ones";
       EXPECT_LE(tested(t), tested(paper)) << what;
       printf("  %-55s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f)\n", what.c_str(),

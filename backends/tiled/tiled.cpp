@@ -116,10 +116,11 @@ const std::vector<Parameter> kTiledParameters = {
      .flag = "--tile-test",
      .plan = "tile_test",
      .rule = {.kind = Rule::Text, .choices = {"aabb", "planes", "all"}},
-     .fallback = "all",
+     .fallback = "aabb",
      .help = "tiled: tests after the bounding sphere's: aabb (the paper's: the frustum's AABB in the spheroid's "
              "unit-sphere space), planes (the spheroid against the frustum's planes, the VPL's tangent plane against "
-             "its corners, the volume against the slab of the tile's pixels along one of their normals), all (both)"},
+             "its corners, the volume against the slab of the tile's pixels along one of their normals), all (both; "
+             "-1.6 % VPLs/pixel on roughness-plane, not faster on lavapipe)"},
     {.key = "depth_bins",
      .flag = "--depth-bins",
      .plan = "depth_bins",
@@ -131,9 +132,10 @@ const std::vector<Parameter> kTiledParameters = {
      .flag = "--pixel-test",
      .plan = "pixel_test",
      .rule = {.kind = Rule::Text, .choices = {"volume", "none"}},
-     .fallback = "volume",
-     .help = "tiled: volume: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume; "
-             "none: every entry of the tile's list does (the paper)"},
+     .fallback = "none",
+     .help = "tiled: volume: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume "
+             "(the per-pixel floor of VPLs/pixel; slower on lavapipe, whose SIMD lanes run the exact test when any "
+             "lane needs it); none: every entry of the tile's list does (the paper)"},
 };
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
