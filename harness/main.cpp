@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
       }
       destroy_device(d);
       if (failed) fmt::print(stderr, "slcbench: {} runs failed (recorded in {})\n", failed, sw.out);
-      return failed ? 2 : 0;
+      return failed ? 3 : 0;  // partial results
     }
     for (const Parameter& p : parameters())
       if (run->count(p.flag))

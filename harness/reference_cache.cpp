@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace slc {
@@ -74,45 +75,130 @@ std::string reference_key(const Device& device, const Scene& scene, const FrameS
 
 static std::string reference_cache_folder;
 static ReferenceTime spent;
+static std::map<std::string, Rendered> in_memory;  // by key
 ReferenceTime reference_time() { return spent; }
-void set_reference_cache(const std::string& folder) { reference_cache_folder = folder; }
 
-static std::string read_text(const std::string& path) {
+static void no_disk_cache(const std::string& why) {
+  fmt::print(stderr, "slcbench: warning: reference cache {}: {}; going on without a disk cache\n",
+             reference_cache_folder, why);
+  reference_cache_folder.clear();
+}
+
+void set_reference_cache(const std::string& folder) {
+  reference_cache_folder = folder;
+  if (folder.empty()) return;
+  std::string probe = fmt::format("{}/.write_test", folder);
+  try {  // a folder that cannot be written costs the cache, not the sweep
+    write_file_atomic(probe, "");
+    std::filesystem::remove(probe);
+  } catch (const std::exception& e) {
+    no_disk_cache(fmt::format("cannot write in it ({})", e.what()));
+  }
+}
+
+void keep_references(const std::set<std::string>& keys) {
+  std::erase_if(in_memory, [&](const auto& entry) { return !keys.count(entry.first); });
+}
+
+static std::optional<std::string> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  if (!in) return std::nullopt;
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
+// The images of an entry and the names they have in its key file, after the key's text.
+static const char* const kImages[2] = {"indirect", "final"};
+static std::string image_path(const std::string& stem, const char* image) { return stem + "_" + image + ".exr"; }
+
+// The entry at STEM if its key file holds KEY and its images' content hashes; else the reason
+// it cannot be used (null: there is no entry at all).
+static std::optional<Rendered> read_entry(const std::string& stem, const std::string& key, int width, int height,
+                                          std::string& reason) {
+  std::optional<std::string> text = read_bytes(stem + ".key");
+  if (!text) {
+    bool images = std::filesystem::exists(image_path(stem, kImages[0])) ||
+                  std::filesystem::exists(image_path(stem, kImages[1]));
+    if (images) reason = fmt::format("{}.key: missing (images without their key file)", stem);
+    return std::nullopt;
+  }
+  if (text->compare(0, key.size(), key) != 0) {
+    reason = fmt::format("{}.key: does not hold this configuration's key", stem);
+    return std::nullopt;
+  }
+  std::istringstream hashes(text->substr(key.size()));
+  Rendered r;
+  for (const char* image : kImages) {
+    std::string name, path = image_path(stem, image);
+    uint64_t want = 0;
+    if (!(hashes >> name >> std::hex >> want) || name != image) {
+      reason = fmt::format("{}.key: no content hash of the {} image", stem, image);
+      return std::nullopt;
+    }
+    std::optional<std::string> bytes = read_bytes(path);
+    if (!bytes) {
+      reason = fmt::format("{}: cannot read it", path);
+      return std::nullopt;
+    }
+    uint64_t got = fnv1a(bytes->data(), bytes->size());
+    if (got != want) {
+      reason = fmt::format("{}: content hash {:016x}, its key file says {:016x}", path, got, want);
+      return std::nullopt;
+    }
+    int w = 0, h = 0;
+    try {
+      (image == kImages[0] ? r.indirect : r.final_image) = read_exr(path, w, h);
+    } catch (const Error& e) {
+      reason = e.what();
+      return std::nullopt;
+    }
+    if (w != width || h != height) {
+      reason = fmt::format("{}: {}x{}, the configuration is {}x{}", path, w, h, width, height);
+      return std::nullopt;
+    }
+  }
+  return r;
+}
+
+// Images first, each renamed into place, then the key file with their hashes: a key file names
+// the exact bytes it was written with, so a reader never uses a half-written or mixed entry.
+static void write_entry(const std::string& stem, const std::string& key, int width, int height, const Rendered& r) {
+  std::string text = key;
+  for (const char* image : kImages) {
+    std::string path = image_path(stem, image);
+    write_exr(path, width, height, image == kImages[0] ? r.indirect : r.final_image);
+    std::optional<std::string> bytes = read_bytes(path);
+    if (!bytes) throw Error(fmt::format("{}: cannot read it back", path));
+    text += fmt::format("{} {:016x}\n", image, fnv1a(bytes->data(), bytes->size()));
+  }
+  write_file_atomic(stem + ".key", text);
 }
 
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
-  static std::map<std::string, Rendered> cache;
   std::string key = reference_key(device, scene, s, effects);
-  auto it = cache.find(key);
-  if (it != cache.end()) return it->second;
+  auto it = in_memory.find(key);
+  if (it != in_memory.end()) return it->second;
   std::string stem = reference_cache_folder.empty() ? ""
                                                     : fmt::format("{}/{}_{:016x}", reference_cache_folder, scene.name,
                                                                   fnv1a(key.data(), key.size()));
-  Rendered r;
-  // The key file is written last and renamed into place: present and equal means complete and current.
-  if (!stem.empty() && std::filesystem::exists(stem + ".key") && read_text(stem + ".key") == key) {
-    int w = 0, h = 0;
-    r.indirect = read_exr(stem + "_indirect.exr", w, h);
-    r.final_image = read_exr(stem + "_final.exr", w, h);
-  } else {
-    auto start = std::chrono::steady_clock::now();
-    r = render(device, scene, s, effects, "reference", {}, 1, 0, {}, false);
-    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    spent.rendered += 1, spent.seconds += seconds;
-    spent.work += double(s.width) * s.height * double(vpl_slots(s, effects)) / (s.interleave * s.interleave);
-    fmt::print(stderr, "  reference {} {}x{} rsm {} interleave {}: {:.1f} s\n", scene.name, s.width, s.height, s.rsm,
-               s.interleave, seconds);
-    if (!stem.empty()) {
-      write_exr(stem + "_indirect.exr", s.width, s.height, r.indirect);
-      write_exr(stem + "_final.exr", s.width, s.height, r.final_image);
-      write_file_atomic(stem + ".key", key);
+  std::string reason;
+  std::optional<Rendered> cached = stem.empty() ? std::nullopt : read_entry(stem, key, s.width, s.height, reason);
+  if (!reason.empty()) fmt::print(stderr, "  reference cache: {}: rendering it again\n", reason);
+  if (cached) return in_memory.emplace(key, std::move(*cached)).first->second;
+  auto start = std::chrono::steady_clock::now();
+  Rendered r = render(device, scene, s, effects, "reference", {}, 1, 0, {}, false);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  spent.rendered += 1, spent.seconds += seconds;
+  spent.work += double(s.width) * s.height * double(vpl_slots(s, effects)) / (s.interleave * s.interleave);
+  fmt::print(stderr, "  reference {} {}x{} rsm {} interleave {}: {:.1f} s\n", scene.name, s.width, s.height, s.rsm,
+             s.interleave, seconds);
+  if (!stem.empty()) try {
+      write_entry(stem, key, s.width, s.height, r);
+    } catch (const std::exception& e) {
+      no_disk_cache(e.what());
     }
-  }
-  return cache.emplace(key, std::move(r)).first->second;
+  return in_memory.emplace(key, std::move(r)).first->second;
 }
 
 }  // namespace slc

@@ -3,6 +3,7 @@
 #pragma once
 #include "run.h"
 
+#include <set>
 #include <string>
 
 namespace slc {
@@ -13,10 +14,14 @@ namespace slc {
 std::string reference_key(const Device& device, const Scene& scene, const FrameSettings& settings,
                           const Effects& effects);
 
-// Folder of the on-disk cache (empty: memory only). A cached file is used only when its key
-// file matches the configuration's key exactly; files are written to temporaries and renamed,
-// so several processes may share the folder.
+// Folder of the on-disk cache (empty: memory only). An entry is used only when its key file
+// holds the configuration's key exactly and the content hash of each of its images; one that does
+// not (truncated, replaced, no key file) is reported on stderr, rendered again and replaced. Files
+// are written to temporaries and renamed, images before the key file, so several processes may
+// share the folder. A folder that cannot be written: a warning, and memory only.
 void set_reference_cache(const std::string& folder);
+// Keeps in memory only the references of KEYS (reference_key); the disk cache keeps the others.
+void keep_references(const std::set<std::string>& keys);
 // What rendering references has cost so far in this process (cached ones cost nothing): WORK is
 // their pixels x VPL slots, for an estimate of the ones still to come.
 struct ReferenceTime {

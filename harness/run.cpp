@@ -34,6 +34,20 @@ void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
 }
 
+std::vector<std::string> reference_keys(Device& device, const RunOptions& given, SceneFiles* files) {
+  if (!given.errors) return {};
+  SceneFiles here;
+  Scene scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
+  RunOptions o = resolved_options(scene, given);
+  FrameSettings settings = frame_settings(scene, o), exact = settings;
+  exact.interleave = 1;
+  Effects effects = effects_for(scene, o);
+  Scene instant = scene.animation ? scene_at(scene, o.time) : scene;  // as run_all poses it
+  std::vector<std::string> keys{reference_key(device, instant, exact, effects)};
+  if (settings.interleave > 1) keys.push_back(reference_key(device, instant, settings, effects));
+  return keys;
+}
+
 std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<PendingImage>* pending,
                           SceneFiles* files) {
   SceneFiles here;

@@ -22,5 +22,7 @@ struct PendingImage {
 std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options,
                                     std::vector<PendingImage>* pending = nullptr, SceneFiles* files = nullptr);
 void write_images(const std::vector<PendingImage>& images);
+// The reference_key of each exact reference run_all would use for OPTIONS (none without errors).
+std::vector<std::string> reference_keys(Device& device, const RunOptions& options, SceneFiles* files = nullptr);
 
 }  // namespace slc

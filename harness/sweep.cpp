@@ -321,7 +321,8 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
           s.out, was[0].dump(), was[1].dump(), s.plan, results["plan"]["hash"].dump(), results["shard"].dump()));
     results["runs"] = previous["runs"];
   }
-  set_reference_cache(std::filesystem::path(s.out).parent_path().string() + "/cache");
+  // Next to the results file: "r.json" has no parent path, and its cache is ./cache, not /cache.
+  set_reference_cache((std::filesystem::path(s.out).parent_path() / "cache").string());
   int failed = 0;
   auto start = std::chrono::steady_clock::now();
   size_t ran = 0, todo = 0;
@@ -329,6 +330,13 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   for (size_t i = 0; i < runs.size(); ++i)
     if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
   std::map<std::string, double> pending = pending_references(runs, mine, scenes);  // signature -> pixels x slots
+  // The reference keys of every run to do, so that memory keeps only those still to be used.
+  std::vector<std::vector<std::string>> keys;
+  for (size_t i : mine) try {
+      keys.push_back(reference_keys(device, runs[i], &scenes));
+    } catch (const Error&) {  // the run fails, and says why, when its turn comes
+      keys.emplace_back();
+    }
   for (size_t i : mine) {
     RunOptions o = runs[i];
     std::string id = config_id(o);
@@ -355,6 +363,9 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     results["runs"].push_back(record);
     write_file_atomic(s.out, results.dump(2) + "\n");
     ++ran;
+    std::set<std::string> still_used;
+    for (size_t k = ran; k < keys.size(); ++k) still_used.insert(keys[k].begin(), keys[k].end());
+    keep_references(still_used);
   }
   if (todo == 0) write_file_atomic(s.out, results.dump(2) + "\n");
   return failed;
