@@ -41,19 +41,21 @@ void check_settings(const FrameSettings& s) {
   if (!(s.dmin > 0) || !std::isfinite(s.dmin)) throw Error(fmt::format("--dmin: {}: must be > 0", s.dmin));
 }
 
-Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& s, const Effects& effects) {
-  check_settings(s);
-  if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
-  const DeviceInfo& limits = device.info;
-  // The filter's groups: 16 x 16 pixels where their window's apron (depth, normal, light: 28 bytes
-  // a texel) fits in shared memory, else 8 x 8.
-  auto apron_bytes = [&](uint64_t side) { return (side + s.interleave - 1) * (side + s.interleave - 1) * 28; };
-  uint32_t resolve_side = apron_bytes(16) <= limits.shared_memory ? 16 : 8;
-  if (apron_bytes(resolve_side) > limits.shared_memory)
+// The resolve filter's groups: 16 x 16 pixels where their window's apron (depth, normal, light:
+// 28 bytes a texel) fits in shared memory, else 8 x 8.
+static uint64_t apron_bytes(const FrameSettings& s, uint64_t side) {
+  return (side + s.interleave - 1) * (side + s.interleave - 1) * 28;
+}
+static uint32_t resolve_group_side(const DeviceInfo& limits, const FrameSettings& s) {
+  return apron_bytes(s, 16) <= limits.shared_memory ? 16 : 8;
+}
+
+void check_device_limits(const DeviceInfo& limits, const FrameSettings& s, const Effects& effects) {
+  if (apron_bytes(s, resolve_group_side(limits, s)) > limits.shared_memory)
     throw Error(
         fmt::format("--interleave: {}: the resolve filter's {} x {} window needs {} bytes of shared memory, "
                     "device {} has {}",
-                    s.interleave, s.interleave, s.interleave, apron_bytes(8), limits.name, limits.shared_memory));
+                    s.interleave, s.interleave, s.interleave, apron_bytes(s, 8), limits.name, limits.shared_memory));
   if (uint32_t(std::max(s.width, s.height)) > limits.max_image_dimension)
     throw Error(fmt::format("--resolution: {}x{}: over the device's largest image side ({})", s.width, s.height,
                             limits.max_image_dimension));
@@ -65,6 +67,13 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     throw Error(fmt::format(
         "--rsm: {}: up to {} VPLs need {:.1f} MiB, over the device's maxStorageBufferRange ({:.1f} MiB)", s.rsm,
         max_vpls, double(vpl_bytes) / (1 << 20), double(limits.max_storage_buffer_range) / (1 << 20)));
+}
+
+Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& s, const Effects& effects) {
+  check_settings(s);
+  if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
+  check_device_limits(device.info, s, effects);
+  uint32_t resolve_side = resolve_group_side(device.info, s);
 
   Frontend f;
   f.device = &device;

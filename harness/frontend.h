@@ -41,6 +41,10 @@ struct Frontend {
 
 // Throws slc::Error naming the option and value of a setting no device could render.
 void check_settings(const FrameSettings& settings);
+// Throws slc::Error naming the option and value that exceeds a limit of the device (shared memory
+// of the resolve filter, image side, storage buffer range): create_frontend's checks, for a caller
+// to make before its first GPU pass.
+void check_device_limits(const DeviceInfo& limits, const FrameSettings& settings, const Effects& effects);
 Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects);
 void destroy_frontend(Frontend& frontend);
 // Sizes of the shading layout and the VPL slots of a configuration.

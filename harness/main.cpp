@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "results JSON");
   run->add_option("--images", o.images, "folder for the EXR images");
   run->add_flag("--validation", validation, "enable the Khronos validation layer");
+  run->add_flag("--allow-long", o.allow_long, "run even when the estimate (after the first frame) is over a day");
 
   auto* parameters_cmd = app.add_subcommand("parameters",
                                             "the table of run parameters (flag, plan field, record key, "
@@ -93,6 +94,7 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--device", device, "device index or name substring");
   sweep_cmd->add_flag("--resume", sw.resume, "keep the runs already in --out and do the rest");
   sweep_cmd->add_flag("--validation", validation, "enable the Khronos validation layer");
+  sweep_cmd->add_flag("--allow-long", sw.allow_long, "run a configuration even when its estimate is over a day");
   std::string shard;
   sweep_cmd->add_option("--shard", shard, "K/N: only the K-th of N parts of the plan (merge them with slcbench merge)");
 
@@ -131,6 +133,7 @@ int main(int argc, char** argv) {
       Device d = create_device(device, validation);
       int failed = 0;
       try {
+        for (RunOptions& r : runs) check_on_device(d, r, &scenes, false);  // the device's limits, before any pass
         failed = sweep(d, sw, &scenes);
       } catch (...) {
         destroy_device(d);
@@ -153,6 +156,7 @@ int main(int argc, char** argv) {
     Device d = create_device(device, validation);
     int status = 0;
     try {
+      for (auto& r : runs) check_on_device(d, r, &scenes);  // the device's limits, before any GPU pass
       nlohmann::json results = results_header(d);
       std::vector<PendingImage> images;
       for (auto& r : runs)

@@ -2,10 +2,13 @@
 #include "error.h"
 #include "render.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <map>
+#include <set>
 
 namespace slc {
 
@@ -42,7 +45,10 @@ FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
 
 Effects parse_effects(const std::vector<std::string>& names, const std::string& field) {
   Effects e{false, false, false};
-  for (const std::string& item : names) {
+  for (size_t i = 0; i < names.size(); ++i) {
+    const std::string& item = names[i];
+    if (std::find(names.begin(), names.begin() + i, item) != names.begin() + i)
+      throw Error(fmt::format("{}: {}: {} given twice", field, fmt::join(names, ","), item));
     if (item == "direct")
       e.direct = true;
     else if (item == "diffuse")
@@ -99,14 +105,33 @@ std::pair<int, int> parse_resolution(const std::string& text, const std::string&
   return {w, h};
 }
 
+// An effect asked for that no triangle's material has the lobe of: it would compute nothing and
+// report an error of 0. A warning (once per scene and effects) naming the scene's materials.
+static void warn_unproducible(const Scene& scene, const Effects& e, std::set<std::string>& warned) {
+  std::string missing = effect_names({false, e.diffuse && !has_diffuse(scene), e.glossy && !has_glossy(scene)});
+  if (missing.empty() || !warned.insert(scene.path + "|" + missing).second) return;
+  std::vector<std::string> materials;
+  for (const Material& m : scene.materials) {
+    bool diffuse = std::max({m.diffuse.x, m.diffuse.y, m.diffuse.z}) > 0, glossy = std::max({m.f0.x, m.f0.y, m.f0.z}) > 0;
+    materials.push_back(fmt::format("{} ({})", m.name, diffuse && glossy ? "diffuse, glossy"
+                                                       : diffuse         ? "diffuse"
+                                                       : glossy          ? "glossy"
+                                                                         : "black"));
+  }
+  fmt::print(stderr, "slcbench: warning: {}: effect {}: no triangle of the scene has such a material (materials: {})\n",
+             scene.path, missing, fmt::join(materials, ", "));
+}
+
 void check_options(const std::vector<RunOptions>& runs, SceneFiles* files) {
   SceneFiles here;
   SceneFiles& scenes = files ? *files : here;
+  std::set<std::string> warned;
   for (const RunOptions& o : runs) {
     for (const std::string& b : o.backends)
       if (b != "all") check_backend(b);
     Scene scene = prepare_scene(scenes.get(o.scene, o.assets), o);
     check_settings(frame_settings(scene, resolved_options(scene, o)));
+    if (!scene.vertices.empty()) warn_unproducible(scene, effects_for(scene, o), warned);
     if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
   }
 }

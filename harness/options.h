@@ -29,6 +29,7 @@ struct RunOptions {
   double time = 0;                  // --time: instant of the first timed frame, seconds
   std::optional<double> time_step;  // --time-step; default: the scene's frame_step (static scene: 0)
   bool per_frame_stats = false;     // --per-frame-stats: one stats frame after every timed frame
+  bool allow_long = false;          // --allow-long: run even when the estimate is over a day
 };
 
 // The scene files a command reads, each once (a sweep of many runs reads a scene at its start, not

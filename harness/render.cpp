@@ -3,6 +3,7 @@
 #include "slc_math.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fmt/core.h>
 
@@ -24,6 +25,23 @@ void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer
   timer.owner = PassOwner::Frontend;
   record_resolve(cmd, f, timer);
   submit_and_wait(device);
+}
+
+void Progress::frame_done(double seconds) {
+  double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (++done == 1) {
+    first = seconds;
+    double estimate = first * double(total);
+    fmt::print(stderr, "  {}: {} frames, about {:.0f} s at the first frame's {:.3g} s\n", what, total, estimate, first);
+    if (estimate > 86400 && !allow_long)
+      throw Error(fmt::format("{}: {} frames would take about {:.1f} days at the first frame's {:.3g} s; "
+                              "--allow-long to run them anyway",
+                              what, total, estimate / 86400, first));
+  }
+  if (elapsed - printed < 10 || done == total) return;
+  printed = elapsed;
+  double eta = elapsed / double(done) * double(total - done);
+  fmt::print(stderr, "  {}: frame {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", what, done, total, elapsed, eta);
 }
 
 uint32_t frame_seed(uint32_t seed, int k) {
@@ -50,7 +68,12 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
     std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
     timer = create_timer(device, kFrameTimedPasses);
     size_t pixels = size_t(settings.width) * settings.height;
-    auto frame = [&](bool stats) { render_frame(device, f, *backend, timer, stats); };
+    auto frame = [&](bool stats) {
+      auto begin = std::chrono::steady_clock::now();
+      render_frame(device, f, *backend, timer, stats);
+      std::chrono::duration<double> seconds = std::chrono::steady_clock::now() - begin;
+      if (timeline.progress) timeline.progress->frame_done(seconds.count());
+    };
     // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
     auto prepare = [&](int k) {
       uint32_t seed = frame_seed(settings.seed, k);

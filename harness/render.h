@@ -7,6 +7,7 @@
 #include "scene.h"
 #include "vk.h"
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,18 @@
 
 namespace slc {
 
+// Long work made visible: the estimate of the whole from the first frame, a line every 10 s, and
+// a stop (slc::Error) when the estimate is over a day unless ALLOW_LONG (--allow-long).
+struct Progress {
+  std::string what;    // "cornell-box unculled"
+  uint64_t total = 0;  // frames the work renders
+  bool allow_long = false;
+  uint64_t done = 0;
+  double first = 0, printed = 0;  // seconds: the first frame took; elapsed at the last line
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  void frame_done(double seconds);  // SECONDS: the frame's own
+};
+
 // The instants a render covers: timed frame k is at time + k * step with seed
 // frame_seed(seed, k); warmup frames render frame 0. Frame 0 is the run's record frame: its
 // images, VPL counts and stats frame are what Rendered (and the results record) hold.
@@ -24,6 +37,7 @@ struct Timeline {
   bool per_frame_stats = false;
   // Called after each timed frame k with its images in the front end's host-visible buffers.
   std::function<void(int k, const Frontend& frontend)> on_frame;
+  Progress* progress = nullptr;  // told of every frame rendered
 };
 
 // Seed of xi in timed frame K: SEED itself for frame 0, a PCG-hash mix of (SEED, K) after it.

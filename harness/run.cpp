@@ -13,13 +13,15 @@ using nlohmann::json;
 
 // Error of the mean of K independent seeds against the exact reference, K = 1, 2, 4, ...
 static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects,
-                      const std::string& backend, const RunOptions& o, const Rendered& ref) {
+                      const std::string& backend, const RunOptions& o, const Rendered& ref, Progress& progress) {
   json out = json::array();
   std::vector<double> sum(ref.indirect.size(), 0.0);
   std::vector<float> mean(ref.indirect.size());
   for (int k = 1; k <= o.seeds; ++k) {
     s.seed = o.seed + uint32_t(k - 1);
-    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, Timeline{o.time}, false);  // images only
+    Timeline timeline{o.time};
+    timeline.progress = &progress;
+    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, timeline, false);  // images only
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
     if ((k & (k - 1)) != 0) continue;
     for (size_t i = 0; i < sum.size(); ++i) mean[i] = float(sum[i] / k);
@@ -32,6 +34,25 @@ static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const
 
 void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
+}
+
+uint64_t frames_rendered(const RunOptions& o) {
+  return uint64_t(o.warmup) + uint64_t(o.frames) + 1 + (o.seeds > 1 ? uint64_t(o.seeds) : 0);
+}
+
+void check_on_device(Device& device, const RunOptions& given, SceneFiles* files, bool backends) {
+  SceneFiles here;
+  Scene scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
+  RunOptions o = resolved_options(scene, given);
+  FrameSettings settings = frame_settings(scene, o), exact = settings;
+  exact.interleave = 1;
+  Effects effects = effects_for(scene, o);
+  check_device_limits(device.info, settings, effects);
+  if (o.errors) check_device_limits(device.info, exact, effects);
+  if (!backends) return;
+  std::vector<std::string> names = o.backends;
+  if (names.size() == 1 && names[0] == "all") names = backend_names();
+  for (const std::string& name : names) create_backend(device, name, frame_layout(settings, effects), o.backend);
 }
 
 std::vector<std::string> reference_keys(Device& device, const RunOptions& given, SceneFiles* files) {
@@ -65,11 +86,23 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
   FrameSettings exact = settings;
   exact.interleave = 1;
 
+  check_on_device(device, given, files);  // before the references: a limit fails at once
+  // The cost model's estimate (sweep's shards): pixel-VPL pairs of the frames and of the references.
+  uint64_t total = frames_rendered(o) + (o.per_frame_stats ? uint64_t(o.frames) : 0);
+  double slots = double(vpl_slots(settings, effects)), pixels = double(settings.width) * settings.height;
+  double pairs = pixels * slots / double(settings.interleave * settings.interleave) * double(total);
+  double n2 = double(settings.interleave * settings.interleave);
+  double reference_pairs = o.errors ? pixels * slots * (settings.interleave > 1 ? 1 + 1 / n2 : 1) : 0;
+  fmt::print(stderr, "  {}: {} backend(s) x {} frames: {:.3g} pixel-VPL pairs each, {:.3g} for the references{}\n",
+             scene.name, backends.size(), total, pairs, reference_pairs, o.errors ? " (unless cached)" : "");
+
   std::vector<PendingImage> images;
   std::vector<json> runs;
   for (const std::string& name : backends) {
+    Progress progress{scene.name + " " + name, total, o.allow_long};
     const Rendered* ref = o.errors ? &reference_for(device, instant, exact, effects) : nullptr;
     Timeline timeline{o.time, step, o.per_frame_stats};
+    timeline.progress = &progress;
     // Temporal stability of a static scene over frames with their own seeds.
     TemporalStats temporal(ref ? &ref->indirect : nullptr);
     if (!scene.animation && o.frames >= 2)
@@ -108,7 +141,7 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
         const Rendered& iref = reference_for(device, instant, settings, effects);
         err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, iref.indirect));
       }
-      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref);
+      if (o.seeds > 1) err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref, progress);
       run["error"] = err;
       add("error", error_image(r.indirect, ref->indirect));
       if (!stem.empty()) {

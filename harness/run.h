@@ -22,6 +22,13 @@ struct PendingImage {
 std::vector<nlohmann::json> run_all(Device& device, const RunOptions& options,
                                     std::vector<PendingImage>* pending = nullptr, SceneFiles* files = nullptr);
 void write_images(const std::vector<PendingImage>& images);
+// Frames a run renders per backend: warmup, timed, the stats frame and the bias seeds' (the cost
+// model of sweep's shards and of run's estimate).
+uint64_t frames_rendered(const RunOptions& options);
+// Every limit of DEVICE that OPTIONS could exceed, checked before any GPU pass: the front end's
+// (check_device_limits) for the run and its references and, with BACKENDS, each backend's own (it
+// is created, which records no GPU work). Throws slc::Error naming the option and value.
+void check_on_device(Device& device, const RunOptions& options, SceneFiles* files = nullptr, bool backends = true);
 // The reference_key of each exact reference run_all would use for OPTIONS (none without errors).
 std::vector<std::string> reference_keys(Device& device, const RunOptions& options, SceneFiles* files = nullptr);
 

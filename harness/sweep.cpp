@@ -162,11 +162,6 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-// Warmup, timed, stats and bias-seed frames (run_all).
-static uint64_t frames_rendered(const RunOptions& o) {
-  return uint64_t(o.warmup + o.frames + 1 + (o.seeds > 1 ? o.seeds : 0));
-}
-
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
 // dmin, effects, alpha and instant) form one group, which renders its reference once. A group's
 // cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames /
@@ -296,7 +291,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   SceneFiles& scenes = files ? *files : here;
   json definition = read_plan(s.plan);
   std::vector<RunOptions> runs = expand_plan(definition, s.plan);
-  for (auto& o : runs) o.assets = s.assets;
+  for (auto& o : runs) o.assets = s.assets, o.allow_long = s.allow_long;
   std::vector<int> shard_of =
       s.shard.count > 1 ? assign_shards(runs, s.shard.count, &scenes) : std::vector<int>(runs.size(), 0);
   json results = results_header(device);

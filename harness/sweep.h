@@ -14,6 +14,7 @@ struct SweepOptions {
   std::string plan, out, images, assets;
   bool resume = false;
   Shard shard;
+  bool allow_long = false;  // RunOptions::allow_long of every run
 };
 
 nlohmann::json read_plan(const std::string& path);
