@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -303,7 +304,8 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     json previous;
     try {
       previous = json::parse(file);
-      for (auto& r : previous.at("runs")) done.insert(r.at("config_id").get<std::string>());
+      for (auto& r : previous.at("runs"))
+        if (r.value("status", "") != "failed") done.insert(r.at("config_id").get<std::string>());
     } catch (const json::exception& e) {
       throw Error(fmt::format("{}: --resume: not a results file of a sweep: {}", s.out, e.what()));
     }
@@ -314,7 +316,9 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
           "{}: --resume: plan.hash {}, shard {}: written by another plan or shard than {} "
           "(plan.hash {}, shard {})",
           s.out, was[0].dump(), was[1].dump(), s.plan, results["plan"]["hash"].dump(), results["shard"].dump()));
-    results["runs"] = previous["runs"];
+    results["runs"] = json::array();  // a failed run is done again
+    for (auto& r : previous["runs"])
+      if (done.count(r["config_id"].get<std::string>())) results["runs"].push_back(r);
   }
   // Next to the results file: "r.json" has no parent path, and its cache is ./cache, not /cache.
   set_reference_cache((std::filesystem::path(s.out).parent_path() / "cache").string());
@@ -325,6 +329,8 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   for (size_t i = 0; i < runs.size(); ++i)
     if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
   std::map<std::string, double> pending = pending_references(runs, mine, scenes);  // signature -> pixels x slots
+  // A fault for tests: the device is lost in the runs whose config_id contains this text.
+  const char* lose = getenv("SLC_INJECT_DEVICE_LOST");
   // The reference keys of every run to do, so that memory keeps only those still to be used.
   std::vector<std::vector<std::string>> keys;
   for (size_t i : mine) try {
@@ -347,13 +353,22 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     for (auto& key : reference_signatures(o)) pending.erase(key);
     o.images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
     json record;
+    auto fail = [&](const std::string& why) {
+      ++failed;
+      fmt::print(stderr, "  failed: {}\n", why);
+      record = {{"scene", o.scene}, {"backend", o.backends[0]}, {"status", "failed"}, {"error_message", why}};
+    };
+    device.lose_next_submit = lose && *lose && id.find(lose) != std::string::npos;
     try {
       record = run_all(device, o, nullptr, &scenes).at(0);
     } catch (const Error& e) {
-      ++failed;
-      fmt::print(stderr, "  failed: {}\n", e.what());
-      record = {{"scene", o.scene}, {"backend", o.backends[0]}, {"status", "failed"}, {"error_message", e.what()}};
+      fail(e.what());
+    } catch (const DeviceLost& e) {  // e.g. a watchdog ended a submit: this run is lost, not the sweep
+      fail(e.what());
+      fmt::print(stderr, "  creating the device again\n");
+      recreate_device(device);
     }
+    device.lose_next_submit = false;
     record["config_id"] = id;
     results["runs"].push_back(record);
     write_file_atomic(s.out, results.dump(2) + "\n");

@@ -37,7 +37,9 @@ nlohmann::json shard_json(const Shard& shard);
 // FILES: where to read the scenes (null: read here, once each).
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files = nullptr);
 
-// Runs the plan (the runs of options.shard); returns the number of runs that failed.
+// Runs the plan (the runs of options.shard); returns the number of runs that failed. A run that
+// loses the device (VK_ERROR_DEVICE_LOST) fails with that reason, and DEVICE is created again
+// for the rest. --resume does the failed runs of the file again.
 // FILES: the scenes already read (by check_options); each scene file is read once per sweep.
 int sweep(Device& device, const SweepOptions& options, SceneFiles* files = nullptr);
 

@@ -17,7 +17,9 @@ void vk_fail(const char* call, VkResult result, const char* file, int line) {
                      : result == VK_ERROR_FEATURE_NOT_PRESENT   ? "a required feature is missing"
                      : result == VK_ERROR_EXTENSION_NOT_PRESENT ? "a required extension is missing"
                                                                 : "Vulkan error";
-  throw Error(fmt::format("Vulkan: {} (VkResult {}) in {} at {}:{}", what, int(result), call, file, line));
+  std::string message = fmt::format("Vulkan: {} (VkResult {}) in {} at {}:{}", what, int(result), call, file, line);
+  if (result == VK_ERROR_DEVICE_LOST) throw DeviceLost(message);
+  throw Error(message);
 }
 
 static VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
@@ -162,6 +164,7 @@ Device create_device(const std::string& selector, bool validation) {
   const char* env = getenv("SLC_VALIDATION");
   validation |= env && strcmp(env, "1") == 0;
   Device device;
+  device.validation = validation;
   device.instance = create_instance(validation, &device);
   auto devices = physical_devices(device.instance);
   if (devices.empty()) throw Error("no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
@@ -248,6 +251,15 @@ Device create_device(const std::string& selector, bool validation) {
   VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VK_CHECK(vkCreateFence(device.device, &fence, nullptr, &device.fence));
   return device;
+}
+
+void recreate_device(Device& device) {
+  std::string same = std::to_string(device.info.index);
+  bool validation = device.validation;
+  uint32_t messages = device.validation_messages ? *device.validation_messages : 0;
+  destroy_device(device);
+  device = create_device(same, validation);
+  if (device.validation_messages) *device.validation_messages += messages;  // a test's count goes on
 }
 
 void destroy_device(Device& device) {
@@ -642,9 +654,19 @@ void submit_and_wait(Device& device) {
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &device.cmd;
+  ++device.submits;
+  if (device.lose_next_submit) {
+    device.lose_next_submit = false;
+    VK_CHECK(VK_ERROR_DEVICE_LOST);
+  }
   VK_CHECK(vkQueueSubmit(device.queue, 1, &submit, device.fence));
   VK_CHECK(vkWaitForFences(device.device, 1, &device.fence, VK_TRUE, UINT64_MAX));
   VK_CHECK(vkResetFences(device.device, 1, &device.fence));
+}
+
+void flush_commands(Device& device) {
+  submit_and_wait(device);
+  begin_commands(device);
 }
 
 GpuTimer create_timer(Device& device, uint32_t max_passes) {

@@ -2,6 +2,7 @@
 #pragma once
 #include <vulkan/vulkan.h>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ struct Device {
   // Bytes allocated per memory heap, so a request beyond a heap fails with a clear message
   // before the driver is asked.
   uint64_t heap_used[VK_MAX_MEMORY_HEAPS] = {};
+  uint64_t submits = 0;           // by submit_and_wait
+  bool lose_next_submit = false;  // a fault for tests: the next submit reports VK_ERROR_DEVICE_LOST
+  bool validation = false;        // as created, to create it again (recreate_device)
 };
 
 std::vector<DeviceInfo> list_devices();
@@ -53,6 +57,12 @@ std::vector<DeviceInfo> list_devices();
 // VALIDATION: enable the Khronos validation layer (also on when SLC_VALIDATION=1).
 Device create_device(const std::string& selector, bool validation);
 void destroy_device(Device& device);
+// A lost device (VK_ERROR_DEVICE_LOST) can only be destroyed: this makes the same device anew.
+void recreate_device(Device& device);
+// What vk_fail throws for VK_ERROR_DEVICE_LOST: the device must be created again.
+struct DeviceLost : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct Buffer {
   VkBuffer buffer = VK_NULL_HANDLE;
@@ -133,6 +143,9 @@ void copy_buffer(VkCommandBuffer cmd, const Buffer& from, const Buffer& to, VkDe
 
 VkCommandBuffer begin_commands(Device& device);
 void submit_and_wait(Device& device);
+// Submits what was recorded so far, waits, and begins DEVICE's command buffer again (the same
+// handle): a long pass split into bounded submits.
+void flush_commands(Device& device);
 
 // GPU timestamps around named passes, read after the frame.
 // Whose GPU time a timed pass is: the front end's, the backend's own, or a copy the backend makes

@@ -14,10 +14,12 @@ layout(binding = 3) readonly buffer Vpls { Vpl vpls[]; };
 layout(binding = 4) readonly buffer Counts { uint counts[]; };
 layout(binding = 5) writeonly buffer Shading { vec4 shading[]; };
 layout(binding = 6) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: VPLs tested, accepted (common.glsl)
+// The rows of this dispatch: a long pass is split into bounded submits (vpl_sum.cpp).
+layout(push_constant) uniform Band { uint first_row, end_row; } band;
 
 void main() {
-  uvec2 sp = gl_GlobalInvocationID.xy;
-  if (sp.x >= frame.shading.x || sp.y >= frame.shading.y) return;
+  uvec2 sp = gl_GlobalInvocationID.xy + uvec2(0, band.first_row);
+  if (sp.x >= frame.shading.x || sp.y >= band.end_row) return;
   uint index = sp.y * frame.shading.x + sp.x;
   GSample g = samples[index];
   vec3 sum = vec3(0.0);

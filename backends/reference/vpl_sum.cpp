@@ -1,30 +1,68 @@
 #include "vpl_sum.h"
 #include "config.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+
 namespace slc {
 
 namespace {
+// Bounded submits. Every shading pixel sums every VPL of its subset: pixels x VPLs pairs in one
+// dispatch, which at 1920x1080 with RSM 256 outlasts a display driver's watchdog (about 2 s) and
+// loses the device. So the pass is split into bands of rows, each submitted and waited for, each
+// to take about the bound: 100 ms, or SLC_SUBMIT_BOUND_MS. The first band holds the pairs a
+// device of 6.7e8 pairs/s (slower than any GPU's) does in the bound; the others as many rows as
+// the rate measured on it fits in the bound. Work under one first band stays in the frame's
+// submit. Each pixel sums its VPLs in subset order whatever the band, so the images of a banded
+// pass equal those of one dispatch bit for bit.
+double submit_bound_seconds() {
+  const char* ms = getenv("SLC_SUBMIT_BOUND_MS");
+  double bound = ms ? std::atof(ms) : 100.0;
+  return (bound > 0 ? bound : 100.0) / 1000.0;
+}
+
+struct Band {
+  uint32_t first_row, end_row;
+};
+
 struct VplSum : Backend {
   Device& device;
   FrameLayout layout;
   bool exact;
   Pipeline shade, shade_stats;
+  double bound = submit_bound_seconds();
+  uint32_t band_rows = 0;  // rows a band takes in the bound, once measured
 
   VplSum(Device& d, const FrameLayout& l, bool e) : device(d), layout(l), exact(e) {
     std::vector<VkDescriptorType> bindings(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    shade = create_compute_pipeline(device, "vpl_sum.comp", bindings, 0, {exact, 0});
-    shade_stats = create_compute_pipeline(device, "vpl_sum.comp", bindings, 0, {exact, 1});
+    shade = create_compute_pipeline(device, "vpl_sum.comp", bindings, sizeof(Band), {exact, 0});
+    shade_stats = create_compute_pipeline(device, "vpl_sum.comp", bindings, sizeof(Band), {exact, 1});
   }
   ~VplSum() override {
     destroy_pipeline(device, shade);
     destroy_pipeline(device, shade_stats);
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
-    timer_begin(cmd, timer, exact ? "reference" : "unculled");
-    bind(device, cmd, stats ? shade_stats : shade,
-         {in.frame, in.samples, in.materials, in.vpls, in.counts, in.shading, in.stats});
-    vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(layout.shading_height, SLC_GROUP_2D), 1);
-    timer_end(cmd, timer);
+    uint32_t rows = layout.shading_height, subsets = layout.interleave * layout.interleave;
+    double row_pairs = double(layout.shading_width) * double(layout.vpl_slots) / subsets;
+    uint32_t first_rows = uint32_t(std::clamp(bound * 6.7e8 / row_pairs, 1.0, double(rows)));
+    for (uint32_t first = 0; first < rows;) {
+      bool measure = band_rows == 0;
+      Band band{first, std::min(rows, first + (measure ? first_rows : band_rows))};
+      timer_begin(cmd, timer, exact ? "reference" : "unculled");
+      bind(device, cmd, stats ? shade_stats : shade,
+           {in.frame, in.samples, in.materials, in.vpls, in.counts, in.shading, in.stats}, &band);
+      vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(band.end_row - first, SLC_GROUP_2D), 1);
+      timer_end(cmd, timer);
+      first = band.end_row;
+      if (first == rows) break;  // the last band goes with the rest of the frame
+      auto start = std::chrono::steady_clock::now();
+      flush_commands(device);
+      std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+      if (measure) band_rows = uint32_t(std::clamp(bound / took.count() * first_rows, 1.0, double(rows)));
+    }
   }
   uint64_t memory_bytes() const override { return 0; }
 };
