@@ -112,11 +112,13 @@ static void warn_unproducible(const Scene& scene, const Effects& e, std::set<std
   if (missing.empty() || !warned.insert(scene.path + "|" + missing).second) return;
   std::vector<std::string> materials;
   for (const Material& m : scene.materials) {
-    bool diffuse = std::max({m.diffuse.x, m.diffuse.y, m.diffuse.z}) > 0, glossy = std::max({m.f0.x, m.f0.y, m.f0.z}) > 0;
-    materials.push_back(fmt::format("{} ({})", m.name, diffuse && glossy ? "diffuse, glossy"
-                                                       : diffuse         ? "diffuse"
-                                                       : glossy          ? "glossy"
-                                                                         : "black"));
+    bool diffuse = std::max({m.diffuse.x, m.diffuse.y, m.diffuse.z}) > 0,
+         glossy = std::max({m.f0.x, m.f0.y, m.f0.z}) > 0;
+    materials.push_back(fmt::format("{} ({})", m.name,
+                                    diffuse && glossy ? "diffuse, glossy"
+                                    : diffuse         ? "diffuse"
+                                    : glossy          ? "glossy"
+                                                      : "black"));
   }
   fmt::print(stderr, "slcbench: warning: {}: effect {}: no triangle of the scene has such a material (materials: {})\n",
              scene.path, missing, fmt::join(materials, ", "));

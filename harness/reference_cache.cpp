@@ -118,8 +118,8 @@ static std::optional<Rendered> read_entry(const std::string& stem, const std::st
                                           std::string& reason) {
   std::optional<std::string> text = read_bytes(stem + ".key");
   if (!text) {
-    bool images = std::filesystem::exists(image_path(stem, kImages[0])) ||
-                  std::filesystem::exists(image_path(stem, kImages[1]));
+    bool images =
+        std::filesystem::exists(image_path(stem, kImages[0])) || std::filesystem::exists(image_path(stem, kImages[1]));
     if (images) reason = fmt::format("{}.key: missing (images without their key file)", stem);
     return std::nullopt;
   }

@@ -32,11 +32,14 @@ void Progress::frame_done(double seconds) {
   if (++done == 1) {
     first = seconds;
     double estimate = first * double(total);
-    fmt::print(stderr, "  {}: {} frames, about {:.0f} s at the first frame's {:.3g} s\n", what, total, estimate, first);
+    if (estimate >= 10)  // long enough to wait for
+      fmt::print(stderr, "  {}: {} frames, about {:.0f} s at the first frame's {:.3g} s\n", what, total, estimate,
+                 first);
     if (estimate > 86400 && !allow_long)
-      throw Error(fmt::format("{}: {} frames would take about {:.1f} days at the first frame's {:.3g} s; "
-                              "--allow-long to run them anyway",
-                              what, total, estimate / 86400, first));
+      throw Error(
+          fmt::format("{}: {} frames would take about {:.1f} days at the first frame's {:.3g} s; "
+                      "--allow-long to run them anyway",
+                      what, total, estimate / 86400, first));
   }
   if (elapsed - printed < 10 || done == total) return;
   printed = elapsed;

@@ -358,7 +358,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       fmt::print(stderr, "  failed: {}\n", why);
       record = {{"scene", o.scene}, {"backend", o.backends[0]}, {"status", "failed"}, {"error_message", why}};
     };
-    device.lose_next_submit = lose && *lose && id.find(lose) != std::string::npos;
+    if (lose && *lose && id.find(lose) != std::string::npos) device.lost = true;  // until it is created again
     try {
       record = run_all(device, o, nullptr, &scenes).at(0);
     } catch (const Error& e) {
@@ -368,7 +368,6 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       fmt::print(stderr, "  creating the device again\n");
       recreate_device(device);
     }
-    device.lose_next_submit = false;
     record["config_id"] = id;
     results["runs"].push_back(record);
     write_file_atomic(s.out, results.dump(2) + "\n");

@@ -655,10 +655,8 @@ void submit_and_wait(Device& device) {
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &device.cmd;
   ++device.submits;
-  if (device.lose_next_submit) {
-    device.lose_next_submit = false;
-    VK_CHECK(VK_ERROR_DEVICE_LOST);
-  }
+  if (device.lost)
+    vk_fail("vkQueueSubmit (injected: SLC_INJECT_DEVICE_LOST)", VK_ERROR_DEVICE_LOST, __FILE__, __LINE__);
   VK_CHECK(vkQueueSubmit(device.queue, 1, &submit, device.fence));
   VK_CHECK(vkWaitForFences(device.device, 1, &device.fence, VK_TRUE, UINT64_MAX));
   VK_CHECK(vkResetFences(device.device, 1, &device.fence));

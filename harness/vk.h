@@ -47,9 +47,9 @@ struct Device {
   // Bytes allocated per memory heap, so a request beyond a heap fails with a clear message
   // before the driver is asked.
   uint64_t heap_used[VK_MAX_MEMORY_HEAPS] = {};
-  uint64_t submits = 0;           // by submit_and_wait
-  bool lose_next_submit = false;  // a fault for tests: the next submit reports VK_ERROR_DEVICE_LOST
-  bool validation = false;        // as created, to create it again (recreate_device)
+  uint64_t submits = 0;     // by submit_and_wait
+  bool lost = false;        // a fault for tests: every submit reports VK_ERROR_DEVICE_LOST
+  bool validation = false;  // as created, to create it again (recreate_device)
 };
 
 std::vector<DeviceInfo> list_devices();

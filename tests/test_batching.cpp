@@ -37,9 +37,9 @@ TEST(Batching, BandedPassesEqualOneDispatchBitForBit) {
       Rendered banded = render_bounded(scene, s, backend, "0.0001", banded_submits);
       std::string what = fmt::format("{} at interleave {}", backend, n);
       EXPECT_GE(banded_submits, whole_submits + 2 * (32 - 1)) << what << ": not banded (a frame and a stats frame)";
-      EXPECT_EQ(banded.indirect, whole.indirect) << what;
-      EXPECT_EQ(banded.final_image, whole.final_image) << what;
-      EXPECT_EQ(banded.counts.all, whole.counts.all) << what;
+      EXPECT_TRUE(banded.indirect == whole.indirect) << what;
+      EXPECT_TRUE(banded.final_image == whole.final_image) << what;
+      EXPECT_TRUE(banded.counts.all == whole.counts.all) << what;
       EXPECT_EQ(banded.stats.all.vpls_per_pixel, whole.stats.all.vpls_per_pixel) << what;
     }
 }
@@ -49,9 +49,9 @@ static nlohmann::json read_json(const fs::path& path) {
   return nlohmann::json::parse(in);
 }
 
-// The fault injected through SLC_INJECT_DEVICE_LOST (the runs whose config_id holds it lose the
-// device at their first submit): that run fails with the reason, the sweep makes the device again
-// and finishes with exit status 3 (partial results); --resume renders only the failed run.
+// The fault injected through SLC_INJECT_DEVICE_LOST (in the runs whose config_id holds it, every
+// submit fails as on a lost device, until the device is created again): that run fails with the reason, the sweep makes
+// the device again and finishes with exit status 3 (partial results); --resume renders only the failed run.
 TEST(Batching, ALostDeviceFailsOneRunAndResumeRedoesOnlyIt) {
   fs::path dir = fs::temp_directory_path() / fmt::format("slc_device_lost_{}", getpid());
   fs::remove_all(dir);
@@ -80,8 +80,7 @@ TEST(Batching, ALostDeviceFailsOneRunAndResumeRedoesOnlyIt) {
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream log_file(dir / "resume.log");
   std::string log(std::istreambuf_iterator<char>(log_file), {});
-  EXPECT_NE(log.find("[1/1] " + failed_id), std::string::npos) << "resume did not render only the failed run:\n"
-                                                               << log;
+  EXPECT_NE(log.find("[1/1] " + failed_id), std::string::npos) << "resume did not render only the failed run:\n" << log;
   nlohmann::json resumed = read_json(out);
   ASSERT_EQ(resumed["runs"].size(), 4u);
   for (auto& r : resumed["runs"]) {

@@ -75,8 +75,8 @@ TEST(ReferenceCache, LandsNextToTheResultsFile) {
   bool root_cache_before = fs::exists("/cache");
   for (std::string out : {std::string("r.json"), std::string("./r.json"), (dir / "abs" / "r.json").string()}) {
     fs::remove_all(dir / "cache"), fs::remove_all(dir / "abs");
-    std::string cmd = fmt::format("cd {} && \"{}\" sweep {} --out {} 2> {}/log", dir.string(), SLC_BIN, plan, out,
-                                  dir.string());
+    std::string cmd =
+        fmt::format("cd {} && \"{}\" sweep {} --out {} 2> {}/log", dir.string(), SLC_BIN, plan, out, dir.string());
     ASSERT_EQ(run_command(cmd), 0) << cmd << "\n" << read_file(dir / "log");
     fs::path expected = out.starts_with("/") ? dir / "abs" / "cache" : dir / "cache";
     EXPECT_EQ(entries(expected, ".key").size(), 2u) << out << ": no cache in " << expected;
@@ -114,11 +114,8 @@ TEST(ReferenceCache, ADamagedEntryIsReportedRenderedAgainAndReplaced) {
     std::string file, reason;  // what stderr must name
   };
   std::vector<Damage> damages = {
-      {"truncated",
-       [&] { fs::resize_file(images[0], 1000); },
-       images[0].string(), "content hash"},
-      {"swapped bytes",
-       [&] { fs::copy_file(images[1], images[0], fs::copy_options::overwrite_existing); },
+      {"truncated", [&] { fs::resize_file(images[0], 1000); }, images[0].string(), "content hash"},
+      {"swapped bytes", [&] { fs::copy_file(images[1], images[0], fs::copy_options::overwrite_existing); },
        images[0].string(), "content hash"},
       {"missing key file", [&] { fs::remove(keys[0]); }, keys[0].string(), "missing"},
   };
@@ -150,8 +147,8 @@ TEST(ReferenceCache, AFolderThatCannotBeWrittenFallsBackToNoCache) {
     if (run_command("command -v setpriv > /dev/null") != 0) GTEST_SKIP() << "root without setpriv";
     as = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
   }
-  std::string cmd = fmt::format("{}\"{}\" sweep {} --out {}/r.json 2> {}/log", as, SLC_BIN, plan, dir.string(),
-                                dir.string());
+  std::string cmd =
+      fmt::format("{}\"{}\" sweep {} --out {}/r.json 2> {}/log", as, SLC_BIN, plan, dir.string(), dir.string());
   EXPECT_EQ(run_command(cmd), 0) << cmd << "\n" << read_file(dir / "log");
   std::string log = read_file(dir / "log");
   EXPECT_NE(log.find("warning: reference cache " + (dir / "cache").string()), std::string::npos) << log;
@@ -194,15 +191,19 @@ TEST(ReferenceCache, TwoSweepsRacingOnOneFolderAgree) {
 TEST(ReferenceCache, MemoryDoesNotGrowWithTheSweep) {
   fs::path dir = fresh_dir("slc_cache_memory");
   auto peak_kb = [&](int configurations) {
-    nlohmann::json plan = {{"scenes", {"cornell-box"}}, {"backends", {"unculled"}}, {"rsm", {8}},
-                           {"interleave", {2}},         {"frames", 1},              {"warmup", 0}};
+    nlohmann::json plan = {{"scenes", {"cornell-box"}},
+                           {"backends", {"unculled"}},
+                           {"rsm", {8}},
+                           {"interleave", {2}},
+                           {"frames", 1},
+                           {"warmup", 0}};
     for (int i = 0; i < configurations; ++i) plan["resolutions"].push_back(fmt::format("{}x120", 160 + 2 * i));
     std::string path = (dir / fmt::format("plan{}.json", configurations)).string();
     std::ofstream(path) << plan.dump();
     long kb = 0;
     // Without the validation layer, whose own records of the objects would be measured too.
-    std::string cmd = fmt::format("env -u SLC_VALIDATION \"{}\" sweep {} --out {}/r{}.json 2> /dev/null", SLC_BIN,
-                                  path, dir.string(), configurations);
+    std::string cmd = fmt::format("env -u SLC_VALIDATION \"{}\" sweep {} --out {}/r{}.json 2> /dev/null", SLC_BIN, path,
+                                  dir.string(), configurations);
     EXPECT_EQ(run_command(cmd, &kb), 0) << cmd;
     return kb;
   };
