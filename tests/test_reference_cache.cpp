@@ -80,8 +80,12 @@ TEST(ReferenceCache, LandsNextToTheResultsFile) {
     ASSERT_EQ(run_command(cmd), 0) << cmd << "\n" << read_file(dir / "log");
     fs::path expected = out.starts_with("/") ? dir / "abs" / "cache" : dir / "cache";
     EXPECT_EQ(entries(expected, ".key").size(), 2u) << out << ": no cache in " << expected;
-    if (out.starts_with("/")) EXPECT_FALSE(fs::exists(dir / "cache")) << out << ": a cache in the working directory";
-    if (!root_cache_before) EXPECT_FALSE(fs::exists("/cache")) << out << ": a cache at the root of the file system";
+    if (out.starts_with("/")) {
+      EXPECT_FALSE(fs::exists(dir / "cache")) << out << ": a cache in the working directory";
+    }
+    if (!root_cache_before) {
+      EXPECT_FALSE(fs::exists("/cache")) << out << ": a cache at the root of the file system";
+    }
   }
   fs::remove_all(dir);
 }
