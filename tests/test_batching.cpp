@@ -12,13 +12,10 @@ using namespace slc;
 using namespace slc::test;
 namespace fs = std::filesystem;
 
-// Renders with stats; BOUND_MS: SLC_SUBMIT_BOUND_MS (null: the default). SUBMITS: how many it made.
+// Renders with stats; BOUND_MS: SLC_SUBMIT_BOUND_MS. SUBMITS: how many it made.
 static Rendered render_bounded(const Scene& scene, const FrameSettings& s, const std::string& backend,
                                const char* bound_ms, uint64_t& submits) {
-  if (bound_ms)
-    setenv("SLC_SUBMIT_BOUND_MS", bound_ms, 1);
-  else
-    unsetenv("SLC_SUBMIT_BOUND_MS");
+  setenv("SLC_SUBMIT_BOUND_MS", bound_ms, 1);
   uint64_t before = device().submits;
   Rendered r = render(device(), scene, s, scene_effects(scene), backend, {}, 1, 0);
   submits = device().submits - before;
@@ -32,7 +29,7 @@ TEST(Batching, BandedPassesEqualOneDispatchBitForBit) {
     for (int n : {1, 2}) {
       FrameSettings s = small_frame(scene, 48, 32, 16, n);
       uint64_t whole_submits = 0, banded_submits = 0;
-      Rendered whole = render_bounded(scene, s, backend, nullptr, whole_submits);
+      Rendered whole = render_bounded(scene, s, backend, "1e9", whole_submits);  // one dispatch: 1e15 pairs fit
       // A bound of 0.1 us: a band of one shading row each.
       Rendered banded = render_bounded(scene, s, backend, "0.0001", banded_submits);
       std::string what = fmt::format("{} at interleave {}", backend, n);
@@ -86,8 +83,11 @@ TEST(Batching, ALostDeviceFailsOneRunAndResumeRedoesOnlyIt) {
   for (auto& r : resumed["runs"]) {
     EXPECT_EQ(r["status"], "ok") << r["config_id"];
     if (r["config_id"] == failed_id) continue;
-    for (auto& before : lost["runs"])
-      if (before["config_id"] == r["config_id"]) EXPECT_EQ(before, r) << "a run that did not fail was changed";
+    for (auto& before : lost["runs"]) {
+      if (before["config_id"] == r["config_id"]) {
+        EXPECT_EQ(before, r) << "a run that did not fail was changed";
+      }
+    }
   }
   fs::remove_all(dir);
 }
