@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "results JSON to write")->type_name("FILE");
   run->add_option("--images", o.images, "folder for the EXR images")->type_name("DIR");
   run->add_flag("--validation", validation, "enable the Khronos validation layer");
+  run->add_flag("--allow-long", o.allow_long, "run even when the estimate (after the first frame) is over a day");
 
   auto* parameters_cmd = app.add_subcommand("parameters",
                                             "the table of run parameters (flag, plan field, record key, "
@@ -129,6 +130,7 @@ int main(int argc, char** argv) {
       ->type_name("INDEX|NAME");
   sweep_cmd->add_flag("--resume", sw.resume, "keep the runs already in --out and do the rest");
   sweep_cmd->add_flag("--validation", validation, "enable the Khronos validation layer");
+  sweep_cmd->add_flag("--allow-long", sw.allow_long, "run a configuration even when its estimate is over a day");
   std::string shard;
   sweep_cmd->add_option("--shard", shard, "only the K-th of N parts of the plan (merge them with slcbench merge)")
       ->type_name("K/N");
@@ -179,6 +181,7 @@ int main(int argc, char** argv) {
       failure = kExitFailure;
       int failed = 0;
       try {
+        for (RunOptions& r : runs) check_on_device(d, r, &scenes, false);  // the device's limits, before any pass
         failed = sweep(d, sw, &scenes);
       } catch (...) {
         destroy_device(d);
@@ -207,6 +210,7 @@ int main(int argc, char** argv) {
     failure = kExitFailure;
     int status = kExitOk;
     try {
+      for (auto& r : runs) check_on_device(d, r, &scenes);  // the device's limits, before any GPU pass
       nlohmann::json results = results_header(d);
       std::vector<PendingImage> images;
       for (auto& r : runs)

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -162,11 +163,6 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-// Warmup and timed frames of every repeat, the stats frame and bias-seed frames (run_all).
-static uint64_t frames_rendered(const RunOptions& o) {
-  return uint64_t((o.warmup + o.frames) * o.repeats + 1 + (o.seeds > 1 ? o.seeds : 0));
-}
-
 // Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
 // dmin, effects, alpha and instant) form one group, which renders its reference once. A group's
 // cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames /
@@ -296,7 +292,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   SceneFiles& scenes = files ? *files : here;
   json definition = read_plan(s.plan);
   std::vector<RunOptions> runs = expand_plan(definition, s.plan);
-  for (auto& o : runs) o.assets = s.assets;
+  for (auto& o : runs) o.assets = s.assets, o.allow_long = s.allow_long;
   std::vector<int> shard_of =
       s.shard.count > 1 ? assign_shards(runs, s.shard.count, &scenes) : std::vector<int>(runs.size(), 0);
   json results = results_header(device);
@@ -308,7 +304,8 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     json previous;
     try {
       previous = json::parse(file);
-      for (auto& r : previous.at("runs")) done.insert(r.at("config_id").get<std::string>());
+      for (auto& r : previous.at("runs"))
+        if (r.value("status", "") != "failed") done.insert(r.at("config_id").get<std::string>());
     } catch (const json::exception& e) {
       throw Error(fmt::format("{}: --resume: not a results file of a sweep: {}", s.out, e.what()));
     }
@@ -319,9 +316,12 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
           "{}: --resume: plan.hash {}, shard {}: written by another plan or shard than {} "
           "(plan.hash {}, shard {})",
           s.out, was[0].dump(), was[1].dump(), s.plan, results["plan"]["hash"].dump(), results["shard"].dump()));
-    results["runs"] = previous["runs"];
+    results["runs"] = json::array();  // a failed run is done again
+    for (auto& r : previous["runs"])
+      if (done.count(r["config_id"].get<std::string>())) results["runs"].push_back(r);
   }
-  set_reference_cache(std::filesystem::path(s.out).parent_path().string() + "/cache");
+  // Next to the results file: "r.json" has no parent path, and its cache is ./cache, not /cache.
+  set_reference_cache((std::filesystem::path(s.out).parent_path() / "cache").string());
   int failed = 0;
   auto start = std::chrono::steady_clock::now();
   size_t ran = 0, todo = 0;
@@ -329,6 +329,15 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   for (size_t i = 0; i < runs.size(); ++i)
     if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
   std::map<std::string, double> pending = pending_references(runs, mine, scenes);  // signature -> pixels x slots
+  // A fault for tests: the device is lost in the runs whose config_id contains this text.
+  const char* lose = getenv("SLC_INJECT_DEVICE_LOST");
+  // The reference keys of every run to do, so that memory keeps only those still to be used.
+  std::vector<std::vector<std::string>> keys;
+  for (size_t i : mine) try {
+      keys.push_back(reference_keys(device, runs[i], &scenes));
+    } catch (const Error&) {  // the run fails, and says why, when its turn comes
+      keys.emplace_back();
+    }
   // With repeats > 1 the backends of one configuration (adjacent in the plan's order) render
   // together in one run_all, so that each round of repeats times them in turn: their images go to
   // the first one's folder. Records of the others wait here for their turn.
@@ -356,6 +365,12 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     while (o.repeats > 1 && n + together.size() < mine.size() && same_but_backend(o, runs[mine[n + together.size()]]))
       together.push_back(mine[n + together.size()]);
     json record;
+    auto fail = [&](const std::string& why) {
+      ++failed;
+      fmt::print(stderr, "  failed: {}\n", why);
+      record = {{"scene", o.scene}, {"backend", o.backends[0]}, {"status", "failed"}, {"error_message", why}};
+    };
+    if (lose && *lose && id.find(lose) != std::string::npos) device.lost = true;  // until it is created again
     try {
       if (rendered.count(i)) {
         record = std::move(rendered[i]);
@@ -375,14 +390,19 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
         for (size_t k = 1; k < records.size(); ++k) rendered[together[k]] = std::move(records[k]);
       }
     } catch (const Error& e) {
-      ++failed;
-      fmt::print(stderr, "  failed: {}\n", e.what());
-      record = {{"scene", o.scene}, {"backend", o.backends[0]}, {"status", "failed"}, {"error_message", e.what()}};
+      fail(e.what());
+    } catch (const DeviceLost& e) {  // e.g. a watchdog ended a submit: this run is lost, not the sweep
+      fail(e.what());
+      fmt::print(stderr, "  creating the device again\n");
+      recreate_device(device);
     }
     record["config_id"] = id;
     results["runs"].push_back(record);
     write_file_atomic(s.out, results.dump(2) + "\n");
     ++ran;
+    std::set<std::string> still_used;
+    for (size_t k = ran; k < keys.size(); ++k) still_used.insert(keys[k].begin(), keys[k].end());
+    keep_references(still_used);
   }
   if (todo == 0) write_file_atomic(s.out, results.dump(2) + "\n");
   return failed;
