@@ -84,7 +84,7 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     f.rsm_depth = create_image(device, rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
 
     std::vector<gpu::Material> materials;
-    for (auto& m : scene.materials) materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, 0)});
+    for (auto& m : scene.materials) materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, float(m.ndf))});
     f.vertex_count = uint32_t(scene.vertices.size());
     f.vertices = upload_buffer(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
     f.materials = upload_buffer(device, materials.data(), materials.size() * sizeof(gpu::Material));

@@ -59,7 +59,7 @@ std::string reference_key(const Device& device, const Scene& scene, const FrameS
   }
   uint64_t materials = 1469598103934665603ull;
   for (const Material& m : scene.materials) {  // as the GPU sees them (frontend.cpp)
-    float fields[7] = {m.diffuse.x, m.diffuse.y, m.diffuse.z, m.alpha, m.f0.x, m.f0.y, m.f0.z};
+    float fields[8] = {m.diffuse.x, m.diffuse.y, m.diffuse.z, m.alpha, m.f0.x, m.f0.y, m.f0.z, float(m.ndf)};
     materials = fnv1a(fields, sizeof fields, materials);
   }
   const DeviceInfo& d = device.info;

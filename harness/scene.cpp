@@ -69,7 +69,7 @@ static SpotLight light(const Node& n) {
 }
 
 static Material material(const Node& n, const std::string& name) {
-  n.object({"diffuse", "specular_f0", "alpha"});
+  n.object({"diffuse", "specular_f0", "alpha", "ndf"});
   Material m;
   m.name = name;
   m.diffuse = n.at("diffuse").colour();
@@ -79,6 +79,11 @@ static Material material(const Node& n, const std::string& name) {
     alpha->require(m.alpha > 0 && m.alpha <= 1,
                    "must be in (0, 1]: the GGX bound needs D to decrease with angle, which "
                    "holds for alpha <= 1 only");
+  }
+  if (auto ndf = n.get("ndf")) {
+    std::string name = ndf->string();
+    ndf->require(name == "ggx" || name == "beckmann", "must be \"ggx\" or \"beckmann\"");
+    m.ndf = name == "beckmann" ? SLC_NDF_BECKMANN : SLC_NDF_GGX;
   }
   return m;
 }

@@ -1,5 +1,6 @@
 // Scenes: JSON files (scenes/README.md) turned into one flat triangle list with materials.
 #pragma once
+#include "config.h"
 #include <glm/glm.hpp>
 #include <optional>
 #include <string>
@@ -21,9 +22,10 @@ struct SpotLight {
 
 struct Material {
   std::string name;
-  glm::vec3 diffuse{0};  // Lambertian albedo
-  glm::vec3 f0{0};       // GGX specular colour; zero means no glossy lobe
-  float alpha = 1;       // GGX alpha of D, in (0, 1]
+  glm::vec3 diffuse{0};   // Lambertian albedo
+  glm::vec3 f0{0};        // specular colour; zero means no glossy lobe
+  float alpha = 1;        // alpha of D, in (0, 1]
+  int ndf = SLC_NDF_GGX;  // normal distribution of the glossy lobe: GGX or Beckmann
 };
 
 struct Vertex {

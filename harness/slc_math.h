@@ -30,6 +30,7 @@ struct VplT {
   vec3t<T> pos, normal, wi, flux, f0;
   T alpha = 1, cos_i = 1;
   int kind = SLC_KIND_DIFFUSE;
+  int ndf = SLC_NDF_GGX;  // of a glossy lobe
 };
 
 template <class T>
@@ -38,7 +39,7 @@ VplT<T> unpack_vpl(const gpu::Vpl& v) {
   o.pos = vec3t<T>(glm::vec3(v.pos)), o.normal = vec3t<T>(glm::vec3(v.normal));
   o.wi = vec3t<T>(glm::vec3(v.wi)), o.flux = vec3t<T>(glm::vec3(v.flux));
   o.f0 = vec3t<T>(glm::vec3(v.f0));
-  o.alpha = T(v.normal.w), o.cos_i = T(v.wi.w), o.kind = int(v.pos.w);
+  o.alpha = T(v.normal.w), o.cos_i = T(v.wi.w), o.kind = int(v.pos.w), o.ndf = int(v.f0.w);
   return o;
 }
 
@@ -109,17 +110,70 @@ T ggx_f_cos(T cos_a, T cos_b, T cos_h, T alpha) {
   return ggx_f_cos_sin2(cos_a, cos_b, std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
 }
 
+// Beckmann NDF [Walter07 eq. 25]: D = exp(-tan^2 / a^2) / (pi a^2 cos^4), tan^2 = sin^2 / cos^2,
+// from sin^2(h, n) as ggx_d_sin2 (precise near the peak). cos^2 is floored at 1e-3: below it
+// tan^2 / a^2 > 999 for every alpha <= 1, so exp underflows to 0 (float and double) and D -> 0
+// towards grazing h, where the unfloored form would give 0 / 0.
+template <class T>
+T beckmann_d_sin2(T sin2_h, T alpha) {
+  T a2 = alpha * alpha;
+  T cos2 = std::max(T(1) - sin2_h, T(1e-3));
+  return std::exp(-sin2_h / (cos2 * a2)) / (T(kPi) * a2 * cos2 * cos2);
+}
+
+// cos(w, n) Lambda(w) of Beckmann's Smith masking, with Walter07's rational approximation (eq. 27)
+// of Lambda(c) = (erf(c) - 1) / 2 + exp(-c^2) / (2 c sqrt(pi)), c = 1 / (alpha tan):
+//   Lambda ~ (1 - 1.259 c + 0.396 c^2) / (3.535 c + 2.181 c^2) for c < 1.6, else 0.
+// Chosen over the erf form because GLSL has no erf (the mirror would need a second
+// approximation, of erf, to be one formula in both languages) and it is what pbrt-v3 uses; its G1
+// is within 0.4% of the erf form's (tests/test_beckmann.cpp). Times cos = c alpha sin, the
+// 1 / c cancels: alpha sin (1 - 1.259 c + 0.396 c^2) / (3.535 + 2.181 c), finite at grazing
+// incidence (c -> 0) as ggx_g1_over_cos is.
+template <class T>
+T beckmann_cos_lambda(T cos_w, T alpha) {
+  T as = alpha * safe_sqrt((T(1) - cos_w) * (T(1) + cos_w));
+  if (!(cos_w < T(1.6) * as)) return T(0);  // c >= 1.6, and the normal itself (sin 0)
+  T c = cos_w / as;
+  return as * (T(1) - T(1.259) * c + T(0.396) * c * c) / (T(3.535) + T(2.181) * c);
+}
+
+// f * cos_b without Fresnel of Beckmann = D * G2 / (4 cos_a), G2 = 1 / (1 + Lambda_a + Lambda_b)
+// height-correlated as ggx_f_cos_sin2's; multiplied through by cos_a cos_b:
+// D cos_b / (4 (cos_a cos_b + cos_b cos_a Lambda_a + cos_a cos_b Lambda_b)), finite as cos_a -> 0
+// (cos_a Lambda_a -> alpha / 3.535).
+template <class T>
+T beckmann_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
+  T g = cos_a * cos_b + cos_b * beckmann_cos_lambda(cos_a, alpha) + cos_a * beckmann_cos_lambda(cos_b, alpha);
+  return beckmann_d_sin2(sin2_h, alpha) * cos_b / (T(4) * std::max(g, T(1e-30)));
+}
+template <class T>
+T beckmann_f_cos(T cos_a, T cos_b, T cos_h, T alpha) {
+  return beckmann_f_cos_sin2(cos_a, cos_b, std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
+}
+
+// f * cos_b without Fresnel of a lobe with normal distribution NDF (SLC_NDF_*).
+template <class T>
+T microfacet_f_cos_sin2(int ndf, T cos_a, T cos_b, T sin2_h, T alpha) {
+  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
+                                 : ggx_f_cos_sin2(cos_a, cos_b, sin2_h, alpha);
+}
+template <class T>
+T microfacet_f_cos(int ndf, T cos_a, T cos_b, T cos_h, T alpha) {
+  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos(cos_a, cos_b, cos_h, alpha) : ggx_f_cos(cos_a, cos_b, cos_h, alpha);
+}
+
 template <class T>
 vec3t<T> fresnel_schlick(vec3t<T> f0, T cos_d) {
   T m = std::clamp(T(1) - cos_d, T(0), T(1));
   return f0 + (vec3t<T>(1) - f0) * (m * m * m * m * m);
 }
 
-// Radiant intensity of the VPL towards unit w: I(w) = Phi f(wi, w) max(n.w, 0).
-// alpha is floored as in vpl_bounds (a smaller alpha would peak above the bound), and D takes
-// sin^2(h, n) = |n x h|^2, precise near the peak (see ggx_d_sin2).
+// Radiant intensity of the VPL towards unit w, I(w) = Phi f(wi, w) max(n.w, 0), of a glossy lobe
+// with normal distribution NDF: vpl_intensity passes the VPL's own, vpl_contribution's roulette
+// its GGX fit. alpha is floored as in vpl_bounds (a smaller alpha would peak above the bound), and
+// D takes sin^2(h, n) = |n x h|^2, precise near the peak (see ggx_d_sin2).
 template <class T>
-vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
+vec3t<T> lobe_intensity(const VplT<T>& v, vec3t<T> w, int ndf) {
   T cos_o = glm::dot(v.normal, w);
   if (!(cos_o > T(0)) || !finite_flux(v.flux)) return vec3t<T>(0);
   if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / T(kPi));
@@ -127,25 +181,41 @@ vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
   vec3t<T> nxh = glm::cross(v.normal, h);
   vec3t<T> f = fresnel_schlick(v.f0, glm::dot(v.wi, h));
   T alpha = std::max(v.alpha, T(SLC_ALPHA_MIN));
-  return v.flux * f * ggx_f_cos_sin2(v.cos_i, cos_o, glm::dot(nxh, nxh), alpha);
+  return v.flux * f * microfacet_f_cos_sin2(ndf, v.cos_i, cos_o, glm::dot(nxh, nxh), alpha);
+}
+template <class T>
+vec3t<T> vpl_intensity(const VplT<T>& v, vec3t<T> w) {
+  return lobe_intensity(v, w, v.ndf);
 }
 
-// Receiver BRDF times cos towards the VPL: kd / pi cos_l + Schlick * GGX.
+// Receiver BRDF times cos towards the VPL: kd / pi cos_l + Schlick * the NDF's microfacet lobe.
 template <class T>
-vec3t<T> surface_f_cos(vec3t<T> n, vec3t<T> l, vec3t<T> v, vec3t<T> kd, vec3t<T> f0, T alpha) {
+vec3t<T> surface_f_cos(vec3t<T> n, vec3t<T> l, vec3t<T> v, vec3t<T> kd, vec3t<T> f0, T alpha, int ndf = SLC_NDF_GGX) {
   T cos_l = glm::dot(n, l);
   if (!(cos_l > T(0))) return vec3t<T>(0);
   vec3t<T> result = kd * (cos_l / T(kPi));
   T cos_v = glm::dot(n, v);
   if (max3(f0) > T(0) && cos_v > T(0)) {
     vec3t<T> h = glm::normalize(l + v);
-    result += fresnel_schlick(f0, glm::dot(v, h)) * ggx_f_cos(cos_v, cos_l, glm::dot(n, h), alpha);
+    result += fresnel_schlick(f0, glm::dot(v, h)) * microfacet_f_cos(ndf, cos_v, cos_l, glm::dot(n, h), alpha);
   }
   return result;
 }
 
-// Unculled contribution c(z) of a VPL, with d^2 clamped at dmin^2. Also returns the
-// squared distance and Ibar(w) (max over RGB: the conservative scalar) for the RR test.
+// Unculled contribution c(z) of a VPL, with d^2 clamped at dmin^2, at a receiver whose glossy
+// lobe has normal distribution NDF. Also returns the squared distance and Ibar(w) (max over RGB:
+// the conservative scalar) for the RR test.
+//
+// Ibar is that of the VPL's GGX fit, not of its own lobe: the roulette and the bounds
+// (vpl_bounds, which knows GGX only) then see a GGX VPL, and only c is exact. The fit of a
+// Beckmann lobe is the GGX lobe of the same alpha: the alpha_g whose peak D(1) = 1 / (pi alpha_g^2)
+// is Beckmann's 1 / (pi alpha^2), which is also the lobe's intensity in the mirror direction at
+// normal incidence. With x = tan^2 / alpha^2 the two D are exp(-x) and (1 + x)^-2 times that
+// peak: Beckmann is above the fit by at most 4 / e = 1.47 (at x = 1) and below it beyond
+// x = 2.51, GGX's heavier tails. The estimate c / P stays unbiased for any P that is non-zero
+// wherever c is: GGX's D >= alpha^2 / pi and its G2 > 0 over the whole upper hemisphere, so the
+// fit's Ibar > 0 wherever the Beckmann lobe has light (tests/test_beckmann.cpp). The cost is
+// variance: where the fit is below the lobe, P is lower and the surviving weights larger.
 template <class T>
 struct Contribution {
   vec3t<T> c;
@@ -154,7 +224,7 @@ struct Contribution {
 
 template <class T>
 Contribution<T> vpl_contribution(const VplT<T>& v, vec3t<T> p, vec3t<T> n, vec3t<T> wv, vec3t<T> kd, vec3t<T> f0,
-                                 T alpha, T dmin) {
+                                 T alpha, T dmin, int ndf = SLC_NDF_GGX) {
   vec3t<T> dv = p - v.pos;
   T len2 = glm::dot(dv, dv);
   // d -> 0: the direction is undefined; take the VPL normal (the receiver's cosine then decides).
@@ -162,8 +232,8 @@ Contribution<T> vpl_contribution(const VplT<T>& v, vec3t<T> p, vec3t<T> n, vec3t
   vec3t<T> i = vpl_intensity(v, w);
   T d2 = std::max(len2, dmin * dmin);
   Contribution<T> o;
-  o.c = surface_f_cos(n, -w, wv, kd, f0, alpha) * i / d2;
-  o.d2 = d2, o.ibar = max3(i);
+  o.c = surface_f_cos(n, -w, wv, kd, f0, alpha, ndf) * i / d2;
+  o.d2 = d2, o.ibar = v.ndf == SLC_NDF_GGX ? max3(i) : max3(lobe_intensity(v, w, SLC_NDF_GGX));
   return o;
 }
 

@@ -7,12 +7,14 @@
 struct Surface {
   vec3 p, n, wv, kd, f0;
   float alpha;
+  int ndf;  // of the glossy lobe (SLC_NDF_*)
 };
 
 Surface make_surface(GSample g, Material m, vec3 eye) {
   Surface s;
   s.p = g.pos_depth.xyz; s.n = g.normal_mat.xyz; s.wv = normalize(eye - s.p);
   s.kd = m.kd_alpha.rgb; s.alpha = max(m.kd_alpha.w, SLC_ALPHA_MIN); s.f0 = m.f0.rgb;
+  s.ndf = int(m.f0.w);
   return s;
 }
 
@@ -21,7 +23,7 @@ float xi_of(Vpl v) { return v.flux.w; }
 
 // Exact contribution of VPL V at surface S.
 Contribution surface_contribution(Surface s, Vpl v, float dmin) {
-  return vpl_contribution(unpack_vpl(v), s.p, s.n, s.wv, s.kd, s.f0, s.alpha, dmin);
+  return vpl_contribution(unpack_vpl(v), s.p, s.n, s.wv, s.kd, s.f0, s.alpha, dmin, s.ndf);
 }
 
 // Interleaved sampling: shading pixel (sx, sy) lies in sub-image (sx / sub_w, sy / sub_h),

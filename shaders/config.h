@@ -18,6 +18,8 @@ using uint = unsigned int;
 #define SLC_KIND_DIFFUSE 0
 #define SLC_KIND_GLOSSY 1
 #define SLC_ALPHA_MIN 1e-4  // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
+#define SLC_NDF_GGX 0        // normal distribution of a glossy lobe (Material.f0.w, Vpl.f0.w)
+#define SLC_NDF_BECKMANN 1
 
 // The counts buffer: [0] VPLs, [1] diffuse, [2] glossy, [3] texels that made no VPL, then from
 // SLC_COUNT_SUBSETS the first VPL index of each of the N^2 interleave subsets and the total:
@@ -30,7 +32,7 @@ struct Vpl {
   vec4 normal;  // xyz unit normal, w GGX alpha (glossy)
   vec4 wi;      // xyz unit direction towards the primary light, w cos_i
   vec4 flux;    // rgb: Phi * kd (diffuse) or Phi (glossy), w xi (written by vpl_bounds.comp)
-  vec4 f0;      // rgb specular colour F0 (glossy), w unused
+  vec4 f0;      // rgb specular colour F0 (glossy), w its NDF (SLC_NDF_*)
 };
 
 // Per-VPL culling volume, computed once per frame by vpl_bounds.comp.
@@ -50,8 +52,8 @@ struct VplBounds {
 };
 
 struct Material {
-  vec4 kd_alpha;  // rgb diffuse albedo, w GGX alpha
-  vec4 f0;        // rgb specular F0 (0: no glossy lobe), w unused
+  vec4 kd_alpha;  // rgb diffuse albedo, w alpha of the NDF
+  vec4 f0;        // rgb specular F0 (0: no glossy lobe), w NDF of the glossy lobe (SLC_NDF_*)
 };
 
 // One G-buffer sample in shading layout (plain screen, or interleaved sub-images).

@@ -44,7 +44,7 @@ void main() {
       }
     }
     float d2 = max(dist * dist, frame.culling.y * frame.culling.y);
-    result = surface_f_cos(s.n, wl, s.wv, s.kd, s.f0, s.alpha) * intensity * (visible / d2);
+    result = surface_f_cos(s.n, wl, s.wv, s.kd, s.f0, s.alpha, s.ndf) * intensity * (visible / d2);
   }
   direct[xy.y * frame.screen.x + xy.x] = vec4(result, 1.0);
 }

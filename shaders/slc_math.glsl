@@ -16,12 +16,13 @@ struct VplData {
   vec3 pos, normal, wi, flux, f0;
   float alpha, cos_i;
   int kind;
+  int ndf;  // of a glossy lobe
 };
 
 VplData unpack_vpl(Vpl v) {
   VplData o;
   o.pos = v.pos.xyz; o.normal = v.normal.xyz; o.wi = v.wi.xyz; o.flux = v.flux.xyz; o.f0 = v.f0.xyz;
-  o.alpha = v.normal.w; o.cos_i = v.wi.w; o.kind = int(v.pos.w);
+  o.alpha = v.normal.w; o.cos_i = v.wi.w; o.kind = int(v.pos.w); o.ndf = int(v.f0.w);
   return o;
 }
 
@@ -72,13 +73,50 @@ float ggx_f_cos(float cos_a, float cos_b, float cos_h, float alpha) {
   return ggx_f_cos_sin2(cos_a, cos_b, max((1.0 - cos_h) * (1.0 + cos_h), 0.0), alpha);
 }
 
+// Beckmann NDF [Walter07 eq. 25] from sin^2(h, n); cos^2 floored at 1e-3, where exp has
+// underflowed to 0 for every alpha <= 1 (no 0 / 0 at grazing h).
+float beckmann_d_sin2(float sin2_h, float alpha) {
+  float a2 = alpha * alpha;
+  float cos2 = max(1.0 - sin2_h, 1e-3);
+  return exp(-sin2_h / (cos2 * a2)) / (PI * a2 * cos2 * cos2);
+}
+
+// cos(w, n) Lambda(w) of Beckmann's Smith masking, Walter07's rational approximation (eq. 27) of
+// Lambda(c), c = 1 / (alpha tan), multiplied through by cos = c alpha sin (see slc_math.h).
+float beckmann_cos_lambda(float cos_w, float alpha) {
+  float as = alpha * safe_sqrt((1.0 - cos_w) * (1.0 + cos_w));
+  if (!(cos_w < 1.6 * as)) return 0.0;
+  float c = cos_w / as;
+  return as * (1.0 - 1.259 * c + 0.396 * c * c) / (3.535 + 2.181 * c);
+}
+
+// f * cos_b without Fresnel of Beckmann = D G2 / (4 cos_a), G2 height-correlated, multiplied
+// through by cos_a cos_b: finite as cos_a -> 0.
+float beckmann_f_cos_sin2(float cos_a, float cos_b, float sin2_h, float alpha) {
+  float g = cos_a * cos_b + cos_b * beckmann_cos_lambda(cos_a, alpha) + cos_a * beckmann_cos_lambda(cos_b, alpha);
+  return beckmann_d_sin2(sin2_h, alpha) * cos_b / (4.0 * max(g, 1e-30));
+}
+float beckmann_f_cos(float cos_a, float cos_b, float cos_h, float alpha) {
+  return beckmann_f_cos_sin2(cos_a, cos_b, max((1.0 - cos_h) * (1.0 + cos_h), 0.0), alpha);
+}
+
+// f * cos_b without Fresnel of a lobe with normal distribution NDF (SLC_NDF_*).
+float microfacet_f_cos_sin2(int ndf, float cos_a, float cos_b, float sin2_h, float alpha) {
+  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
+                                 : ggx_f_cos_sin2(cos_a, cos_b, sin2_h, alpha);
+}
+float microfacet_f_cos(int ndf, float cos_a, float cos_b, float cos_h, float alpha) {
+  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos(cos_a, cos_b, cos_h, alpha) : ggx_f_cos(cos_a, cos_b, cos_h, alpha);
+}
+
 vec3 fresnel_schlick(vec3 f0, float cos_d) {
   float m = clamp(1.0 - cos_d, 0.0, 1.0);
   return f0 + (vec3(1.0) - f0) * (m * m * m * m * m);
 }
 
-// Radiant intensity of the VPL towards unit w: I(w) = Phi f(wi, w) max(n.w, 0).
-vec3 vpl_intensity(VplData v, vec3 w) {
+// Radiant intensity of the VPL towards unit w, I(w) = Phi f(wi, w) max(n.w, 0), of a glossy lobe
+// with normal distribution NDF: the VPL's own (vpl_intensity) or its GGX fit (the roulette's).
+vec3 lobe_intensity(VplData v, vec3 w, int ndf) {
   float cos_o = dot(v.normal, w);
   if (!(cos_o > 0.0) || !finite_flux(v.flux)) return vec3(0.0);
   if (v.kind == SLC_KIND_DIFFUSE) return v.flux * (cos_o / PI);
@@ -87,39 +125,51 @@ vec3 vpl_intensity(VplData v, vec3 w) {
   vec3 nxh = cross(v.normal, h);
   vec3 f = fresnel_schlick(v.f0, dot(v.wi, h));
   float alpha = max(v.alpha, SLC_ALPHA_MIN);
-  return v.flux * f * ggx_f_cos_sin2(v.cos_i, cos_o, dot(nxh, nxh), alpha);
+  return v.flux * f * microfacet_f_cos_sin2(ndf, v.cos_i, cos_o, dot(nxh, nxh), alpha);
 }
+vec3 vpl_intensity(VplData v, vec3 w) { return lobe_intensity(v, w, v.ndf); }
 
-// Receiver BRDF times cos towards the VPL: kd / pi cos_l + Schlick * GGX.
-vec3 surface_f_cos(vec3 n, vec3 l, vec3 v, vec3 kd, vec3 f0, float alpha) {
+// Receiver BRDF times cos towards the VPL: kd / pi cos_l + Schlick * the NDF's microfacet lobe.
+vec3 surface_f_cos(vec3 n, vec3 l, vec3 v, vec3 kd, vec3 f0, float alpha, int ndf) {
   float cos_l = dot(n, l);
   if (!(cos_l > 0.0)) return vec3(0.0);
   vec3 result = kd * (cos_l / PI);
   float cos_v = dot(n, v);
   if (max3(f0) > 0.0 && cos_v > 0.0) {
     vec3 h = normalize(l + v);
-    result += fresnel_schlick(f0, dot(v, h)) * ggx_f_cos(cos_v, cos_l, dot(n, h), alpha);
+    result += fresnel_schlick(f0, dot(v, h)) * microfacet_f_cos(ndf, cos_v, cos_l, dot(n, h), alpha);
   }
   return result;
 }
+// slc_math.h's default argument: a GGX receiver.
+vec3 surface_f_cos(vec3 n, vec3 l, vec3 v, vec3 kd, vec3 f0, float alpha) {
+  return surface_f_cos(n, l, v, kd, f0, alpha, SLC_NDF_GGX);
+}
 
-// Unculled contribution c(z), with d^2 clamped at dmin^2, and Ibar(w) for the RR test.
+// Unculled contribution c(z), with d^2 clamped at dmin^2, at a receiver whose glossy lobe has
+// normal distribution NDF, and Ibar(w) for the RR test: that of the VPL's GGX fit (the GGX lobe of
+// the same alpha, see slc_math.h), so the roulette and the bounds see a GGX VPL and only c is exact.
 struct Contribution {
   vec3 c;
   float d2, ibar;
 };
 
 Contribution vpl_contribution(VplData v, vec3 p, vec3 n, vec3 wv, vec3 kd, vec3 f0, float alpha,
-                              float dmin) {
+                              float dmin, int ndf) {
   vec3 dv = p - v.pos;
   float len2 = dot(dv, dv);
   vec3 w = len2 > 0.0 ? dv / sqrt(len2) : v.normal;
   vec3 i = vpl_intensity(v, w);
   float d2 = max(len2, dmin * dmin);
   Contribution o;
-  o.c = surface_f_cos(n, -w, wv, kd, f0, alpha) * i / d2;
-  o.d2 = d2; o.ibar = max3(i);
+  o.c = surface_f_cos(n, -w, wv, kd, f0, alpha, ndf) * i / d2;
+  o.d2 = d2; o.ibar = v.ndf == SLC_NDF_GGX ? max3(i) : max3(lobe_intensity(v, w, SLC_NDF_GGX));
   return o;
+}
+// slc_math.h's default argument: a GGX receiver.
+Contribution vpl_contribution(VplData v, vec3 p, vec3 n, vec3 wv, vec3 kd, vec3 f0, float alpha,
+                              float dmin) {
+  return vpl_contribution(v, p, n, wv, kd, f0, alpha, dmin, SLC_NDF_GGX);
 }
 
 // Russian roulette: survive iff xi delta d^2 < Ibar; the fixed-range mode passes xi = 1.

@@ -48,7 +48,7 @@ void main() {
   }
   if (lit && GLOSSY_ON == 1 && max3(m.f0.rgb) > 0.0) {
     candidates[slot + LOBES - 1] = Vpl(vec4(pos.xyz, SLC_KIND_GLOSSY), vec4(nrm.xyz, max(m.kd_alpha.w, SLC_ALPHA_MIN)),
-                                       vec4(wi, cos_i), vec4(phi, 0.0), vec4(m.f0.rgb, 0.0));
+                                       vec4(wi, cos_i), vec4(phi, 0.0), m.f0);
     made = true;
   }
   if (!made) atomicAdd(counts[3], 1);
