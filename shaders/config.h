@@ -18,7 +18,7 @@ using uint = unsigned int;
 #define SLC_KIND_DIFFUSE 0
 #define SLC_KIND_GLOSSY 1
 #define SLC_ALPHA_MIN 1e-4  // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
-#define SLC_NDF_GGX 0        // normal distribution of a glossy lobe (Material.f0.w, Vpl.f0.w)
+#define SLC_NDF_GGX 0       // normal distribution of a glossy lobe (Material.f0.w, Vpl.f0.w)
 #define SLC_NDF_BECKMANN 1
 
 // The counts buffer: [0] VPLs, [1] diffuse, [2] glossy, [3] texels that made no VPL, then from
