@@ -82,8 +82,9 @@ static Material material(const Node& n, const std::string& name) {
   }
   if (auto ndf = n.get("ndf")) {
     std::string name = ndf->string();
-    ndf->require(name == "ggx" || name == "beckmann", "must be \"ggx\" or \"beckmann\"");
-    m.ndf = name == "beckmann" ? SLC_NDF_BECKMANN : SLC_NDF_GGX;
+    ndf->require(name == "ggx" || name == "beckmann" || name == "blinn-phong",
+                 "must be \"ggx\", \"beckmann\" or \"blinn-phong\"");
+    m.ndf = name == "beckmann" ? SLC_NDF_BECKMANN : name == "blinn-phong" ? SLC_NDF_BLINN_PHONG : SLC_NDF_GGX;
   }
   return m;
 }

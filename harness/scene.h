@@ -25,7 +25,7 @@ struct Material {
   glm::vec3 diffuse{0};   // Lambertian albedo
   glm::vec3 f0{0};        // specular colour; zero means no glossy lobe
   float alpha = 1;        // alpha of D, in (0, 1]
-  int ndf = SLC_NDF_GGX;  // normal distribution of the glossy lobe: GGX or Beckmann
+  int ndf = SLC_NDF_GGX;  // normal distribution of the glossy lobe: GGX, Beckmann or Blinn-Phong
 };
 
 struct Vertex {

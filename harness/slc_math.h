@@ -137,29 +137,57 @@ T beckmann_cos_lambda(T cos_w, T alpha) {
   return as * (T(1) - T(1.259) * c + T(0.396) * c * c) / (T(3.535) + T(2.181) * c);
 }
 
-// f * cos_b without Fresnel of Beckmann = D * G2 / (4 cos_a), G2 = 1 / (1 + Lambda_a + Lambda_b)
-// height-correlated as ggx_f_cos_sin2's; multiplied through by cos_a cos_b:
-// D cos_b / (4 (cos_a cos_b + cos_b cos_a Lambda_a + cos_a cos_b Lambda_b)), finite as cos_a -> 0
-// (cos_a Lambda_a -> alpha / 3.535).
+// Blinn-Phong through its GGX equivalent [Walter07 sec. 5.2]: exponent n = 2 / alpha^2 - 2, so
+// D = (n + 2) / (2 pi) cos^n = cos^n / (pi alpha^2), the peak of GGX and Beckmann at the same
+// alpha; Walter07 gives it Beckmann's masking at that alpha (exact for neither, close for small
+// alpha, where the lobes agree). cos^n = exp((1 / alpha^2 - 1) log(1 - sin^2)) with n up to 2e8:
+// log(1 - s) by its series below s = 1e-2 (float's 1 - s drops s's digits, GLSL has no log1p;
+// the first term left out is s^5 / 5, 2e-9 of the sum), floored at log(1e-30) at s = 1 so that
+// alpha = 1 (n = 0) gives D = 1 / pi, not 0 * -inf.
 template <class T>
-T beckmann_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
-  T g = cos_a * cos_b + cos_b * beckmann_cos_lambda(cos_a, alpha) + cos_a * beckmann_cos_lambda(cos_b, alpha);
-  return beckmann_d_sin2(sin2_h, alpha) * cos_b / (T(4) * std::max(g, T(1e-30)));
+T log_one_minus(T s) {
+  return s < T(1e-2) ? -s * (T(1) + s * (T(0.5) + s * (T(1) / T(3) + s * T(0.25))))
+                     : std::log(std::max(T(1) - s, T(1e-30)));
 }
 template <class T>
-T beckmann_f_cos(T cos_a, T cos_b, T cos_h, T alpha) {
-  return beckmann_f_cos_sin2(cos_a, cos_b, std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
+T blinn_phong_d_sin2(T sin2_h, T alpha) {
+  T a2 = alpha * alpha;
+  return std::exp((T(1) / a2 - T(1)) * log_one_minus(sin2_h)) / (T(kPi) * a2);
+}
+
+// The height-correlated G2 = 1 / (1 + Lambda_a + Lambda_b) of Beckmann's masking, multiplied
+// through by cos_a cos_b: cos_a cos_b + cos_b cos_a Lambda_a + cos_a cos_b Lambda_b, which stays
+// positive as cos_a -> 0 (cos_a Lambda_a -> alpha / 3.535).
+template <class T>
+T beckmann_g2_denominator(T cos_a, T cos_b, T alpha) {
+  return cos_a * cos_b + cos_b * beckmann_cos_lambda(cos_a, alpha) + cos_a * beckmann_cos_lambda(cos_b, alpha);
+}
+
+// f * cos_b without Fresnel of Beckmann and Blinn-Phong = D * G2 / (4 cos_a), G2
+// height-correlated as ggx_f_cos_sin2's: D cos_b / (4 beckmann_g2_denominator), finite as cos_a -> 0.
+template <class T>
+T beckmann_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
+  return beckmann_d_sin2(sin2_h, alpha) * cos_b /
+         (T(4) * std::max(beckmann_g2_denominator(cos_a, cos_b, alpha), T(1e-30)));
+}
+template <class T>
+T blinn_phong_f_cos_sin2(T cos_a, T cos_b, T sin2_h, T alpha) {
+  return blinn_phong_d_sin2(sin2_h, alpha) * cos_b /
+         (T(4) * std::max(beckmann_g2_denominator(cos_a, cos_b, alpha), T(1e-30)));
 }
 
 // f * cos_b without Fresnel of a lobe with normal distribution NDF (SLC_NDF_*).
 template <class T>
 T microfacet_f_cos_sin2(int ndf, T cos_a, T cos_b, T sin2_h, T alpha) {
-  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
-                                 : ggx_f_cos_sin2(cos_a, cos_b, sin2_h, alpha);
+  return ndf == SLC_NDF_BECKMANN      ? beckmann_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
+         : ndf == SLC_NDF_BLINN_PHONG ? blinn_phong_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
+                                      : ggx_f_cos_sin2(cos_a, cos_b, sin2_h, alpha);
 }
 template <class T>
 T microfacet_f_cos(int ndf, T cos_a, T cos_b, T cos_h, T alpha) {
-  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos(cos_a, cos_b, cos_h, alpha) : ggx_f_cos(cos_a, cos_b, cos_h, alpha);
+  return ndf == SLC_NDF_GGX
+             ? ggx_f_cos(cos_a, cos_b, cos_h, alpha)
+             : microfacet_f_cos_sin2(ndf, cos_a, cos_b, std::max((T(1) - cos_h) * (T(1) + cos_h), T(0)), alpha);
 }
 
 template <class T>
@@ -210,12 +238,12 @@ vec3t<T> surface_f_cos(vec3t<T> n, vec3t<T> l, vec3t<T> v, vec3t<T> kd, vec3t<T>
 // (vpl_bounds, which knows GGX only) then see a GGX VPL, and only c is exact. The fit of a
 // Beckmann lobe is the GGX lobe of the same alpha: the alpha_g whose peak D(1) = 1 / (pi alpha_g^2)
 // is Beckmann's 1 / (pi alpha^2), which is also the lobe's intensity in the mirror direction at
-// normal incidence. With x = tan^2 / alpha^2 the two D are exp(-x) and (1 + x)^-2 times that
-// peak: Beckmann is above the fit by at most 4 / e = 1.47 (at x = 1) and below it beyond
-// x = 2.51, GGX's heavier tails. The estimate c / P stays unbiased for any P that is non-zero
-// wherever c is: GGX's D >= alpha^2 / pi and its G2 > 0 over the whole upper hemisphere, so the
-// fit's Ibar > 0 wherever the Beckmann lobe has light (tests/test_beckmann.cpp). The cost is
-// variance: where the fit is below the lobe, P is lower and the surviving weights larger.
+// normal incidence; Blinn-Phong's alpha is defined by the same peak (blinn_phong_d_sin2). With x = tan^2 / alpha^2 the
+// two D are exp(-x) and (1 + x)^-2 times that peak: Beckmann is above the fit by at most 4 / e = 1.47 (at x = 1) and
+// below it beyond x = 2.51, GGX's heavier tails. The estimate c / P stays unbiased for any P that is non-zero wherever
+// c is: GGX's D >= alpha^2 / pi and its G2 > 0 over the whole upper hemisphere, so the fit's Ibar > 0 wherever the
+// Beckmann lobe has light (tests/test_beckmann.cpp). The cost is variance: where the fit is below the lobe, P is lower
+// and the surviving weights larger.
 template <class T>
 struct Contribution {
   vec3t<T> c;

@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Test only (tests/test_beckmann.cpp): evaluates the Beckmann functions of slc_math.glsl, and the
+// Test only (tests/test_beckmann.cpp): evaluates the Beckmann and Blinn-Phong functions of slc_math.glsl, and the
 // shared functions that take an NDF, on one input record per thread; the test evaluates
 // slc_math.h in float on the same records.
 #include "slc_math.glsl"
@@ -18,7 +18,7 @@ struct BeckmannIn {
 };
 
 struct BeckmannOut {
-  vec4 o[6];
+  vec4 o[7];
 };
 
 layout(binding = 0) readonly buffer Inputs { BeckmannIn inputs[]; };
@@ -35,7 +35,7 @@ void main() {
   float xi = m.f0.w, delta = m.kd.w, dmin = m.p.w;
   BeckmannOut r;
   r.o[0] = vec4(beckmann_d_sin2(sin2, alpha), beckmann_cos_lambda(cos_a, alpha),
-                beckmann_f_cos_sin2(cos_a, cos_b, sin2, alpha), beckmann_f_cos(cos_a, cos_b, cos_h, alpha));
+                beckmann_f_cos_sin2(cos_a, cos_b, sin2, alpha), microfacet_f_cos(SLC_NDF_BECKMANN, cos_a, cos_b, cos_h, alpha));
   vec3 dv = m.p.xyz - v.pos;
   vec3 w = dot(dv, dv) > 0.0 ? normalize(dv) : v.normal;
   r.o[1] = vec4(vpl_intensity(v, w), microfacet_f_cos_sin2(ndf, cos_a, cos_b, sin2, alpha));
@@ -45,5 +45,7 @@ void main() {
   r.o[4] = vec4(c.c, c.ibar);
   bool ok;
   r.o[5] = vec4(rr_estimate(c, xi, delta, false, ok), float(ok));
+  r.o[6] = vec4(blinn_phong_d_sin2(sin2, alpha), blinn_phong_f_cos_sin2(cos_a, cos_b, sin2, alpha), log_one_minus(sin2),
+                microfacet_f_cos(SLC_NDF_BLINN_PHONG, cos_a, cos_b, cos_h, alpha));
   outputs[i] = r;
 }

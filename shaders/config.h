@@ -20,6 +20,7 @@ using uint = unsigned int;
 #define SLC_ALPHA_MIN 1e-4  // GGX alpha floor (pbrt's TrowbridgeReitz clamps the same)
 #define SLC_NDF_GGX 0       // normal distribution of a glossy lobe (Material.f0.w, Vpl.f0.w)
 #define SLC_NDF_BECKMANN 1
+#define SLC_NDF_BLINN_PHONG 2
 
 // The counts buffer: [0] VPLs, [1] diffuse, [2] glossy, [3] texels that made no VPL, then from
 // SLC_COUNT_SUBSETS the first VPL index of each of the N^2 interleave subsets and the total:

@@ -90,23 +90,39 @@ float beckmann_cos_lambda(float cos_w, float alpha) {
   return as * (1.0 - 1.259 * c + 0.396 * c * c) / (3.535 + 2.181 * c);
 }
 
-// f * cos_b without Fresnel of Beckmann = D G2 / (4 cos_a), G2 height-correlated, multiplied
-// through by cos_a cos_b: finite as cos_a -> 0.
-float beckmann_f_cos_sin2(float cos_a, float cos_b, float sin2_h, float alpha) {
-  float g = cos_a * cos_b + cos_b * beckmann_cos_lambda(cos_a, alpha) + cos_a * beckmann_cos_lambda(cos_b, alpha);
-  return beckmann_d_sin2(sin2_h, alpha) * cos_b / (4.0 * max(g, 1e-30));
+// Blinn-Phong through its GGX equivalent [Walter07 sec. 5.2]: n = 2 / alpha^2 - 2,
+// D = cos^n / (pi alpha^2) = exp((1 / alpha^2 - 1) log(1 - sin^2)) / (pi alpha^2), log(1 - s) by
+// its series below s = 1e-2 (GLSL has no log1p) and floored at s = 1 (see slc_math.h).
+float log_one_minus(float s) {
+  return s < 1e-2 ? -s * (1.0 + s * (0.5 + s * (1.0 / 3.0 + s * 0.25))) : log(max(1.0 - s, 1e-30));
 }
-float beckmann_f_cos(float cos_a, float cos_b, float cos_h, float alpha) {
-  return beckmann_f_cos_sin2(cos_a, cos_b, max((1.0 - cos_h) * (1.0 + cos_h), 0.0), alpha);
+float blinn_phong_d_sin2(float sin2_h, float alpha) {
+  float a2 = alpha * alpha;
+  return exp((1.0 / a2 - 1.0) * log_one_minus(sin2_h)) / (PI * a2);
+}
+
+// Beckmann's height-correlated G2 multiplied through by cos_a cos_b (positive as cos_a -> 0).
+float beckmann_g2_denominator(float cos_a, float cos_b, float alpha) {
+  return cos_a * cos_b + cos_b * beckmann_cos_lambda(cos_a, alpha) + cos_a * beckmann_cos_lambda(cos_b, alpha);
+}
+
+// f * cos_b without Fresnel of Beckmann and Blinn-Phong = D G2 / (4 cos_a): finite as cos_a -> 0.
+float beckmann_f_cos_sin2(float cos_a, float cos_b, float sin2_h, float alpha) {
+  return beckmann_d_sin2(sin2_h, alpha) * cos_b / (4.0 * max(beckmann_g2_denominator(cos_a, cos_b, alpha), 1e-30));
+}
+float blinn_phong_f_cos_sin2(float cos_a, float cos_b, float sin2_h, float alpha) {
+  return blinn_phong_d_sin2(sin2_h, alpha) * cos_b / (4.0 * max(beckmann_g2_denominator(cos_a, cos_b, alpha), 1e-30));
 }
 
 // f * cos_b without Fresnel of a lobe with normal distribution NDF (SLC_NDF_*).
 float microfacet_f_cos_sin2(int ndf, float cos_a, float cos_b, float sin2_h, float alpha) {
-  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
-                                 : ggx_f_cos_sin2(cos_a, cos_b, sin2_h, alpha);
+  return ndf == SLC_NDF_BECKMANN      ? beckmann_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
+         : ndf == SLC_NDF_BLINN_PHONG ? blinn_phong_f_cos_sin2(cos_a, cos_b, sin2_h, alpha)
+                                      : ggx_f_cos_sin2(cos_a, cos_b, sin2_h, alpha);
 }
 float microfacet_f_cos(int ndf, float cos_a, float cos_b, float cos_h, float alpha) {
-  return ndf == SLC_NDF_BECKMANN ? beckmann_f_cos(cos_a, cos_b, cos_h, alpha) : ggx_f_cos(cos_a, cos_b, cos_h, alpha);
+  return ndf == SLC_NDF_GGX ? ggx_f_cos(cos_a, cos_b, cos_h, alpha)
+                            : microfacet_f_cos_sin2(ndf, cos_a, cos_b, max((1.0 - cos_h) * (1.0 + cos_h), 0.0), alpha);
 }
 
 vec3 fresnel_schlick(vec3 f0, float cos_d) {

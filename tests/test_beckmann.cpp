@@ -59,6 +59,14 @@ double textbook_d(double cos_h, double alpha) {
   double c2 = cos_h * cos_h, tan2 = (1 - c2) / c2;
   return std::exp(-tan2 / (alpha * alpha)) / (kPi * alpha * alpha * c2 * c2);
 }
+double textbook_blinn_phong_d(double cos_h, double alpha) {
+  if (cos_h <= 0) return 0;
+  double n = 2 / (alpha * alpha) - 2;
+  return (n + 2) / (2 * kPi) * std::pow(cos_h, n);
+}
+double textbook_ndf_d(int ndf, double cos_h, double alpha) {
+  return ndf == SLC_NDF_BLINN_PHONG ? textbook_blinn_phong_d(cos_h, alpha) : textbook_d(cos_h, alpha);
+}
 double textbook_lambda(double cos_w, double alpha) {
   double sin_w = std::sqrt(std::max(0.0, 1 - cos_w * cos_w));
   if (sin_w == 0) return 0;
@@ -92,55 +100,61 @@ TEST(Beckmann, LambdaIsWalterApproximationOfErfForm) {
   EXPECT_EQ(beckmann_cos_lambda(1.0, 0.3), 0.0);
 }
 
-// D is the textbook one, normalized (int D cos dw = 1), and D and Lambda belong together: the
-// projected area of the visible microfacets is that of the macro surface (Heitz14 eq. 18),
-//   int G1(wo) max(wo.h, 0) D(h) dw_h = cos_o, G1 = 1 / (1 + Lambda(wo)).
+// D is the textbook one, normalized (int D cos dw = 1), and Beckmann's D and Lambda belong
+// together: the projected area of the visible microfacets is that of the macro surface (Heitz14
+// eq. 18), int G1(wo) max(wo.h, 0) D(h) dw_h = cos_o, G1 = 1 / (1 + Lambda(wo)). (Blinn-Phong
+// borrows Beckmann's Lambda [Walter07]: close, not exact, so only its D is checked here.)
 TEST(Beckmann, NdfIsNormalizedAndMaskingMatchesIt) {
-  for (double alpha : {1e-3, 0.1, 0.5, 1.0}) {
-    // tan(theta_h) = alpha t: the peak's width is resolved at every alpha.
-    const int nt = 4000, nphi = 256;
-    const double t_max = 30;
-    double norm = 0, projected[3] = {0, 0, 0};
-    const double cos_o[3] = {1.0, 0.5, 0.05};
-    for (int i = 0; i < nt; ++i) {
-      double t = (i + 0.5) * t_max / nt, theta = std::atan(alpha * t);
-      double dtheta = alpha / (1 + alpha * alpha * t * t) * (t_max / nt);
-      double ch = std::cos(theta), sh = std::sin(theta);
-      double sin2 = sh * sh;
-      double d = beckmann_d_sin2(sin2, alpha);
-      ASSERT_NEAR(d, textbook_d(ch, alpha), 1e-9 * textbook_d(ch, alpha) + 1e-300) << alpha << " " << t;
-      norm += d * ch * sh * dtheta * 2 * kPi;
-      for (int k = 0; k < 3; ++k) {
-        double so = std::sqrt(1 - cos_o[k] * cos_o[k]), sum = 0;
-        for (int j = 0; j < nphi; ++j) {
-          double phi = (j + 0.5) * 2 * kPi / nphi;
-          sum += std::max(0.0, so * sh * std::cos(phi) + cos_o[k] * ch);
+  for (int ndf : {SLC_NDF_BECKMANN, SLC_NDF_BLINN_PHONG})
+    for (double alpha : {1e-3, 0.1, 0.5, 1.0}) {
+      // tan(theta_h) = alpha t: the peak's width is resolved at every alpha. Blinn-Phong's D at
+      // alpha 1 is 1 / pi up to the horizon: t up to 3000 (theta 89.98 degrees).
+      bool beckmann = ndf == SLC_NDF_BECKMANN;
+      const int nt = beckmann ? 4000 : 400000, nphi = 256;
+      const double t_max = beckmann ? 30 : 3000;
+      double norm = 0, projected[3] = {0, 0, 0};
+      const double cos_o[3] = {1.0, 0.5, 0.05};
+      for (int i = 0; i < nt; ++i) {
+        double t = (i + 0.5) * t_max / nt, theta = std::atan(alpha * t);
+        double dtheta = alpha / (1 + alpha * alpha * t * t) * (t_max / nt);
+        double ch = std::cos(theta), sh = std::sin(theta);
+        double sin2 = sh * sh;
+        double d = beckmann ? beckmann_d_sin2(sin2, alpha) : blinn_phong_d_sin2(sin2, alpha);
+        double want = textbook_ndf_d(ndf, ch, alpha);
+        ASSERT_NEAR(d, want, 1e-7 * want + 1e-300) << ndf << " " << alpha << " " << t;
+        norm += d * ch * sh * dtheta * 2 * kPi;
+        for (int k = 0; k < 3 && beckmann; ++k) {
+          double so = std::sqrt(1 - cos_o[k] * cos_o[k]), sum = 0;
+          for (int j = 0; j < nphi; ++j) {
+            double phi = (j + 0.5) * 2 * kPi / nphi;
+            sum += std::max(0.0, so * sh * std::cos(phi) + cos_o[k] * ch);
+          }
+          projected[k] += d * sum / nphi * 2 * kPi * sh * dtheta;
         }
-        projected[k] += d * sum / nphi * 2 * kPi * sh * dtheta;
+      }
+      EXPECT_NEAR(norm, 1, 1e-4) << "ndf " << ndf << " alpha " << alpha;
+      for (int k = 0; k < 3 && beckmann; ++k) {
+        double g1 = cos_o[k] / (cos_o[k] + beckmann_cos_lambda(cos_o[k], alpha));
+        EXPECT_NEAR(g1 * projected[k] / cos_o[k], 1, 0.004) << "alpha " << alpha << " cos_o " << cos_o[k];
       }
     }
-    EXPECT_NEAR(norm, 1, 1e-4) << "alpha " << alpha;
-    for (int k = 0; k < 3; ++k) {
-      double g1 = cos_o[k] / (cos_o[k] + beckmann_cos_lambda(cos_o[k], alpha));
-      EXPECT_NEAR(g1 * projected[k] / cos_o[k], 1, 0.004) << "alpha " << alpha << " cos_o " << cos_o[k];
-    }
-  }
 }
 
 // f cos_b multiplied through by the cosines equals the textbook D G2 / (4 cos_a) with the
 // height-correlated G2 = 1 / (1 + Lambda_a + Lambda_b), and stays finite at grazing angles.
 TEST(Beckmann, FCosIsTextbookAndFinite) {
   Rng r(28);
-  for (int i = 0; i < 20000; ++i) {
+  for (int i = 0; i < 40000; ++i) {
+    int ndf = i % 2 ? SLC_NDF_BECKMANN : SLC_NDF_BLINN_PHONG;
     double alpha = r.pick({1e-4, 1e-3, 0.05, 0.3, 1.0});
     double ca = r.pick({1e-6, 1e-3, r.u(), 1.0}), cb = r.pick({1e-6, 1e-3, r.u(), 1.0});
     double ch = r.pick({1.0, 1 - 1e-7, r.u(), std::cos(alpha * r.u())});
-    double f = beckmann_f_cos(ca, cb, ch, alpha);
+    double f = microfacet_f_cos(ndf, ca, cb, ch, alpha);
     ASSERT_TRUE(std::isfinite(f) && f >= 0) << ca << " " << cb << " " << ch << " " << alpha;
-    float ff = beckmann_f_cos(float(ca), float(cb), float(ch), float(alpha));
+    float ff = microfacet_f_cos(ndf, float(ca), float(cb), float(ch), float(alpha));
     ASSERT_TRUE(std::isfinite(ff) && ff >= 0) << ca << " " << cb << " " << ch << " " << alpha;
     double la = beckmann_cos_lambda(ca, alpha) / ca, lb = beckmann_cos_lambda(cb, alpha) / cb;
-    double textbook = textbook_d(ch, alpha) / (4 * ca * (1 + la + lb));
+    double textbook = textbook_ndf_d(ndf, ch, alpha) / (4 * ca * (1 + la + lb));
     ASSERT_NEAR(f, textbook, 1e-6 * textbook + 1e-300) << ca << " " << cb << " " << ch << " " << alpha;
   }
 }
@@ -150,7 +164,7 @@ TEST(Beckmann, FCosIsTextbookAndFinite) {
 // bounds were derived for), and GGX's tails keep it positive wherever the Beckmann lobe lights a
 // receiver: at alpha 1e-4 to 1, grazing incidence and grazing exitance, in float and double.
 template <class T>
-void expect_fit_positive(const char* what) {
+void expect_fit_positive(int ndf, const char* what) {
   Rng r(2017);
   size_t lit = 0, tails = 0;
   double worst_ratio = 0;
@@ -172,8 +186,8 @@ void expect_fit_positive(const char* what) {
     dvec3 nz = around(-u, r.u(), r), wv = around(nz, r.u(), r);
     dvec3 flux(r.log_range(1e-4, 1), r.log_range(1e-4, 1), r.log_range(1e-4, 1));
     dvec3 f0(r.u(), r.u(), r.u());
-    int ndf_r = r.pick({SLC_NDF_GGX, SLC_NDF_BECKMANN});
-    VplT<T> beck = glossy_vpl<T>(wi, alpha, SLC_NDF_BECKMANN, flux, f0), ggx = beck;
+    int ndf_r = r.pick({SLC_NDF_GGX, SLC_NDF_BECKMANN, SLC_NDF_BLINN_PHONG});
+    VplT<T> beck = glossy_vpl<T>(wi, alpha, ndf, flux, f0), ggx = beck;
     ggx.ndf = SLC_NDF_GGX;
     auto args = [&](const VplT<T>& v) {
       return vpl_contribution<T>(v, vec3t<T>(p), vec3t<T>(nz), vec3t<T>(wv), vec3t<T>(0.5), vec3t<T>(0.3),
@@ -197,24 +211,30 @@ void expect_fit_positive(const char* what) {
       tails += exact < double(cb.ibar);
     }
   }
-  std::printf("[beckmann] %s: %zu lit pairs, Beckmann Ibar / GGX fit's at most %.3f, below it in %zu\n", what, lit,
+  std::printf("[beckmann] %s: %zu lit pairs, the lobe's Ibar / GGX fit's at most %.3f, below it in %zu\n", what, lit,
               worst_ratio, tails);
   EXPECT_GT(lit, 50000u);
   EXPECT_GT(tails, lit / 10) << "the GGX tails must be sampled";
 }
 
 TEST(Beckmann, GgxFitIsPositiveWhereverLobeHasLight) {
-  expect_fit_positive<double>("double");
-  expect_fit_positive<float>("float");
-  // The two NDFs at one alpha: Beckmann exceeds its fit by at most 4 / e (at tan = alpha).
+  expect_fit_positive<double>(SLC_NDF_BECKMANN, "Beckmann, double");
+  expect_fit_positive<float>(SLC_NDF_BECKMANN, "Beckmann, float");
+  expect_fit_positive<double>(SLC_NDF_BLINN_PHONG, "Blinn-Phong, double");
+  expect_fit_positive<float>(SLC_NDF_BLINN_PHONG, "Blinn-Phong, float");
+  // The NDFs against GGX at one alpha: Beckmann exceeds its fit by at most 4 / e (at tan = alpha),
+  // Blinn-Phong by less (1.44 at alpha 0.2; equal at alpha 1, where both are 1 / pi).
   for (double alpha : {1e-3, 0.2, 1.0}) {
-    double worst = 0;
+    double worst = 0, worst_bp = 0;
     for (int i = 0; i <= 100000; ++i) {
       double sin2 = std::min(1.0, alpha * alpha * i / 10000.0);
       worst = std::max(worst, beckmann_d_sin2(sin2, alpha) / ggx_d_sin2(sin2, alpha));
+      worst_bp = std::max(worst_bp, blinn_phong_d_sin2(sin2, alpha) / ggx_d_sin2(sin2, alpha));
     }
     EXPECT_NEAR(worst, 4 / std::exp(1.0), 2e-3) << "alpha " << alpha;
+    EXPECT_LE(worst_bp, 4 / std::exp(1.0) + 2e-3) << "alpha " << alpha;
   }
+  EXPECT_NEAR(blinn_phong_d_sin2(0.7, 1.0), 1 / kPi, 1e-15);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -225,7 +245,7 @@ struct BeckmannIn {
   vec4 p, n, wv, kd, f0, scalars, more;  // as in beckmann_mirror.comp
 };
 struct BeckmannOut {
-  vec4 o[6];
+  vec4 o[7];
 };
 
 template <class T>
@@ -238,9 +258,9 @@ BeckmannOut evaluate(const BeckmannIn& m) {
   V p(vec3(m.p)), n(vec3(m.n)), wv(vec3(m.wv)), kd(vec3(m.kd)), f0(vec3(m.f0));
   auto out = [](V a, T w) { return vec4(vec3(a), float(w)); };
   BeckmannOut r{};
-  r.o[0] =
-      vec4(float(beckmann_d_sin2(sin2, alpha)), float(beckmann_cos_lambda(cos_a, alpha)),
-           float(beckmann_f_cos_sin2(cos_a, cos_b, sin2, alpha)), float(beckmann_f_cos(cos_a, cos_b, cos_h, alpha)));
+  r.o[0] = vec4(float(beckmann_d_sin2(sin2, alpha)), float(beckmann_cos_lambda(cos_a, alpha)),
+                float(beckmann_f_cos_sin2(cos_a, cos_b, sin2, alpha)),
+                float(microfacet_f_cos(SLC_NDF_BECKMANN, cos_a, cos_b, cos_h, alpha)));
   V dv = p - v.pos;
   V w = glm::dot(dv, dv) > T(0) ? glm::normalize(dv) : v.normal;
   r.o[1] = out(vpl_intensity(v, w), microfacet_f_cos_sin2(ndf, cos_a, cos_b, sin2, alpha));
@@ -251,6 +271,8 @@ BeckmannOut evaluate(const BeckmannIn& m) {
   bool ok;
   V estimate = rr_estimate(c, xi, delta, false, ok);
   r.o[5] = out(estimate, T(ok));
+  r.o[6] = vec4(float(blinn_phong_d_sin2(sin2, alpha)), float(blinn_phong_f_cos_sin2(cos_a, cos_b, sin2, alpha)),
+                float(log_one_minus(sin2)), float(microfacet_f_cos(SLC_NDF_BLINN_PHONG, cos_a, cos_b, cos_h, alpha)));
   return r;
 }
 
@@ -282,24 +304,38 @@ std::vector<BeckmannOut> evaluate_gpu(const std::vector<BeckmannIn>& in) {
   return out;
 }
 
-// Exponent tan^2 / alpha^2 of Beckmann's D for the half vector of unit A and B about N.
-double exponent(dvec3 a, dvec3 b, dvec3 n, double alpha) {
+// sin^2 of the half vector of unit A and B about N.
+double half_sin2(dvec3 a, dvec3 b, dvec3 n) {
   dvec3 h = glm::normalize(a + b);
-  double c = glm::dot(n, h), s2 = glm::dot(glm::cross(n, h), glm::cross(n, h));
-  return s2 / (std::max(c * c, 1e-3) * alpha * alpha);
+  return glm::dot(glm::cross(n, h), glm::cross(n, h));
+}
+// Allowance (relative) of a value that takes exp(-x): Vulkan's exp is exact to 3 + 2 |x| ulps,
+// and x carries the few ulps of its own float division: (3 + 6 x) ulps, x = tan^2 / alpha^2 at
+// most (Beckmann's; Blinn-Phong's is smaller), x <= 104 (beyond, exp is 0 in float). Blinn-Phong
+// adds log's absolute error, 2^-21 on [0.5, 2] (where s >= 1e-2 takes log(1 - s)), times n / 2.
+// Both add the float rounding of s = sin^2 itself (2 ulps of 1, 2^-22) through d ln D / ds,
+// which grows as 1 - s -> 0: Beckmann 1 / ((1 - s)^2 a^2) + 2 / (1 - s), Blinn-Phong (n/2) / (1 - s).
+double exp_allowance(double sin2, double alpha, int ndf) {
+  if (ndf == SLC_NDF_GGX) return 0;
+  double a2 = alpha * alpha, n_half = 1 / a2 - 1;
+  double x = std::min(sin2 / (std::max(1 - sin2, 1e-3) * a2), 104.0);
+  double log_error = ndf == SLC_NDF_BLINN_PHONG && sin2 >= 1e-2 ? std::min(1 / a2, 104 / sin2) : 0;
+  double c2 = std::max(1 - sin2, 1e-3), c2_bp = std::max(1 - sin2, 1e-30);
+  double ds = ndf == SLC_NDF_BLINN_PHONG ? n_half / c2_bp : 1 / (c2 * c2 * a2) + 2 / c2;
+  return (3 + 6 * x) * 0x1.0p-23 + log_error * 0x1.0p-21 + ds * 0x1.0p-22;
 }
 
 TEST(Beckmann, GlslEqualsCpp) {
   Rng r(1957);
   std::vector<BeckmannIn> in;
-  std::vector<dvec3> exponents;  // Beckmann's exp arguments: scalar functions, VPL, receiver
+  std::vector<dvec3> allowances;  // exp_allowance of the VPL's and the receiver's values
   for (int i = 0; i < 6000; ++i) {
     BeckmannIn m{};
     double s = r.pick({1e-3, 1.0, 1e3});
     double alpha = r.pick({1e-4, 1e-3, 0.1, 0.5, 1.0}), cos_i = r.pick({1e-6, 0.5, 1.0, r.u()});
     dvec3 q = s * dvec3(2 * r.u() - 1, 2 * r.u() - 1, 2 * r.u() - 1), nq = r.unit(), wi = around(nq, cos_i, r);
     int kind = r.u() < 0.9 ? SLC_KIND_GLOSSY : SLC_KIND_DIFFUSE;
-    int ndf = r.u() < 0.8 ? SLC_NDF_BECKMANN : SLC_NDF_GGX;
+    int ndf = r.pick({SLC_NDF_BECKMANN, SLC_NDF_BECKMANN, SLC_NDF_BLINN_PHONG, SLC_NDF_BLINN_PHONG, SLC_NDF_GGX});
     m.vpl.pos = vec4(vec3(q), float(kind));
     m.vpl.normal = vec4(vec3(nq), float(alpha));
     m.vpl.wi = vec4(vec3(wi), float(cos_i));
@@ -311,7 +347,7 @@ TEST(Beckmann, GlslEqualsCpp) {
     dvec3 p = q + s * r.log_range(1e-3, 3) * u;
     dvec3 nz = around(-u, r.u(), r), wv = around(nz, r.u(), r);
     double alpha_r = r.pick({1e-4, 1e-3, 0.1, 1.0});
-    int ndf_r = r.u() < 0.5 ? SLC_NDF_BECKMANN : SLC_NDF_GGX;
+    int ndf_r = r.pick({SLC_NDF_BECKMANN, SLC_NDF_BLINN_PHONG, SLC_NDF_GGX});
     m.p = vec4(vec3(p), float(0.01 * s));
     m.n = vec4(vec3(nz), float(alpha_r));
     m.wv = vec4(vec3(wv), float(ndf_r));
@@ -321,12 +357,17 @@ TEST(Beckmann, GlslEqualsCpp) {
     double ca = r.pick({1e-6, 1e-3, r.u(), 1.0}), cb = r.pick({1e-6, 1e-3, r.u(), 1.0});
     double sin2 = std::min(1.0, r.pick({0.0, 1e-9, a * a * r.u(), a * a * 10 * r.u(), r.u(), 1.0}));
     m.scalars = vec4(float(ca), float(cb), float(sin2), float(a));
-    m.more = vec4(float(std::sqrt(1 - sin2)), float(r.u() < 0.5 ? SLC_NDF_BECKMANN : SLC_NDF_GGX), 0, 0);
+    m.more =
+        vec4(float(std::sqrt(1 - sin2)), float(r.pick({SLC_NDF_BECKMANN, SLC_NDF_BLINN_PHONG, SLC_NDF_GGX})), 0, 0);
     in.push_back(m);
     dvec3 w = glm::normalize(p - q);
-    double xv = exponent(wi, w, nq, std::max(alpha, SLC_ALPHA_MIN)), xr = exponent(-w, wv, nz, alpha_r);
-    double xs = double(m.scalars.z) / (std::max(1.0 - m.scalars.z, 1e-3) * a * a);
-    exponents.push_back(glm::min(dvec3(xs, xv, xr), dvec3(104)));  // beyond, exp is 0 in float
+    // The scalar functions take the same float s on both sides: exp and log only.
+    double xs = std::min(double(m.scalars.z) / (std::max(1.0 - m.scalars.z, 1e-3) * a * a), 104.0);
+    double as = (3 + 6 * xs) * 0x1.0p-23 +
+                (m.scalars.z >= 1e-2 ? std::min(1 / (a * a), 104 / double(m.scalars.z)) : 0) * 0x1.0p-21;
+    double av = exp_allowance(half_sin2(wi, w, nq), std::max(alpha, SLC_ALPHA_MIN), ndf);
+    double ar = exp_allowance(half_sin2(-w, wv, nz), alpha_r, ndf_r);
+    allowances.push_back(dvec3(as, av, ar));
   }
   std::vector<BeckmannOut> gpu_out = evaluate_gpu(in);
   ASSERT_EQ(gpu_out.size(), in.size());
@@ -346,7 +387,7 @@ TEST(Beckmann, GlslEqualsCpp) {
       };
       shake(q.vpl.normal, 1), shake(q.vpl.wi, 1), shake(q.n, 1), shake(q.wv, 1), shake(q.p, d);
       BeckmannOut o = evaluate<double>(q);
-      for (int row = 1; row < 6; ++row)
+      for (int row = 1; row < 7; ++row)
         for (int l = 0; l < 4; ++l) tol.o[row][l] = std::max(tol.o[row][l], std::abs(o.o[row][l] - base.o[row][l]));
     }
     bool ok = c.o[5].w == g.o[5].w;
@@ -358,23 +399,21 @@ TEST(Beckmann, GlslEqualsCpp) {
       else if (++failures <= 20)
         ADD_FAILURE() << "input " << i << ": rr decision differs";
     }
-    for (int row = 0; row < 6; ++row) {
+    for (int row = 0; row < 7; ++row) {
       double vmax = 0;
       for (int l = 0; l < 3; ++l) vmax = std::max({vmax, std::abs(double(g.o[row][l])), std::abs(double(c.o[row][l]))});
       for (int l = 0; l < 4; ++l) {
-        // Vulkan's exp is exact to 3 + 2 |x| ulps, and x carries the few ulps of its own float
-        // division: (3 + 6 x) ulps of the result, x the exp argument that the value depends on.
-        dvec3 x = exponents[i];
-        double arg = row == 0 || l == 3 ? x.x : row < 3 ? x.y : row == 3 ? x.z : std::max(x.y, x.z);
-        if (row == 3 && l == 3) arg = 0;  // d2
-        double exp_ulps = (3 + 6 * arg) * 0x1.0p-23;
+        // The allowance of the exp (and log) that the value depends on.
+        dvec3 x = allowances[i];
+        double exp_ulps = row == 0 || row == 6 || l == 3 ? x.x : row < 3 ? x.y : row == 3 ? x.z : std::max(x.y, x.z);
+        if (row == 3 && l == 3) exp_ulps = 0;  // d2
         if (row == 5 && (l == 3 || !ok)) continue;
         float a = g.o[row][l], b = c.o[row][l];
         if (!std::isfinite(a) || !std::isfinite(b)) {
           if (++failures <= 20) ADD_FAILURE() << "input " << i << " out " << row << "." << l << " not finite";
           continue;
         }
-        bool rgb = row > 0 && l < 3;
+        bool rgb = row > 0 && row < 6 && l < 3;
         // Floor 1e-24: exp(-x) near float's smallest normal meets products that the GPU flushes
         // to zero as denormals; no value of a scene comes near it.
         double scale = std::max({std::abs(double(a)), std::abs(double(b)), rgb ? 1e-6 * vmax : 0.0, 1e-24});
@@ -405,6 +444,10 @@ using Brdf = double (*)(double cos_i, double cos_o, double cos_h, double alpha);
 double textbook_beckmann(double cos_i, double cos_o, double cos_h, double alpha) {
   double g2 = 1 / (1 + textbook_lambda(cos_i, alpha) + textbook_lambda(cos_o, alpha));
   return textbook_d(cos_h, alpha) * g2 / (4 * cos_i * cos_o);
+}
+double textbook_blinn_phong(double cos_i, double cos_o, double cos_h, double alpha) {
+  double g2 = 1 / (1 + textbook_lambda(cos_i, alpha) + textbook_lambda(cos_o, alpha));
+  return textbook_blinn_phong_d(cos_h, alpha) * g2 / (4 * cos_i * cos_o);
 }
 double textbook_ggx(double cos_i, double cos_o, double cos_h, double alpha) {
   auto lambda = [&](double c) { return (-1 + std::sqrt(1 + alpha * alpha * (1 - c * c) / (c * c))) / 2; };
@@ -442,10 +485,14 @@ dvec3 one_bounce(const Scene& scene, dvec3 z, dvec3 nz, dvec3 kd_z, Brdf brdf, i
 }
 
 TEST(Beckmann, OneBounceMatchesQuadrature) {
-  for (const char* name : {"roughness-plane-beckmann", "roughness-plane"}) {
-    Scene scene = load_scene(name);
+  for (const char* name : {"roughness-plane-beckmann", "roughness-plane", "blinn-phong"}) {
+    Scene scene = load_scene(std::string(name) == "blinn-phong" ? "roughness-plane-beckmann" : name);
     ASSERT_EQ(scene.materials.at(0).name, "metal");
-    Brdf brdf = scene.materials[0].ndf == SLC_NDF_BECKMANN ? textbook_beckmann : textbook_ggx;
+    if (std::string(name) == "blinn-phong") scene.materials[0].ndf = SLC_NDF_BLINN_PHONG;
+    int ndf = scene.materials[0].ndf;
+    Brdf brdf = ndf == SLC_NDF_BECKMANN      ? textbook_beckmann
+                : ndf == SLC_NDF_BLINN_PHONG ? textbook_blinn_phong
+                                             : textbook_ggx;
     FrameSettings s = small_frame(scene, 32, 18, 256, 1);
     Device& d = device();
     Frontend f = create_frontend(d, scene, s, scene_effects(scene));
@@ -528,10 +575,19 @@ TEST(Beckmann, CullingBackendsEqualUnculled) {
         fmt::format("roughness-plane-beckmann alpha {} N={} {}", c.alpha, c.n, c.sphere ? "sphere" : "ellipsoid"),
         c.alpha != 0.2f);
   }
-  // Beckmann receivers too: the gold ring (and its light on itself) in Beckmann.
-  Scene ring = load_scene("glossy-ring");
-  for (auto& m : ring.materials) m.ndf = SLC_NDF_BECKMANN;
-  expect_backends_equal(ring, small_frame(ring, 70, 46, 24, 8), "glossy-ring in Beckmann", false);
+  // Blinn-Phong, at its alpha 1 (D = 1 / pi) too.
+  for (float alpha : {0.2f, 1.f}) {
+    Scene phong = with_alpha(plane, alpha);
+    phong.materials.at(0).ndf = SLC_NDF_BLINN_PHONG;
+    expect_backends_equal(phong, small_frame(plane, 70, 46, 24, 8), fmt::format("Blinn-Phong floor, alpha {}", alpha),
+                          alpha == 1.f);
+  }
+  // Beckmann and Blinn-Phong receivers too: the gold ring (and its light on itself).
+  for (int ndf : {SLC_NDF_BECKMANN, SLC_NDF_BLINN_PHONG}) {
+    Scene ring = load_scene("glossy-ring");
+    for (auto& m : ring.materials) m.ndf = ndf;
+    expect_backends_equal(ring, small_frame(ring, 70, 46, 24, 8), fmt::format("glossy-ring, NDF {}", ndf), false);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -602,8 +658,8 @@ double log_log_slope(const std::vector<double>& x, const std::vector<double>& y)
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
-TEST(Beckmann, StochasticMeanConvergesToExactBeckmannSum) {
-  Scene scene = load_scene("roughness-plane-beckmann");
+void expect_converges(const Scene& scene, const char* what) {
+  SCOPED_TRACE(what);
   // 3,228 VPLs at delta 2.5e-4 (half the scene's): one frame's mean relative bias has a standard
   // deviation of 1.2%, so the mean of K = 32 resolves 1% at ~5 sigma (0.2%). (At the scene's delta
   // it is 2.4% with 4x the VPLs, whose frames cost 4x as much.)
@@ -611,11 +667,11 @@ TEST(Beckmann, StochasticMeanConvergesToExactBeckmannSum) {
   s.delta = 2.5e-4f;
   Convergence c = converge(scene, s, 32);
   for (size_t k = 0; k < c.k.size(); ++k)
-    std::printf("[beckmann] K %2.0f: rmse %.4g (%.3f of one frame's / sqrt(K)), mean rel bias %+.3f%%\n", c.k[k],
-                c.rmse[k], c.rmse[k] / std::sqrt(c.frame_mse / c.k[k]), 100 * c.bias[k]);
+    std::printf("[beckmann] %s K %2.0f: rmse %.4g (%.3f of one frame's / sqrt(K)), mean rel bias %+.3f%%\n", what,
+                c.k[k], c.rmse[k], c.rmse[k] / std::sqrt(c.frame_mse / c.k[k]), 100 * c.bias[k]);
   double slope = log_log_slope(c.k, c.rmse), sigma = c.frame_bias_std / std::sqrt(c.k.back());
-  std::printf("[beckmann] slope %.3f, one frame's bias std %.2f%% (%.3f%% at K 32), rel mse %.4g, VPLs/px %.1f\n",
-              slope, 100 * c.frame_bias_std, 100 * sigma, c.frame_rel_mse, c.stats.glossy.vpls_per_pixel);
+  std::printf("[beckmann] %s: slope %.3f, one frame's bias std %.2f%% (%.3f%% at K 32), rel mse %.4g, VPLs/px %.1f\n",
+              what, slope, 100 * c.frame_bias_std, 100 * sigma, c.frame_rel_mse, c.stats.glossy.vpls_per_pixel);
   EXPECT_GT(c.frame_bias_std, 0.003) << "the roulette barely changes the estimate: the test would resolve nothing";
   EXPECT_GT(slope, -0.7);
   EXPECT_LT(slope, -0.3);
@@ -629,8 +685,19 @@ TEST(Beckmann, StochasticMeanConvergesToExactBeckmannSum) {
   EXPECT_LT(std::abs(c.bias.back()), 5 * sigma);  // and within the statistics of the estimate
 }
 
+TEST(Beckmann, StochasticMeanConvergesToExactBeckmannSum) {
+  expect_converges(load_scene("roughness-plane-beckmann"), "Beckmann");
+}
+
+TEST(Beckmann, StochasticMeanConvergesToExactBlinnPhongSum) {
+  Scene scene = load_scene("roughness-plane-beckmann");
+  scene.materials.at(0).ndf = SLC_NDF_BLINN_PHONG;
+  expect_converges(scene, "Blinn-Phong");
+}
+
 // ---------------------------------------------------------------------------------------------
-// The scene format: "ndf" is "ggx" (default) or "beckmann"; anything else names file, field, value.
+// The scene format: "ndf" is "ggx" (default), "beckmann" or "blinn-phong"; anything else names
+// the file, field and value.
 
 TEST(Beckmann, SceneReadsNdf) {
   EXPECT_EQ(load_scene("roughness-plane").materials.at(0).ndf, SLC_NDF_GGX);
@@ -638,8 +705,12 @@ TEST(Beckmann, SceneReadsNdf) {
   std::ifstream in(SLC_SOURCE_DIR "/scenes/roughness-plane-beckmann.json");
   nlohmann::json j = nlohmann::json::parse(in);
   std::string path = testing::TempDir() + "beckmann-bad-ndf.json";
-  for (auto [value, part] : {std::pair{nlohmann::json("phong"), "\"phong\" must be \"ggx\" or \"beckmann\""},
-                             std::pair{nlohmann::json(1), "1 must be a string"}}) {
+  j["materials"]["metal"]["ndf"] = "blinn-phong";
+  std::ofstream(path) << j.dump(1);
+  EXPECT_EQ(load_scene(path).materials.at(0).ndf, SLC_NDF_BLINN_PHONG);
+  for (auto [value, part] :
+       {std::pair{nlohmann::json("phong"), "\"phong\" must be \"ggx\", \"beckmann\" or \"blinn-phong\""},
+        std::pair{nlohmann::json(1), "1 must be a string"}}) {
     j["materials"]["metal"]["ndf"] = value;
     std::ofstream(path) << j.dump(1);
     std::string message = "(no error)";
