@@ -168,6 +168,9 @@ def scaled_times(doc, factor):
         for t in r.get("times_ms", {}).values():
             for k in ("median", "min", "max"):
                 t[k] *= factor
+            for k in ("repeats", "interval"):
+                if k in t:
+                    t[k] = [v * factor for v in t[k]]
     return out
 
 
@@ -195,11 +198,13 @@ def test_compare(slcbench):
         assert abs(ratio - 2.0) < 1e-12, f"{row['configuration']}: ratio {ratio}, times were doubled"
         assert low <= 2.0 <= high and high > low, f"{row['configuration']}: interval [{low}, {high}]"
         assert row["backend_verdict"] == ("slower" if low > 1 else "~")
-    # The interval is [B min / A max, B max / A min] for a single record.
+    # The interval is [B min / A max, B max / A min] for a single record: over its repeats' medians
+    # where it has 3 or more (as the report), else over its timed frames.
     a0 = ok[0]["times_ms"]["backend"]
+    low0, high0 = (min(a0["repeats"]), max(a0["repeats"])) if len(a0.get("repeats", [])) >= 3 else (a0["min"], a0["max"])
     row0 = rows[0]
-    assert abs(float(row0["backend_ratio_low"]) - 2 * a0["min"] / a0["max"]) < 1e-12, row0
-    assert abs(float(row0["backend_ratio_high"]) - 2 * a0["max"] / a0["min"]) < 1e-12, row0
+    assert abs(float(row0["backend_ratio_low"]) - 2 * low0 / high0) < 1e-12, row0
+    assert abs(float(row0["backend_ratio_high"]) - 2 * high0 / low0) < 1e-12, row0
     changed = [row for row in rows if row["vpls_per_pixel_a"] != row["vpls_per_pixel_b"]]
     assert len(changed) == 1 and abs(float(changed[0]["vpls_per_pixel_b"]) - float(changed[0]["vpls_per_pixel_a"])
                                      - 1.5) < 1e-9, "the one VPLs/pixel change is not reported alone"
