@@ -7,6 +7,7 @@ Exit 0: passed; 1: failed."""
 import copy
 import csv
 import json
+import os
 import re
 import subprocess
 import sys
@@ -26,8 +27,9 @@ def tiny(**changed):
     return [x for k, v in options.items() for x in (f"--{k.replace('_', '-')}", v)] + ["--no-errors"]
 
 
-def run(*args):
-    return subprocess.run([str(a) for a in args], capture_output=True, text=True)
+def run(*args, env=None):
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True,
+                          env=None if env is None else {**os.environ, **env})
 
 
 def script(name, *args):
@@ -87,8 +89,14 @@ def test_exit_status(slcbench):
         r = run(slcbench, "run", *tiny(rsm=4000), "--out", out)
         expect(r, FAILURE, "run past the device's limits", "maxStorageBufferRange")
         assert not out.exists(), "a failed run left a results file"
-        # 3: a sweep that wrote its file with a failed run; a merge with a shard missing.
-        r = run(slcbench, "sweep", write_plan(t, "partial.json", rsm=[4, 4000]), "--out", out)
+        # A sweep checks every configuration against the device's limits before its first GPU pass.
+        r = run(slcbench, "sweep", write_plan(t, "large.json", rsm=[4, 4000]), "--out", out)
+        expect(r, FAILURE, "a sweep past the device's limits", "maxStorageBufferRange")
+        assert not out.exists(), "a sweep past the device's limits left a results file"
+        # 3: a sweep that wrote its file with a failed run (the device lost in its second
+        # configuration, README.md: SLC_INJECT_DEVICE_LOST); a merge with a shard missing.
+        r = run(slcbench, "sweep", write_plan(t, "partial.json", rsm=[4, 8]), "--out", out,
+                env={"SLC_INJECT_DEVICE_LOST": "|rsm8|"})
         expect(r, PARTIAL, "a sweep with a failed run", "1 runs failed")
         assert [x["status"] for x in json.loads(out.read_text())["runs"]] == ["ok", "failed"]
         two = write_plan(t, "two.json", scenes=["cornell-empty", "cornell-box"])
