@@ -46,13 +46,28 @@ uint64_t frames_rendered(const RunOptions& o) {
   return uint64_t(o.warmup + o.frames) * uint64_t(o.repeats) + 1 + (o.seeds > 1 ? uint64_t(o.seeds) : 0);
 }
 
-void check_on_device(Device& device, const RunOptions& given, SceneFiles* files, bool backends) {
+// A configuration resolved against its scene as run_all resolves it: the frame settings, those of
+// the exact reference (no interleaving) and the effects.
+struct Resolved {
+  Scene scene;
+  RunOptions o;
+  FrameSettings settings, exact;
+  Effects effects;
+};
+
+static Resolved resolve(const RunOptions& given, SceneFiles* files) {
   SceneFiles here;
-  Scene scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
-  RunOptions o = resolved_options(scene, given);
-  FrameSettings settings = frame_settings(scene, o), exact = settings;
-  exact.interleave = 1;
-  Effects effects = effects_for(scene, o);
+  Resolved r;
+  r.scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
+  r.o = resolved_options(r.scene, given);
+  r.settings = r.exact = frame_settings(r.scene, r.o);
+  r.exact.interleave = 1;
+  r.effects = effects_for(r.scene, r.o);
+  return r;
+}
+
+void check_on_device(Device& device, const RunOptions& given, SceneFiles* files, bool backends) {
+  auto [scene, o, settings, exact, effects] = resolve(given, files);
   check_device_limits(device.info, settings, effects);
   if (o.errors) check_device_limits(device.info, exact, effects);
   if (!backends) return;
@@ -63,12 +78,7 @@ void check_on_device(Device& device, const RunOptions& given, SceneFiles* files,
 
 std::vector<std::string> reference_keys(Device& device, const RunOptions& given, SceneFiles* files) {
   if (!given.errors) return {};
-  SceneFiles here;
-  Scene scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
-  RunOptions o = resolved_options(scene, given);
-  FrameSettings settings = frame_settings(scene, o), exact = settings;
-  exact.interleave = 1;
-  Effects effects = effects_for(scene, o);
+  auto [scene, o, settings, exact, effects] = resolve(given, files);
   Scene instant = scene.animation ? scene_at(scene, o.time) : scene;  // as run_all poses it
   std::vector<std::string> keys{reference_key(device, instant, exact, effects)};
   if (settings.interleave > 1) keys.push_back(reference_key(device, instant, settings, effects));
