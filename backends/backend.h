@@ -1,7 +1,7 @@
 // The one interface every culling backend implements. A backend reads the front end's
 // buffers (shading layout) and writes the indirect light of each shading pixel.
 #pragma once
-#include "parameters.h"
+#include "parameter.h"
 #include "vk.h"
 #include <memory>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-// The stochastic light culling math of method.md, in GLSL. Mirrors harness/slc_math.h formula
+// The stochastic light culling math of method.md, in GLSL. Mirrors harness/core/slc_math.h formula
 // for formula (same names, same guards); tests/test_glsl_mirror.cpp holds them equal.
 #ifndef SLC_MATH_GLSL
 #define SLC_MATH_GLSL

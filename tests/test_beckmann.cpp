@@ -238,7 +238,7 @@ TEST(Beckmann, GgxFitIsPositiveWhereverLobeHasLight) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// GLSL equals C++ (shaders/beckmann_mirror.comp), as tests/test_glsl_mirror.cpp does for the rest.
+// GLSL equals C++ (shaders/tests/beckmann_mirror.comp), as tests/test_glsl_mirror.cpp does for the rest.
 
 struct BeckmannIn {
   gpu::Vpl vpl;

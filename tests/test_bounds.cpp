@@ -1,4 +1,4 @@
-// Culling-volume tests of harness/slc_math.h (method.md, "Bounding volumes" and "Hard cases"):
+// Culling-volume tests of harness/core/slc_math.h (method.md, "Bounding volumes" and "Hard cases"):
 // conservativeness of vpl_bounds in float against the exact float acceptance test, tightness
 // of the diffuse sphere and of the GGX spheroid, the stable G1/cos, finiteness on the hard
 // cases, the xi hash, Russian-roulette unbiasedness and scale invariance.

@@ -212,7 +212,7 @@ TEST(Clustered, AssignmentIsConservativeEmulated) {
 
 TEST(Clustered, AssignmentIsConservativeVertexPulling) { check_assignment("vertex"); }
 
-// Vertex pulling dilates as the geometry shader does (shaders/cluster_dilate.glsl) and draws the
+// Vertex pulling dilates as the geometry shader does (shaders/clustered/cluster_dilate.glsl) and draws the
 // same triangles: the same fragments, so the same lists, counts and image, bit for bit.
 TEST(Clustered, VertexPullingEqualsEmulation) {
   if (!test::device().info.geometry_shader) GTEST_SKIP() << test::device().info.name << ": no geometry shaders";

@@ -1,4 +1,4 @@
-// GLSL equals C++: shaders/math_mirror.comp evaluates every shared function of slc_math.glsl
+// GLSL equals C++: shaders/tests/math_mirror.comp evaluates every shared function of slc_math.glsl
 // on a grid of inputs that holds every hard case of method.md; the test evaluates slc_math.h in
 // float (T = float) on the same records and requires the two to agree and to stay finite.
 #include "gpu.h"
@@ -19,7 +19,7 @@ using glm::vec3;
 using glm::vec4;
 using VplF = slc::VplT<float>;
 
-// Same layout as MirrorIn / MirrorOut of shaders/math_mirror.comp (16-byte members only).
+// Same layout as MirrorIn / MirrorOut of shaders/tests/math_mirror.comp (16-byte members only).
 struct MirrorIn {
   gpu::Vpl vpl;
   vec4 p;        // receiver position xyz, w dmin

@@ -290,7 +290,7 @@ def test_plans():
     """Every part of every shipped plan times warm frames only: a median of >= 3 timed frames after
     >= 1 warm-up, repeated >= 3 times in the default and paper plans (the exact reference and the
     bias seeds are not timed)."""
-    defaults = {"frames": 5, "warmup": 1, "repeats": 1}  # harness/parameters.cpp
+    defaults = {"frames": 5, "warmup": 1, "repeats": 1}  # harness/bench/parameters.cpp
     plans = sorted((ROOT / "scripts" / "plans").glob("*.json"))
     assert len(plans) >= 4, plans
     for path in plans:

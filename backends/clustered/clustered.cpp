@@ -18,7 +18,7 @@ const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 // Device memory for the two cluster masks; the batch size is the largest that fits.
 constexpr uint64_t kMaskBudget = 12ull << 20;
 
-// Mirrors ClusterPush in shaders/cluster_common.glsl.
+// Mirrors ClusterPush in shaders/clustered/cluster_common.glsl.
 struct ClusterPush {
   glm::uvec4 grid;     // tiles_x, tiles_y, slices, tile side
   glm::uvec4 batch;    // rank of the batch's first VPL in its subset, batch size, words, subsets

@@ -18,7 +18,7 @@ std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& lay
 struct ClusterGrid {
   uint32_t tiles_x = 0, tiles_y = 0, slices = 0, subsets = 0;
   uint64_t clusters() const { return uint64_t(tiles_x) * tiles_y * slices * subsets; }
-  // Index of cluster (subset, tile, slice k), as in shaders/cluster_common.glsl.
+  // Index of cluster (subset, tile, slice k), as in shaders/clustered/cluster_common.glsl.
   uint64_t index(uint32_t subset, uint32_t tx, uint32_t ty, uint32_t k) const {
     return ((uint64_t(subset) * tiles_y + ty) * tiles_x + tx) * slices + k;
   }

@@ -122,7 +122,7 @@ struct Splatting : Backend {
     pass_barrier(cmd);
 
     // Same texel layout as inputs.shading (vec4 per pixel, rows of shading_width): a plain copy,
-    // timed as a pass of its own and left out of the backend's time (harness/run.cpp).
+    // timed as a pass of its own and left out of the backend's time (harness/bench/run.cpp).
     timer_begin(cmd, timer, "splat_copy", true);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};

@@ -1,4 +1,4 @@
-// Tile-vs-volume tests of the tiled backend, in C++: shaders/tile_cull.glsl mirrors it formula
+// Tile-vs-volume tests of the tiled backend, in C++: shaders/tiled/tile_cull.glsl mirrors it formula
 // for formula (same names, same guards); tests/test_tiled.cpp and test_tile_culling.cpp hold them
 // conservative and equal.
 //

@@ -2,7 +2,7 @@
 #include "backend.h"
 
 namespace slc {
-// Compute tiled culling with bounding ellipsoids on Modified Half-Z (shaders/tile_cull.comp).
+// Compute tiled culling with bounding ellipsoids on Modified Half-Z (shaders/tiled/tile_cull.comp).
 // BATCH: VPLs culled into the shared-memory light lists at a time, a multiple of 32 (0: 2048,
 // or what the device's shared memory holds); tests pass a small one to force many batches.
 // OPTIONS as given (backend_options checks and resolves them).

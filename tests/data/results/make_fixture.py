@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes fixture.json and images/*.exr beside this file: a small, realistic slcbench results file
-(the shape harness/run.cpp writes) for tests/test_report.py. Deterministic; rerun after a schema
+(the shape harness/bench/run.cpp writes) for tests/test_report.py. Deterministic; rerun after a schema
 change:  .venv/bin/python tests/data/results/make_fixture.py"""
 import json
 from pathlib import Path

@@ -1,8 +1,6 @@
-// Every parameter of a run in one table: the record's key, the command-line flag, the plan field,
-// the default, the one check of its values and the help. The CLI (main.cpp), the sweep plan
-// (sweep.cpp), the record (record.cpp) and the schema check (`slcbench parameters`,
-// tests/check_parameters.py) all read it. The front end's rows are in parameters.cpp; a backend's
-// own rows are beside its code and registered with it (backends/registry.cpp).
+// One row of the parameter table (bench/parameters.h): the record's key, the command-line flag,
+// the plan field, the default, the one check of its values and the help. Here, below every layer,
+// because a backend declares its own rows beside its code (backends/registry.cpp) and checks them.
 #pragma once
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -38,21 +36,14 @@ struct Parameter {
   nlohmann::json (*resolve)(const nlohmann::json& value, const FrameLayout&) = nullptr;
 };
 
-// The front end's rows, then every backend's.
-const std::vector<Parameter>& parameters();
-const std::vector<Parameter>& frontend_parameters();
-
 // VALUE checked against P's rule, as the run uses it (an effect list becomes "a,b"); WHERE
 // names the flag or plan field in the message, which also gives the value and what is accepted.
 nlohmann::json checked(const Parameter& p, const nlohmann::json& value, const std::string& where);
 // TEXT from the command line as the JSON value a plan would give, checked.
 nlohmann::json checked_text(const Parameter& p, const std::string& text, const std::string& where);
-// Stores a checked VALUE of P in O.
-void apply(RunOptions& o, const Parameter& p, const nlohmann::json& value);
-// P's value in O (null: not given), as recorded.
-nlohmann::json value_of(const RunOptions& o, const Parameter& p);
-
-// The table itself, for `slcbench parameters` and the schema check.
-nlohmann::json parameters_json();
+// What RULE accepts, for messages and the help ("an integer >= 1").
+std::string accepted(const Rule& r);
+// The largest value of an int field: a rule's max at or above it goes unsaid.
+constexpr double kIntMax = 2147483647;
 
 }  // namespace slc

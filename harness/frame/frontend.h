@@ -4,20 +4,10 @@
 #include "backend.h"
 #include "config.h"
 #include "scene.h"
+#include "settings.h"
 #include "vk.h"
 
 namespace slc {
-
-struct Effects {
-  bool direct = true, diffuse = true, glossy = true;  // glossy: GGX VPLs and their spheroids
-};
-
-struct FrameSettings {
-  int width = 640, height = 360, rsm = 256, interleave = 8;
-  float delta = 5e-4f, dmin = 0.01f;
-  uint32_t seed = 1;
-  bool fixed_range = false, sphere_bounds = false;
-};
 
 struct Frontend {
   Device* device = nullptr;

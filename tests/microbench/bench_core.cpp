@@ -1,5 +1,5 @@
 // CPU microbenchmarks of the shared core (google/benchmark): culling-volume construction
-// (harness/slc_math.h) and the tile-vs-volume tests of the tiled backend (backends/tiled/tile_cull.h).
+// (harness/core/slc_math.h) and the tile-vs-volume tests of the tiled backend (backends/tiled/tile_cull.h).
 // Every benchmark runs a fixed batch of kBatch items per iteration; items_per_second
 // (SetItemsProcessed, a kIsRate counter) is VPLs bounded, or volume-tile tests, or points tested.
 #include "slc_math.h"

@@ -51,15 +51,6 @@ Effects effects_for(const Scene& scene, const RunOptions& options);
 // backends' options resolved: the values a run uses and records.
 RunOptions resolved_options(const Scene& scene, RunOptions o);
 
-// Effect NAMES (direct, diffuse, glossy) as Effects; FIELD names the option or scene field of an
-// unknown one in the message. The one check of effect names.
-Effects parse_effects(const std::vector<std::string>& names, const std::string& field);
-// "direct,diffuse,glossy" or the part of it that E renders, in that order.
-std::string effect_names(const Effects& e);
-// "a,b,c" as {"a", "b", "c"}.
-std::vector<std::string> split_commas(const std::string& text);
-// "WxH" with positive integers; FIELD names the option or plan field in the message.
-std::pair<int, int> parse_resolution(const std::string& text, const std::string& field);
 // Every value of O (scene included: it is loaded and checked) that can be checked without a
 // device; throws slc::Error naming the option, plan field or scene field and the value.
 // FILES: where to read the scenes (null: read here, once each).

@@ -1,10 +1,10 @@
 # Google Benchmark microbenchmarks: the shared core on the CPU and every backend's GPU passes.
-# See README.md here. Not in the slc library (the top level globs harness/*.cpp only).
+# See README.md here.
 add_executable(slc_microbench_core bench_core.cpp)
-target_link_libraries(slc_microbench_core PRIVATE slc benchmark::benchmark)
+target_link_libraries(slc_microbench_core PRIVATE slc_bench benchmark::benchmark)
 
 add_executable(slc_microbench_gpu bench_gpu.cpp)
-target_link_libraries(slc_microbench_gpu PRIVATE slc benchmark::benchmark)
+target_link_libraries(slc_microbench_gpu PRIVATE slc_bench benchmark::benchmark)
 
 # Smoke tests: a short run whose JSON output must parse and hold error-free benchmarks.
 set(SLC_MICROBENCH_CHECK ${CMAKE_SOURCE_DIR}/.venv/bin/python ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)
