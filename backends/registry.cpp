@@ -17,10 +17,13 @@ struct Registered {
   const char* name;
   Factory create;
   const std::vector<Parameter>* parameters = nullptr;  // null: none of its own
+  const char* kind = "culling";                        // see backends_json()
 };
 const Registered kBackends[] = {
-    {"reference", [](Device& d, const FrameLayout& l, const BackendOptions&) { return create_vpl_sum(d, l, true); }},
-    {"unculled", [](Device& d, const FrameLayout& l, const BackendOptions&) { return create_vpl_sum(d, l, false); }},
+    {"reference", [](Device& d, const FrameLayout& l, const BackendOptions&) { return create_vpl_sum(d, l, true); },
+     nullptr, "exact"},
+    {"unculled", [](Device& d, const FrameLayout& l, const BackendOptions&) { return create_vpl_sum(d, l, false); },
+     nullptr, "unculled"},
     {"tiled", [](Device& d, const FrameLayout& l, const BackendOptions& o) { return create_tiled(d, l, o); },
      &kTiledParameters},
     {"splatting", create_splatting},
@@ -50,6 +53,17 @@ std::vector<std::string> backend_names() {
 }
 
 void check_backend(const std::string& name) { registered(name); }
+
+nlohmann::json backends_json() {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Registered& r : kBackends) {
+    nlohmann::json keys = nlohmann::json::array();
+    if (r.parameters)
+      for (const Parameter& p : *r.parameters) keys.push_back(p.key);
+    out.push_back({{"name", r.name}, {"kind", r.kind}, {"parameters", keys}});
+  }
+  return out;
+}
 
 const std::vector<Parameter>& backend_parameters() {
   static const std::vector<Parameter> rows = [] {

@@ -1,4 +1,4 @@
-// slcbench: devices | run | sweep | merge | parameters. Every error ends in one message and a
+// slcbench: devices | run | sweep | merge | parameters | backends. Every error ends in one message and a
 // non-zero exit (exit_status.h), with no partial output left behind.
 #include "error.h"
 #include "exit_status.h"
@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
   auto* parameters_cmd = app.add_subcommand("parameters",
                                             "the table of run parameters (flag, plan field, record key, "
                                             "default, accepted values) as JSON");
+  bool backends_as_json = false;
+  auto* backends_cmd = app.add_subcommand("backends", "the backends in registry order: name, kind, own parameters");
+  backends_cmd->add_flag("--json", backends_as_json, "as JSON: [{name, kind, parameters}] (what the scripts read)");
   SweepOptions sw;
   auto* sweep_cmd = app.add_subcommand("sweep", "run every configuration of a plan (scripts/plans/)");
   sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required()->type_name("FILE");
@@ -159,6 +162,17 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand(parameters_cmd)) {
       fmt::print("{}\n", parameters_json().dump(2));
+      return kExitOk;
+    }
+    if (app.got_subcommand(backends_cmd)) {
+      nlohmann::json list = backends_json();
+      if (backends_as_json) {
+        fmt::print("{}\n", list.dump(2));
+        return kExitOk;
+      }
+      for (auto& b : list)
+        fmt::print("{:<10} {:<9} {}\n", b["name"].get<std::string>(), b["kind"].get<std::string>(),
+                   b["parameters"].dump());
       return kExitOk;
     }
     if (app.got_subcommand("devices")) {

@@ -38,12 +38,12 @@ set_tests_properties(device_bundle PROPERTIES TIMEOUT 300)
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-foreach(part schema analysis intervals plans ladder analyze findings measured report browser perfcheck)
+foreach(part schema analysis intervals plans ladder analyze findings measured report browser perfcheck backends noexec)
   add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
   set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 # --version, the README's scene, exit statuses of the binary and scripts, export-csv, compare, schema descriptions.
-foreach(part version readme exit_status csv compare schema)
+foreach(part version readme exit_status csv compare schema backends)
   add_test(NAME cli_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:slcbench> ${part})
   set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -2,7 +2,7 @@
 """Tests of what a newcomer meets first: `slcbench --version`, the exit-status table of the binary
 and of every script (README.md, "Exit status"), scripts/export-csv, scripts/compare, and a
 description on every property of results/schema.json.
-  test_cli.py SLCBENCH [version|readme|exit_status|csv|compare|schema ...]   (no part: all)
+  test_cli.py SLCBENCH [version|readme|exit_status|csv|compare|schema|backends ...]   (no part: all)
 Exit 0: passed; 1: failed."""
 import copy
 import csv
@@ -266,8 +266,32 @@ def test_readme(slcbench):
     assert len(r.stdout.splitlines()) == 6, r.stdout
 
 
+def test_backends(slcbench):
+    """`slcbench backends --json`, the scripts' one list of backends: every backend `run --backend`
+    accepts, in registry order, each with its kind and its own rows of the parameter table; the copy
+    that scripts/slcreport reads where no binary is built is the same list."""
+    r = run(slcbench, "backends", "--json")
+    expect(r, OK, "backends --json")
+    listed = json.loads(r.stdout)
+    names = [b["name"] for b in listed]
+    choices = re.search(r"--backend (\S+)", run(slcbench, "run", "--help").stdout).group(1).split("|")
+    assert names + ["all"] == choices, f"backends lists {names}, run --backend takes {choices}"
+    kinds = [b["kind"] for b in listed]
+    assert kinds.count("exact") == 1 and kinds.count("unculled") == 1 and set(kinds) == {"exact", "unculled", "culling"}, \
+        kinds
+    own = sorted(k for b in listed for k in b["parameters"])
+    table = sorted(p["key"] for p in json.loads(run(slcbench, "parameters").stdout) if p["owner"] == "backend")
+    assert own == table, f"the backends' own parameters {own}, the table's backend rows {table}"
+    snapshot = ROOT / "scripts" / "slcreport" / "backends.json"
+    assert json.loads(snapshot.read_text()) == listed, \
+        f"{snapshot} is not the binary's list: slcbench backends --json > {snapshot.relative_to(ROOT)}"
+    r = run(slcbench, "backends")
+    expect(r, OK, "backends")
+    assert [line.split()[:2] for line in r.stdout.splitlines()] == [[b["name"], b["kind"]] for b in listed], r.stdout
+
+
 TESTS = {"version": test_version, "readme": test_readme, "exit_status": test_exit_status, "csv": test_csv, "compare": test_compare,
-         "schema": test_schema}
+         "schema": test_schema, "backends": test_backends}
 
 
 def main(argv):

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Tests of results/schema.json, scripts/analyze, scripts/report and scripts/perf-check on
 tests/data/results/.
-  test_report.py [schema|analysis|intervals|plans|ladder|analyze|findings|measured|report|browser|perfcheck ...]   (no argument: all)
+  test_report.py [schema|analysis|intervals|plans|ladder|analyze|findings|measured|report|browser|perfcheck|
+                 backends|noexec ...]   (no argument: all)
 Exit 0: passed; 1: failed; 77: skipped (browser: no chromium)."""
 import copy
 import html
@@ -21,7 +22,7 @@ import jsonschema
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
-import slcbench_results as results  # noqa: E402
+from slcreport import analysis, backends  # noqa: E402
 DATA = ROOT / "tests" / "data" / "results"
 FIXTURE = DATA / "fixture.json"
 SCHEMA = json.loads((ROOT / "results" / "schema.json").read_text())
@@ -52,8 +53,9 @@ def analyze(*args):
     return subprocess.run([PY, str(ROOT / "scripts" / "analyze"), *map(str, args)], capture_output=True, text=True)
 
 
-def report(*args):
-    return subprocess.run([PY, str(ROOT / "scripts" / "report"), *map(str, args)], capture_output=True, text=True)
+def report(*args, env=None):
+    return subprocess.run([PY, str(ROOT / "scripts" / "report"), *map(str, args)], capture_output=True, text=True,
+                          env=None if env is None else {**os.environ, **env})
 
 
 def perf_check(*args):
@@ -146,17 +148,28 @@ def test_report():
                 if line.startswith("| ") and line.count("|") == 13}
         assert rows.get("tiled") == "50 %" and rows.get("unculled") == "-" and rows.get("splatting") == "-", rows
 
-        # Degrades: one run, no images, stats, errors or times in most sections.
+        # Degrades: one run of one frame, no images, stats, errors or times in most sections. The
+        # sections without data are left out and named in one line at the end; one frame draws no plot.
         d = fixture()
         run = d["runs"][0]
         for k in ("stats", "error", "temporal"):
             run.pop(k, None)
         run["images"] = {}
+        run["frame_times_ms"] = run["frame_times_ms"][:1]
         d["runs"] = [run]
         r = report(write(tmp, "thin.json", d), "--out", Path(tmp) / "thin")
         assert r.returncode == 0, r.stderr
         thin = (Path(tmp) / "thin" / "report.html").read_text()
-        assert thin.count("No runs ") >= 6, "sections without data did not say so"
+        assert "No runs " not in thin, "a section without data was written"
+        shown = re.findall(r'<h2 id="([^"]+)"', thin)
+        assert shown == ["findings", "device", "times"], shown
+        omitted = re.findall(r"Not in this file: ([^<]*)</p>", thin)
+        assert len(omitted) == 1 and thin.rstrip().endswith(f"Not in this file: {omitted[0]}</p>\n</body></html>"), \
+            "no closing line of the sections left out"
+        for title in ("Time at equal error", "(a) Sphere", "(b) Time", "(c) Culling", "(d) Error", "Images",
+                      "Per-frame times", "Temporal stability"):
+            assert title in html.unescape(omitted[0]), f"{title} not listed as left out: {omitted[0]}"
+        assert "<img " not in thin, "a plot of one frame"
         for what in ["backends at one error bound", "sphere against ellipsoid", "VPL count", "seeds"]:
             assert re.search(f"Missing from these results:[^<]*{what}", thin), f"the findings miss no {what}"
         d["runs"] = []
@@ -207,59 +220,59 @@ def close(a, b, rel=1e-9):
 def test_analysis():
     # The time at a target error is the fastest measured point at or below it: never interpolated.
     curve = [pt(e, 0.64 / e) for e in (0.064, 0.016, 0.004)]
-    stair = results.staircase(curve)
+    stair = analysis.staircase(curve)
     assert [p["error"] for p in stair] == [0.004, 0.016, 0.064], stair
     for target, want in ((0.004, 160), (0.005, 160), (0.01, 160), (0.016, 40), (0.03, 40), (0.064, 10), (0.5, 10)):
-        p, why = results.at_error(stair, target)
+        p, why = analysis.at_error(stair, target)
         assert p["time_ms"] == want and why is None, (target, p, why)
     # Unreachable below the lowest error measured: no point and a reason, never extrapolated.
-    p, why = results.at_error(stair, 0.001)
+    p, why = analysis.at_error(stair, 0.001)
     assert p is None and why.startswith("unreachable") and "0.004" in why, why
     # A non-monotone measurement: delta 2e-3's run was slower than delta 5e-4's (noise). The point
     # both more accurate and faster wins; the other is dominated and dropped.
     noisy = [pt(0.05, 10, 8e-3), pt(0.02, 50, 2e-3), pt(0.01, 40, 5e-4), pt(0.004, 160, 1.25e-4)]
-    stair = results.staircase(noisy)
+    stair = analysis.staircase(noisy)
     assert [p["error"] for p in stair] == [0.004, 0.01, 0.05], stair
-    assert results.at_error(stair, 0.02)[0]["time_ms"] == 40
+    assert analysis.at_error(stair, 0.02)[0]["time_ms"] == 40
     # The regression case of the lower convex hull, which dropped the measured (0.0316, 30 ms) for
     # being above the chord of its neighbours and reported 10 ms at RMSE 0.0316: the measured 30 ms
     # is what the staircase reports.
-    stair = results.staircase([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 30)])
+    stair = analysis.staircase([pt(0.1, 1), pt(0.01, 100), pt(0.0316, 30)])
     assert [p["error"] for p in stair] == [0.01, 0.0316, 0.1], stair
-    assert results.at_error(stair, 0.0316)[0]["time_ms"] == 30
-    assert results.at_error(stair, 0.05)[0]["time_ms"] == 30
+    assert analysis.at_error(stair, 0.0316)[0]["time_ms"] == 30
+    assert analysis.at_error(stair, 0.05)[0]["time_ms"] == 30
     # Targets: round values that the most staircases reach.
-    targets = results.choose_targets([[pt(0.004, 1), pt(0.064, 1)], [pt(0.001, 1), pt(0.016, 1)]])
+    targets = analysis.choose_targets([[pt(0.004, 1), pt(0.064, 1)], [pt(0.001, 1), pt(0.016, 1)]])
     assert targets[:2] == [0.001, 0.002] and 0.005 in targets and 0.01 in targets, targets
     assert all(b / a >= 1.9 for a, b in zip(targets, targets[1:])), targets
     # Ratios carry an interval and rank only where it parts from 1.
-    c = results.comparison(pt(0.01, 10, interval=[9, 11]), pt(0.01, 30, interval=[28, 33]))
+    c = analysis.comparison(pt(0.01, 10, interval=[9, 11]), pt(0.01, 30, interval=[28, 33]))
     assert c["speedup"] == 3 and close(c["interval"][0], 28 / 11) and close(c["interval"][1], 33 / 9), c
     assert c["verdict"] == "faster", c
-    c = results.comparison(pt(0.01, 10, interval=[9, 12]), pt(0.01, 11, interval=[10, 13]))
+    c = analysis.comparison(pt(0.01, 10, interval=[9, 12]), pt(0.01, 11, interval=[10, 13]))
     assert c["verdict"] == "indistinguishable", c
-    assert results.comparison(pt(0.01, 10), pt(0.01, 30))["verdict"] is None, "ranked without an interval"
+    assert analysis.comparison(pt(0.01, 10), pt(0.01, 30))["verdict"] is None, "ranked without an interval"
     # From whole results: backends that share an image compare per error bound, others at equal error.
-    ee = next(e for e in results.analyze(fixture())["equal_error"] if e["problem"]["rsm"] == 24)
+    ee = next(e for e in analysis.analyze(fixture())["equal_error"] if e["problem"]["rsm"] == 24)
     assert ee["targets"][0] == 0.001, ee["targets"]
     d = next(d for d in ee["per_delta"] if d["method"] == "tiled ellipsoid stochastic N8"
              and d["over"] == "clustered ellipsoid stochastic N8" and d["error_bound"] == 2.5e-4)
     assert close(d["speedup"], 3360 / 160) and close(d["interval"][0], 3360 * 0.93 / (160 * 1.06)), d
     assert not any(d["differs_in"] in ("range", "interleave") for d in ee["per_delta"]), "different images per delta"
-    s = results.speedup(ee, 0.005, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")
+    s = analysis.speedup(ee, 0.005, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")
     assert close(s["speedup"], 400 / 160), s  # N1's fastest point at RMSE <= 0.005: 0.004 in 400 ms
-    assert results.speedup(ee, 0.001, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")["speedup"] \
+    assert analysis.speedup(ee, 0.001, "tiled ellipsoid stochastic N8", "tiled ellipsoid stochastic N1")["speedup"] \
         is None
     tiled8 = next(m for m in ee["methods"] if m["label"] == "tiled ellipsoid stochastic N8")
     miss = next(x for x in tiled8["at_targets"] if x["target"] == 0.001)
     assert miss["time_ms"] is None and miss["reason"].startswith("unreachable"), miss
     # Bias from K >= 8 seeds with a t-interval; fewer seeds: none.
     run = {"error": {"seed_bias": [0.01, -0.01] * 4}}
-    b = results.seed_bias(run)
+    b = analysis.seed_bias(run)
     assert b["k"] == 8 and b["mean"] == 0 and b["holds_zero"] and not b["one_image"], b
     assert close(b["interval"][1], 2.365 * statistics.stdev(run["error"]["seed_bias"]) / math.sqrt(8)), b
-    assert results.seed_bias({"error": {"seed_bias": [0.01] * 4}}) is None
-    b = results.seed_bias({"error": {"seed_bias": [-0.2] * 8}})
+    assert analysis.seed_bias({"error": {"seed_bias": [0.01] * 4}}) is None
+    b = analysis.seed_bias({"error": {"seed_bias": [-0.2] * 8}})
     assert b["one_image"] and not b["holds_zero"] and b["interval"] == [-0.2, -0.2], b
 
 
@@ -279,7 +292,7 @@ def test_intervals():
             drift = 1 + 0.05 * r
             a.append(true_a * drift * math.exp(rng.gauss(0, noise)))
             b.append(true_a * ratio * drift * math.exp(rng.gauss(0, noise)))
-        c = results.comparison({"time_ms": statistics.median_low(a), "time_interval": [min(a), max(a)]},
+        c = analysis.comparison({"time_ms": statistics.median_low(a), "time_interval": [min(a), max(a)]},
                                {"time_ms": statistics.median_low(b), "time_interval": [min(b), max(b)]})
         covered += c["interval"][0] <= ratio <= c["interval"][1]
     assert covered >= 0.9 * draws, f"the interval covered the true ratio in {covered} of {draws} draws"
@@ -649,8 +662,71 @@ def test_perfcheck():
         assert r.returncode == 0 and json.loads(target.read_text()) == d0, r.stdout + r.stderr
 
 
+def test_backends():
+    """A backend that no script names ("froxel", runs copied from splatting's) flows through the analysis
+    and the report as a culling backend, with the binary's list and with slcreport/backends.json
+    where no binary is (SLCBENCH empty)."""
+    d = fixture()  # glossy-ring at RSM 24 without images: a report of seconds
+    d["runs"] = [dict(r, images={}) for r in d["runs"] if r["status"] == "ok" and r["scene"] == "glossy-ring"
+                 and r["parameters"]["rsm"] == 24]
+    d["runs"] += [dict(copy.deepcopy(r), backend="froxel") for r in d["runs"] if r["backend"] == "splatting"]
+    path = write(DATA, ".froxel.json", d)
+    try:
+        for env in ({}, {"SLCBENCH": ""}):
+            os.environ.update(env)
+            try:
+                bk = backends.load([d])
+                ee = next(e for e in analysis.analyze(d, bk=bk)["equal_error"] if e["problem"]["rsm"] == 24)
+            finally:
+                os.environ.pop("SLCBENCH", None)
+            assert bk.source.endswith("backends.json") == bool(env), bk.source
+            assert bk.culls("froxel") and bk.order("froxel") < bk.order("unculled"), bk.entries
+            labels = [m["label"] for m in ee["methods"]]
+            assert "froxel ellipsoid stochastic N8" in labels, labels  # bounds kept: it culls
+            assert any(p["method"] == "tiled ellipsoid stochastic N8" and p["over"] == "froxel ellipsoid stochastic N8"
+                       for p in ee["per_delta"]), "froxel is not compared with tiled per error bound"
+            with tempfile.TemporaryDirectory() as tmp:
+                r = report(path, "--out", Path(tmp) / "rep", env=env)
+                assert r.returncode == 0, r.stderr
+                md = (Path(tmp) / "rep" / "report.md").read_text()
+            head = next(s for s in md.splitlines() if s.startswith("Backends, glossy-ring (16x12, RSM 24)"))
+            assert "; froxel 384 ms [357-407], 2.4x [2.1-2.7x] tiled's: tiled faster;" in head, head
+            assert "| froxel ms | froxel / tiled |" in md, "no froxel column in (c)"
+            configs = {}  # the times table's backends per configuration, in its order
+            for line in md.split("## Backend times per scene", 1)[1].split("\n\n")[2].splitlines()[2:]:
+                cells = [c.strip() for c in line.split("|")]
+                configs.setdefault((cells[1], cells[2]), []).append(cells[3])
+            order = ["tiled", "splatting", "clustered", "froxel", "unculled", "reference"]
+            with_froxel = [b for b in configs.values() if "froxel" in b]
+            assert with_froxel and all(b == [x for x in order if x in b] for b in with_froxel), with_froxel
+    finally:
+        path.unlink(missing_ok=True)
+
+
+def test_noexec():
+    """Importing the analysis (and results, backends) runs nothing: under a Python other than the venv's
+    the importing process goes on, where the old module replaced it by the venv's (os.execv)."""
+    python = Path(sys.base_prefix) / "bin" / "python3"  # never a venv's
+    assert python.exists(), f"{python}: no Python outside the venv"
+    with tempfile.TemporaryDirectory() as tmp:
+        probe = write(tmp, "probe.py", f"""import os, sys
+print("before", os.getpid(), flush=True)
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+from slcreport import analysis, backends, results, venv
+print("after", os.getpid(), sys.prefix, flush=True)
+""")
+        r = subprocess.run([str(python), str(probe)], capture_output=True, text=True,
+                           env={k: v for k, v in os.environ.items() if k != "SLC_REPORT_NO_REEXEC"})
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("before ") and lines[1].startswith("after "), r.stdout
+    assert lines[0].split()[1] == lines[1].split()[1], r.stdout
+    assert Path(lines[1].split()[2]).resolve() != (ROOT / ".venv").resolve(), f"re-executed under the venv: {r.stdout}"
+
+
 TESTS = {"schema": test_schema, "analysis": test_analysis, "intervals": test_intervals, "plans": test_plans, "ladder": test_ladder, "analyze": test_analyze, "findings": test_findings, "measured": test_measured,
-         "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck}
+         "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck, "backends": test_backends,
+         "noexec": test_noexec}
 
 
 def main(names):

@@ -1,84 +1,13 @@
-"""Reading slcbench results files, and the equal-error analysis that scripts/analyze writes into
-them (results/README.md, "Analysis"). Shared by scripts/report, scripts/perf-check and
-scripts/analyze; importing it re-executes the calling script under the project's venv."""
+"""Everything the report and scripts/analyze compute: the equal-error analysis written into results
+files (results/README.md, "Analysis"), the paper's findings, and the searches behind the report's
+sentences (the headline backend comparison, interleave's error floor, culling efficiency). Backends
+by kind from slcreport.backends, never by a list of names here."""
 import json
 import math
-import os
 import statistics
-import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-VENV = ROOT / ".venv"
-SCHEMA = ROOT / "results" / "schema.json"
-
-
-def use_venv():
-    """The venv has numpy, matplotlib, OpenEXR and jsonschema: run the calling script under it
-    whatever started it (once: the environment variable stops a loop)."""
-    python = VENV / "bin" / "python"
-    if Path(sys.prefix).resolve() != VENV.resolve() and python.exists() and not os.environ.get("SLC_REPORT_NO_REEXEC"):
-        os.environ["SLC_REPORT_NO_REEXEC"] = "1"
-        os.execv(str(python), [str(python), str(Path(sys.argv[0]).resolve()), *sys.argv[1:]])
-
-
-use_venv()
-
-
-class ResultsError(Exception):
-    """Bad input: the message names the file and the field."""
-
-
-def field_path(parts):
-    out = ""
-    for p in parts:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out or "(top level)"
-
-
-def make_validator():
-    import jsonschema
-    try:
-        schema = json.loads(SCHEMA.read_text())
-    except (OSError, json.JSONDecodeError) as e:
-        raise ResultsError(f"{SCHEMA}: cannot load the schema: {e}")
-    return jsonschema.Draft202012Validator(schema)
-
-
-def is_added_parameter(error):
-    """Is ERROR a run parameter that results/schema.json requires and the file lacks: one that a later
-    version started recording (every run records every parameter, so each addition is required)."""
-    path = list(error.absolute_path)
-    return error.validator == "required" and len(path) == 3 and path[0] == "runs" and path[2] == "parameters"
-
-
-def load_results(path, validator=None, older=False):
-    """The results file at PATH, validated against results/schema.json. OLDER: a file written before
-    some run parameters were recorded (a baseline) is accepted without them."""
-    import jsonschema
-    p = Path(path)
-    if not p.is_file():
-        raise ResultsError(f"{path}: no such results file")
-    try:
-        doc = json.loads(p.read_text())
-    except (OSError, UnicodeDecodeError) as e:
-        raise ResultsError(f"{path}: cannot read: {e}")
-    except json.JSONDecodeError as e:
-        raise ResultsError(f"{path}: invalid JSON: {e.msg} at line {e.lineno}, column {e.colno}")
-    errors = (validator or make_validator()).iter_errors(doc)
-    error = jsonschema.exceptions.best_match(e for e in errors if not (older and is_added_parameter(e)))
-    if error is not None:
-        raise ResultsError(f"{path}: {field_path(error.absolute_path)}: {error.message} (results/schema.json)")
-    return doc
-
-
-def get(d, *keys):
-    for k in keys:
-        if not isinstance(d, dict) or k not in d:
-            return None
-        d = d[k]
-    return d
-
+from . import backends as backends_list
+from .results import get
 
 # ----------------------------------------------------------------------------------------------
 # Equal-error analysis from measured points only: backends that render the same image compared
@@ -91,13 +20,10 @@ METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
 # reproduces the unculled estimate at one error bound, whatever volumes it culls with.
 SAME_IMAGE = ("backend", "bounds")
 # Parameters that do not change the problem a method solves: the method's own fields, the
-# error bound (the curve's parameter) and what only changes timing or extra outputs.
+# error bound (the curve's parameter), what only changes timing or extra outputs, and every backend's
+# own parameters (Backends.parameter_keys: they change VPLs/pixel and time, not the image).
 NOT_PROBLEM = set(METHOD_FIELDS) | {"error_bound", "seed", "seeds", "frames", "warmup", "repeats", "per_frame_stats",
-                                    "time_step", "tile", "cluster_tile", "cluster_slices", "conservative", "list_bits",
-                                    "tile_test", "depth_bins", "pixel_test",
-                                    "errors"}
-BACKEND_ORDER = ["tiled", "clustered", "splatting", "unculled", "reference"]
-CULLING = ("tiled", "clustered", "splatting")
+                                    "time_step", "errors"}
 MIN_REPEATS = 3  # a time's interval needs this many repeats of its timed frames
 MIN_SEEDS = 8    # a bias needs this many seeds
 TIME_INTERVAL = "min-max over the repeats' medians"
@@ -182,10 +108,10 @@ def accepted(run):
     return t - fp if t is not None and fp is not None else None
 
 
-def method_of(run):
+def method_of(run, bk):
     p = run["parameters"]
     # Bounds shape only the volumes of glossy VPLs that a backend culls with.
-    culls_glossy = run["backend"] in CULLING and "glossy" in (p.get("effects") or ["glossy"])
+    culls_glossy = bk.culls(run["backend"]) and "glossy" in (p.get("effects") or ["glossy"])
     return {"backend": run["backend"], "bounds": p.get("bounds") if culls_glossy else None,
             "range": p.get("range"), "interleave": p.get("interleave")}
 
@@ -198,13 +124,13 @@ def method_label(m):
     return " ".join(str(x) for x in parts)
 
 
-def method_order(m):
-    b = BACKEND_ORDER.index(m["backend"]) if m["backend"] in BACKEND_ORDER else len(BACKEND_ORDER)
-    return (b, m["bounds"] != "ellipsoid", m["range"] != "stochastic", -(m["interleave"] or 0))
+def method_order(m, bk):
+    return (bk.order(m["backend"]), m["bounds"] != "ellipsoid", m["range"] != "stochastic", -(m["interleave"] or 0))
 
 
-def problem_of(run):
-    p = {k: v for k, v in run["parameters"].items() if k not in NOT_PROBLEM}
+def problem_of(run, bk):
+    drop = NOT_PROBLEM | bk.parameter_keys()
+    p = {k: v for k, v in run["parameters"].items() if k not in drop}
     return {"scene": run["scene"], **p}
 
 
@@ -217,26 +143,26 @@ def usable(run):
             and get(run, "times_ms", "backend", "median") is not None and "parameters" in run)
 
 
-def tile_of(run):
+def tile_of(run, bk):
     """The tile side the run's backend used (sub-image pixels), None for backends without tiles."""
-    p = run["parameters"]
-    return {"tiled": p.get("tile"), "clustered": p.get("cluster_tile")}.get(run["backend"])
+    key = bk.tile_key(run["backend"])
+    return run["parameters"].get(key) if key else None
 
 
-def point_of(i, run, runs=None):
+def point_of(i, run, bk, runs=None):
     """One measured point: RUN (index I) with its error, time, interval and counts. RUNS: every run
     at this point (I is the one of median time)."""
     t, interval, repeats = run_time(run)
     p = run["parameters"]
     return {"runs": runs or [i], "run": i, "error_bound": p.get("error_bound"), "seed": p.get("seed"),
             "error": get(run, "error", "indirect", "rmse"), "time_ms": t, "time_interval": interval,
-            "repeats": repeats, "tile": tile_of(run),
+            "repeats": repeats, "tile": tile_of(run, bk),
             "vpls_per_pixel": get(run, "stats", "vpls_per_pixel"), "accepted_vpls_per_pixel": accepted(run),
             "glossy_vpls_per_pixel": glossy_stats(run)[0],
             "mean_rel_bias": get(run, "error", "indirect", "mean_rel_bias"), "bias": seed_bias(run)}
 
 
-def points_of(runs):
+def points_of(runs, bk):
     """One point per error bound (and seed): where several runs measured it, the one of median time."""
     groups = {}
     for i, r in runs:
@@ -244,7 +170,7 @@ def points_of(runs):
     out = []
     for _, g in sorted(groups.items(), key=lambda kv: (kv[0][0] or 0, kv[0][1] or 0)):
         i, r = sorted(g, key=lambda ir: run_time(ir[1])[0])[(len(g) - 1) // 2]
-        out.append(point_of(i, r, [j for j, _ in g]))
+        out.append(point_of(i, r, bk, [j for j, _ in g]))
     return out
 
 
@@ -311,29 +237,29 @@ def comparison(a, b):
     return {"speedup": ratio, "interval": interval, "verdict": verdict(interval)}
 
 
-def curves(runs_by_index):
+def curves(runs_by_index, bk):
     """problem key -> (problem, {method label: (method, points, staircase)})."""
     problems = {}
     for i, r in runs_by_index:
         if not usable(r):
             continue
-        prob = problem_of(r)
-        m = method_of(r)
+        prob = problem_of(r, bk)
+        m = method_of(r, bk)
         entry = problems.setdefault(problem_key(prob), (prob, {}))
         entry[1].setdefault(method_label(m), (m, []))[1].append((i, r))
     out = {}
     for key, (prob, methods) in problems.items():
         out[key] = (prob, {})
         for lab, (m, rs) in methods.items():
-            pts = points_of(rs)
+            pts = points_of(rs, bk)
             out[key][1][lab] = (m, pts, staircase(pts))
     return out
 
 
-def equal_error(prob, methods, targets=None):
+def equal_error(prob, methods, bk, targets=None):
     """The equal-error record of one problem (results/schema.json, analysis.equal_error[])."""
     targets = list(targets) if targets else choose_targets([stair for _, _, stair in methods.values()])
-    order = sorted(methods, key=lambda lab: method_order(methods[lab][0]))
+    order = sorted(methods, key=lambda lab: method_order(methods[lab][0], bk))
     recs = []
     for lab in order:
         m, pts, stair = methods[lab]
@@ -419,14 +345,14 @@ def what_to_use(equal):
     return out
 
 
-def finding_bounds(runs_by_index):
+def finding_bounds(runs_by_index, bk):
     """(a) sphere against ellipsoid per alpha: glossy VPLs/pixel, FP VPLs/pixel and time."""
     groups = {}
     for i, r in runs_by_index:
         p = r.get("parameters") or {}
         if r.get("status") != "ok" or p.get("alpha") is None or get(r, "stats", "vpls_per_pixel") is None:
             continue
-        prob = {k: v for k, v in problem_of(r).items() if k != "alpha"}
+        prob = {k: v for k, v in problem_of(r, bk).items() if k != "alpha"}
         prob.update(backend=r["backend"], range=p.get("range"), interleave=p.get("interleave"),
                     error_bound=p.get("error_bound"))
         groups.setdefault(problem_key(prob), (prob, {}))[1].setdefault(p["alpha"], {}).setdefault(
@@ -459,7 +385,7 @@ def finding_bounds(runs_by_index):
     return out
 
 
-def finding_vpl_count(runs_by_index, all_curves, notes):
+def finding_vpl_count(runs_by_index, all_curves, bk):
     """(b) time, VPLs/pixel and bias against the VPL count (RSM), stochastic and fixed ranges,
     at equal delta and at equal error."""
     groups = {}
@@ -467,7 +393,7 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
         if r.get("status") != "ok" or get(r, "times_ms", "backend", "median") is None or "parameters" not in r:
             continue
         p = r["parameters"]
-        prob = {k: v for k, v in problem_of(r).items() if k != "rsm"}
+        prob = {k: v for k, v in problem_of(r, bk).items() if k != "rsm"}
         prob.update(backend=r["backend"], bounds=p.get("bounds"), interleave=p.get("interleave"))
         groups.setdefault(problem_key(prob), (prob, []))[1].append((i, r))
     out = []
@@ -485,7 +411,7 @@ def finding_vpl_count(runs_by_index, all_curves, notes):
         delta_rows = []
         for (rng, delta, rsm), g in sorted(cells.items(), key=lambda kv: (str(kv[0][0]), kv[0][1] or 0, kv[0][2])):
             i, r = sorted(g, key=lambda ir: run_time(ir[1])[0])[(len(g) - 1) // 2]
-            pt = point_of(i, r, [j for j, _ in g])
+            pt = point_of(i, r, bk, [j for j, _ in g])
             delta_rows.append({"range": rng, "error_bound": delta, "rsm": rsm, "runs": pt["runs"], "run": i,
                                "vpls": get(r, "vpls", "generated"), "time_ms": pt["time_ms"],
                                "time_interval": pt["time_interval"], "vpls_per_pixel": pt["vpls_per_pixel"],
@@ -520,35 +446,43 @@ def method_of_eq(a, b):
     return all(a[f] == b[f] or (f == "bounds" and None in (a[f], b[f])) for f in METHOD_FIELDS)
 
 
-def finding_backends(equal):
-    """(c) splatting, clustered and tiled per error bound: they render the same image there, so
-    their measured times compare directly (with the intervals of their repeats)."""
+def finding_backends(equal, bk):
+    """(c) every culling backend against tiled (the paper's) per error bound: they render the same
+    image there, so their measured times compare directly (with the intervals of their repeats).
+    Rows: tiled_ms, tiled_interval and per other backend B: B_ms, B_interval, B_over_tiled."""
+    base = backends_list.BASE
     out = []
     for ee in equal:
-        for tiled in [r for r in ee["methods"] if r["method"]["backend"] == "tiled"]:
+        for tiled in [r for r in ee["methods"] if r["method"]["backend"] == base]:
             m = tiled["method"]
-            others = {b: next((r for r in ee["methods"] if r["method"] == {**m, "backend": b}), None)
-                      for b in ("clustered", "splatting")}
-            if not any(others.values()):
+            others = {b: r for b in bk.of_kind("culling") if b != base
+                      for r in [next((r for r in ee["methods"] if r["method"] == {**m, "backend": b}), None)] if r}
+            if not others:
                 continue
             rows = []
             for p in tiled["points"]:
-                row = {"error_bound": p["error_bound"], "error": p["error"], "tiled_ms": p["time_ms"],
-                       "tiled_interval": p["time_interval"]}
+                row = {"error_bound": p["error_bound"], "error": p["error"], f"{base}_ms": p["time_ms"],
+                       f"{base}_interval": p["time_interval"]}
                 for b, r in others.items():
                     q = next((q for q in r["points"] if (q["error_bound"], q["seed"]) == (p["error_bound"], p["seed"])),
-                             None) if r else None
+                             None)
                     row[f"{b}_ms"] = q["time_ms"] if q else None
                     row[f"{b}_interval"] = q["time_interval"] if q else None
-                    row[f"{b}_over_tiled"] = comparison(p, q) if q else None
+                    row[f"{b}_over_{base}"] = comparison(p, q) if q else None
                 if any(row[f"{b}_ms"] is not None for b in others):
                     rows.append(row)
             if not rows:
                 continue
             glossy_only = "diffuse" not in (ee["problem"].get("effects") or [])
             out.append({"problem": ee["problem"], "method": m, "glossy_only": glossy_only, "rows": rows,
-                        "labels": [tiled["label"]] + [r["label"] for r in others.values() if r]})
+                        "labels": [tiled["label"]] + [r["label"] for r in others.values()]})
     return out
+
+
+def compared_backends(finding):
+    """The backends a finding_backends record compares with tiled, in its rows' order."""
+    tail = f"_over_{backends_list.BASE}"
+    return [k[:-len(tail)] for k in finding["rows"][0] if k.endswith(tail)] if finding["rows"] else []
 
 
 def slope_fit(ks, errors):
@@ -566,7 +500,7 @@ def slope_fit(ks, errors):
     return slope, [slope - half, slope + half]
 
 
-def finding_seeds(runs_by_index):
+def finding_seeds(runs_by_index, bk):
     """(d) error of the K-seed mean against K, its log-log slope with an interval, and the bias over
     the K seeds. With the fixed range every seed renders one image (xi = 1): the slope is 0 by
     construction, not a measurement."""
@@ -579,19 +513,22 @@ def finding_seeds(runs_by_index):
         fixed = r["parameters"].get("range") == "fixed"
         slope, interval = slope_fit([k for k, _ in pts], [e for _, e in pts]) if len(pts) >= 2 and not fixed \
             else (None, None)
-        out.append({"run": i, "problem": problem_of(r), "method": method_of(r), "label": method_label(method_of(r)),
+        m = method_of(r, bk)
+        out.append({"run": i, "problem": problem_of(r, bk), "method": m, "label": method_label(m),
                     "error_bound": r["parameters"].get("error_bound"), "fixed_range": fixed,
                     "k": [k for k, _ in pts], "rmse": [e for _, e in pts], "slope": slope, "slope_interval": interval,
                     "bias": seed_bias(r)})
     return out
 
 
-def analyze(doc, targets=None):
-    """The analysis section of results DOC (results/README.md, "Analysis")."""
+def analyze(doc, targets=None, bk=None):
+    """The analysis section of results DOC (results/README.md, "Analysis"). BK: the backends
+    (default: slcreport.backends.load([DOC]))."""
+    bk = bk or backends_list.load([doc])
     runs = list(enumerate(doc["runs"]))
     notes = []
-    all_curves = curves(runs)
-    equal = [equal_error(prob, methods, targets) for prob, methods in
+    all_curves = curves(runs, bk)
+    equal = [equal_error(prob, methods, bk, targets) for prob, methods in
              sorted(all_curves.values(), key=lambda pm: problem_key(pm[0]))]
     skipped = [i for i, r in runs if r.get("status") == "ok" and not usable(r)]
     if skipped:
@@ -615,8 +552,86 @@ def analyze(doc, targets=None):
             "paper": PAPER,
             "notes": notes,
             "equal_error": equal,
-            "findings": {"bounds": finding_bounds(runs),
-                         "vpl_count": finding_vpl_count(runs, all_curves, notes),
-                         "backends": finding_backends(equal),
-                         "seeds": finding_seeds(runs),
+            "findings": {"bounds": finding_bounds(runs, bk),
+                         "vpl_count": finding_vpl_count(runs, all_curves, bk),
+                         "backends": finding_backends(equal, bk),
+                         "seeds": finding_seeds(runs, bk),
                          "what_to_use": what_to_use(equal)}}
+
+
+def analyses(files, bk):
+    """(path, analysis, stored) per (path, doc) of FILES: the file's own `analysis`, else one computed here."""
+    out = []
+    for path, d in files:
+        if isinstance(d.get("analysis"), dict) and d["analysis"].get("version") == ANALYSIS_VERSION:
+            out.append((path, d["analysis"], True))
+        else:
+            out.append((path, analyze(d, bk=bk), False))
+    return out
+
+
+def culling_efficiency(times, vpls, backend, bk):
+    """BACKEND's speed-up over the unculled estimate (median backend ms) over its VPLs/px reduction,
+    in one configuration (TIMES, VPLS: backend -> figure); None for a backend that does not cull or
+    without both figures."""
+    base = bk.unculled()
+    if not bk.culls(backend) or base is None or not all(
+            (d.get(b) or 0) > 0 for d in (times, vpls) for b in (backend, base)):
+        return None
+    return (times[base] / times[backend]) / (vpls[base] / vpls[backend])
+
+
+def headline(ee, bk):
+    """(tiled record, point, {backend: (label, per-delta record)}) where tiled is measured beside the
+    most other backends (culling or unculled) at one error bound (ties: the smallest bound): the
+    problem's backend sentence; None without such a point."""
+    best = None
+    for tiled in sorted((r for r in ee["methods"] if r["method"]["backend"] == backends_list.BASE),
+                        key=lambda r: method_order(r["method"], bk)):
+        for p in tiled["points"]:
+            recs = {}
+            for d in ee["per_delta"]:
+                if d["differs_in"] != "backend" or (d["error_bound"], d["seed"]) != (p["error_bound"], p["seed"]):
+                    continue
+                if d["method"] == tiled["label"]:
+                    other = d["over"]
+                elif d["over"] == tiled["label"]:
+                    other, d = d["method"], invert(d)
+                else:
+                    continue
+                backend = other.split()[0]
+                if bk.kind(backend) in ("culling", "unculled"):
+                    recs[backend] = (other, d)
+            score = (len(recs), -(p["error_bound"] or 0))
+            if recs and (best is None or score > best[0]):
+                best = (score, tiled, p, recs)
+    return best[1:] if best else None
+
+
+def interleave_floor(ee):
+    """Interleave's error floor on one problem: the lowest error tiled reaches with interleave N > 1
+    (stochastic ranges), the fastest point without interleaving below it, and the speed-up at the most
+    accurate target both reach. None where either is not measured or nothing gets below the floor."""
+    base = backends_list.BASE
+    n8 = next((r for r in ee["methods"] if r["method"]["backend"] == base and r["method"]["interleave"] > 1
+               and r["method"]["range"] == "stochastic"), None)
+    n1 = next((r for r in ee["methods"] if n8 and r["method"] == {**n8["method"], "interleave": 1}), None)
+    if not (n8 and n1 and n8["staircase"] and n1["staircase"]):
+        return None
+    floor = n8["points"][n8["staircase"][0]]
+    below = [n1["points"][i] for i in n1["staircase"] if n1["points"][i]["error"] < floor["error"]]
+    if not below:
+        return None
+    both = [s for s in ee["speedups"] if {s["method"], s["over"]} == {n8["label"], n1["label"]}
+            and s["speedup"] is not None]
+    s = min(both, key=lambda s: s["target"]) if both else None  # the most accurate target both reach
+    return {"interleave": n8["method"]["interleave"], "floor": floor, "below": min(below, key=lambda q: q["time_ms"]),
+            "speedup": (s if s["method"] == n8["label"] else invert(s)) if s else None}
+
+
+def point_interval(ee, label, p):
+    """The interval of LABEL's point at P's error bound and seed."""
+    r = next((r for r in ee["methods"] if r["label"] == label), None)
+    q = next((q for q in r["points"] if (q["error_bound"], q["seed"]) == (p["error_bound"], p["seed"])), None) if r \
+        else None
+    return q["time_interval"] if q else None
