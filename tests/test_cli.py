@@ -277,8 +277,8 @@ def test_backends(slcbench):
     choices = re.search(r"--backend (\S+)", run(slcbench, "run", "--help").stdout).group(1).split("|")
     assert names + ["all"] == choices, f"backends lists {names}, run --backend takes {choices}"
     kinds = [b["kind"] for b in listed]
-    assert kinds.count("exact") == 1 and kinds.count("unculled") == 1 and set(kinds) == {"exact", "unculled", "culling"}, \
-        kinds
+    assert kinds.count("exact") == 1 and kinds.count("unculled") == 1, kinds
+    assert set(kinds) == {"exact", "unculled", "culling"}, kinds
     own = sorted(k for b in listed for k in b["parameters"])
     table = sorted(p["key"] for p in json.loads(run(slcbench, "parameters").stdout) if p["owner"] == "backend")
     assert own == table, f"the backends' own parameters {own}, the table's backend rows {table}"

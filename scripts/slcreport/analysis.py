@@ -1,18 +1,15 @@
 """Everything the report and scripts/analyze compute: the equal-error analysis written into results
-files (results/README.md, "Analysis"), the paper's findings, and the searches behind the report's
-sentences (the headline backend comparison, interleave's error floor, culling efficiency). Backends
-by kind from slcreport.backends, never by a list of names here."""
+files (results/README.md, "Analysis") from measured points only (backends that render the same
+image compared per error bound, other methods on the Pareto staircase of their measured points,
+every time with the interval of its repeats, every bias from K seeds), the paper's findings, and the
+searches behind the report's sentences (the headline backend comparison, interleave's error floor,
+culling efficiency). Backends by kind from slcreport.backends, never by a list of names here."""
 import json
 import math
 import statistics
 
 from . import backends as backends_list
 from .results import get
-
-# ----------------------------------------------------------------------------------------------
-# Equal-error analysis from measured points only: backends that render the same image compared
-# per error bound, other methods on the Pareto staircase of their measured points, every time
-# with the interval of its repeats, every bias from K seeds.
 
 ANALYSIS_VERSION = 2
 METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
@@ -557,17 +554,6 @@ def analyze(doc, targets=None, bk=None):
                          "backends": finding_backends(equal, bk),
                          "seeds": finding_seeds(runs, bk),
                          "what_to_use": what_to_use(equal)}}
-
-
-def analyses(files, bk):
-    """(path, analysis, stored) per (path, doc) of FILES: the file's own `analysis`, else one computed here."""
-    out = []
-    for path, d in files:
-        if isinstance(d.get("analysis"), dict) and d["analysis"].get("version") == ANALYSIS_VERSION:
-            out.append((path, d["analysis"], True))
-        else:
-            out.append((path, analyze(d, bk=bk), False))
-    return out
 
 
 def culling_efficiency(times, vpls, backend, bk):

@@ -47,7 +47,10 @@ class Context:
         self.bk = backends_list.load([d for _, d in files])
         self.runs = [Run(r, i, p, j) for i, (p, d) in enumerate(files) for j, r in enumerate(d["runs"])]
         self.multi_file = len(files) > 1
-        self.analyses = analysis.analyses(files, self.bk)
+        # (path, analysis, stored) per file: the file's own `analysis`, else one computed here.
+        self.analyses = [(p, d["analysis"], True) if isinstance(d.get("analysis"), dict) and
+                         d["analysis"].get("version") == analysis.ANALYSIS_VERSION else
+                         (p, analysis.analyze(d, bk=self.bk), False) for p, d in files]
 
     def by_scene(self, runs):
         return group(runs, lambda r: r.scene)
@@ -167,7 +170,8 @@ def section_equal_error(doc, c):
                   "of the first, with [min of one's repeats over max of the other's, max over min]):")
             doc.table(["method", "over", "differs in", "delta", "RMSE", "ms", "over ms", "speed-up", "ranking"],
                       rows, text_cols=(0, 1, 2, 8))
-        rows = [[s["method"], s["over"], s["differs_in"], num(s["target"]), ratio_text(s), ranking(s, "first", "second")]
+        rows = [[s["method"], s["over"], s["differs_in"], num(s["target"]), ratio_text(s),
+                 ranking(s, "first", "second")]
                 for s in ee["speedups"] if s["speedup"] is not None and s["differs_in"] not in analysis.SAME_IMAGE]
         if rows:
             doc.p("Different images (range, interleave), at equal error: time of the second method's fastest "
@@ -199,7 +203,8 @@ def section_paper_bounds(doc, c):
         doc.table(["alpha", "sphere VPLs/px", "sphere FP/px", "sphere ms", "ellipsoid VPLs/px", "ellipsoid FP/px",
                    "ellipsoid ms", "sphere/ellipsoid VPLs", "sphere/ellipsoid ms", "paper sphere", "paper ellipsoid",
                    "paper sphere ms", "paper ellipsoid ms"], rows)
-        doc.figure(Img(figures.bounds(f, a["paper"]), f"bounds-{f['problem']['scene']}.png", "sphere against ellipsoid"),
+        name = f"bounds-{f['problem']['scene']}.png"
+        doc.figure(Img(figures.bounds(f, a["paper"]), name, "sphere against ellipsoid"),
                    f"{f['problem']['scene']}: VPLs/pixel (left) and tiled time (right) against alpha; dotted: the "
                    f"paper's ({a['paper']['setup']}).")
     return True
@@ -249,7 +254,8 @@ def section_paper_backends(doc, c):
         doc.table(["delta", "RMSE", "tiled ms"] + [h for b in others for h in (f"{b} ms", f"{b} / tiled")] +
                   [f"paper {b} / tiled" for b in others if b in quoted],
                   [[num(r["error_bound"]), num(r["error"]), ms_cell(r["tiled_ms"], r["tiled_interval"])] +
-                   [x for b in others for x in (ms_cell(r[f"{b}_ms"], r[f"{b}_interval"]), ratio_text(r[f"{b}_over_tiled"]))] +
+                   [x for b in others
+                    for x in (ms_cell(r[f"{b}_ms"], r[f"{b}_interval"]), ratio_text(r[f"{b}_over_tiled"]))] +
                    [span(quoted[b]) for b in others if b in quoted] for r in f["rows"]])
         name = f"backends-{f['problem']['scene']}-rsm{f['problem'].get('rsm')}.png"
         doc.figure(Img(figures.backends(f, others, quoted), name, "backends per error bound"),
