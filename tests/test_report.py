@@ -29,11 +29,11 @@ SCHEMA = json.loads((ROOT / "results" / "schema.json").read_text())
 PY = sys.executable
 SKIP = 77
 # Figures the fixture calls for: equal error (glossy-ring at RSM 24 and 32: the configurations
-# with curves), backends per error bound (glossy-ring at RSM 24 and 32, cornell-box's tiled with
-# splatting beside it: RSM 16 and 64 with both ranges, RSM 32), bounds, VPL count (cornell-box:
-# tiled, splatting), seeds, per-frame (2 scenes), temporal; and one image grid: the exact
-# reference + (indirect, error, counts) x 5 backends.
-EXPECTED_FIGURES = 2 + 7 + 1 + 2 + 1 + 2 + 1
+# with curves), backends per error bound (glossy-ring at RSM 24 and 32; cornell-box's tiled with
+# splatting beside it, at RSM 16 and 64 with both ranges and at RSM 32, has one error bound: a
+# table, no plot), bounds, VPL count (cornell-box: tiled, splatting), seeds, per-frame (2 scenes),
+# temporal; and one image grid: the exact reference + (indirect, error, counts) x 5 backends.
+EXPECTED_FIGURES = 2 + 2 + 1 + 2 + 1 + 2 + 1
 EXPECTED_IMAGES = EXPECTED_FIGURES + 1 + 3 * 5
 SECTIONS = ["findings", "device", "equal-error", "bounds", "vplcount", "backends", "seeds", "times", "images",
             "frames", "temporal"]

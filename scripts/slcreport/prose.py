@@ -5,6 +5,7 @@ import re
 
 from . import analysis, backends as backends_list
 
+
 def fmt(v, digits=3):
     if v is None:
         return "-"

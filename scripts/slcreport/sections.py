@@ -257,6 +257,8 @@ def section_paper_backends(doc, c):
                    [x for b in others
                     for x in (ms_cell(r[f"{b}_ms"], r[f"{b}_interval"]), ratio_text(r[f"{b}_over_tiled"]))] +
                    [span(quoted[b]) for b in others if b in quoted] for r in f["rows"]])
+        if len(f["rows"]) < 2:
+            continue  # one error bound: the table says it all
         name = f"backends-{f['problem']['scene']}-rsm{f['problem'].get('rsm')}.png"
         doc.figure(Img(figures.backends(f, others, quoted), name, "backends per error bound"),
                    f"Time over tiled's per error bound (bars: intervals); bands: the paper's ranges ({pb['note']}).")
