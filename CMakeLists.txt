@@ -38,7 +38,7 @@ file(MAKE_DIRECTORY ${SPIRV_DIR})
 set(SPIRV_FILES)
 function(add_spirv src spv)  # further arguments: glslang options such as -DNAME
   add_custom_command(OUTPUT ${spv}
-    COMMAND ${GLSLANG} --quiet -V --target-env vulkan1.3 -I${CMAKE_SOURCE_DIR}/shaders ${ARGN} ${src} -o ${spv}
+    COMMAND ${GLSLANG} --quiet -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}/shaders ${ARGN} ${src} -o ${spv}
     DEPENDS ${src} ${SHADER_INCLUDES}
     COMMENT "glslang ${spv}" VERBATIM)
   set(SPIRV_FILES ${SPIRV_FILES} ${spv} PARENT_SCOPE)
@@ -71,7 +71,7 @@ add_library(slc_gpu STATIC ${GPU_SOURCES})
 add_dependencies(slc_gpu shaders)
 target_include_directories(slc_gpu PUBLIC harness/gpu)
 target_compile_definitions(slc_gpu PRIVATE SLC_SPIRV_DIR="${SPIRV_DIR}")
-target_link_libraries(slc_gpu PUBLIC slc_core Vulkan::Vulkan)
+target_link_libraries(slc_gpu PUBLIC slc_core Vulkan::Vulkan PRIVATE ${CMAKE_DL_LIBS})
 
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS harness/scene/*.cpp)
 add_library(slc_scene STATIC ${SCENE_SOURCES})

@@ -47,6 +47,10 @@ foreach(part version readme exit_status csv compare schema)
   add_test(NAME cli_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:slcbench> ${part})
   set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
 endforeach()
+# `slcbench run --capture`: a RenderDoc capture that replays and holds every timed pass by name
+# (skipped only where RenderDoc is not installed: tests/check_skips.py).
+add_test(NAME capture COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_capture.py $<TARGET_FILE:slcbench>)
+set_tests_properties(capture PROPERTIES LABELS gpu SKIP_RETURN_CODE 77 TIMEOUT 300)
 # perf-check's time part is advisory with --times advisory (scripts/test), its counts strict.
 add_test(NAME perfcheck_times COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_perfcheck_times.py)
 # The tool's real output validates against the schema, and the report reads it.

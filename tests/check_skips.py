@@ -2,7 +2,8 @@
    tests/check_skips.py CTEST_JUNIT.xml
 Reads ctest's --output-junit file and checks every skipped test against its prerequisite:
 the asset tests need the asset folder ($SLC_ASSETS, else ../shared/assets: tests/assets.h),
-slurm_sweep needs slurm-wlm and munge (tests/test_slurm.sh), report_browser needs chromium;
+slurm_sweep needs slurm-wlm and munge (tests/test_slurm.sh), report_browser needs chromium,
+capture needs librenderdoc and python3-renderdoc (tests/test_capture.py);
 of the two Clustered tests that depend on VK_EXT_conservative_rasterization exactly one skips,
 by what the device has. Exit 0: every skip justified; 1: a test skipped with its prerequisite
 present (listed); 2: usage."""
@@ -40,6 +41,10 @@ def unjustified(skipped):
         elif name == "slurm_sweep":
             if have(SLURM_TOOLS):
                 bad.append((name, "slurm-wlm and munge are installed"))
+        elif name == "capture":
+            if os.path.exists("/usr/lib/librenderdoc.so") and os.path.exists(
+                    "/usr/lib/python3/dist-packages/renderdoc.so"):
+                bad.append((name, "librenderdoc and python3-renderdoc are installed"))
         elif name == "report_browser":
             if any(shutil.which(c) for c in ("chromium", "chromium-browser", "google-chrome")):
                 bad.append((name, "chromium is installed"))

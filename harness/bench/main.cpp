@@ -1,5 +1,6 @@
 // slcbench: devices | run | sweep | merge | parameters. Every error ends in one message and a
 // non-zero exit (exit_status.h), with no partial output left behind.
+#include "capture.h"
 #include "error.h"
 #include "exit_status.h"
 #include "record.h"
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
                        "print the version and the commit of this build, and exit");
   app.add_subcommand("devices", "list Vulkan devices and the features that matter here");
 
-  std::string device, out;
+  std::string device, out, capture;
   bool validation = false;
   auto* run = app.add_subcommand("run", "render one configuration with one or more backends");
   std::vector<std::string> scenes{"cornell-box"};
@@ -115,6 +116,9 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "results JSON to write")->type_name("FILE");
   run->add_option("--images", o.images, "folder for the EXR images")->type_name("DIR");
   run->add_flag("--validation", validation, "enable the Khronos validation layer");
+  run->add_option("--capture", capture,
+                  "capture the first frame of the first backend with RenderDoc (librenderdoc) into FILE.rdc")
+      ->type_name("FILE");
   run->add_flag("--allow-long", o.allow_long, "run even when the estimate (after the first frame) is over a day");
 
   auto* parameters_cmd = app.add_subcommand("parameters",
@@ -205,7 +209,8 @@ int main(int argc, char** argv) {
     std::vector<RunOptions> runs;
     for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;
     SceneFiles scenes;
-    check_options(runs, &scenes);  // every value, scenes included, before any device work
+    check_options(runs, &scenes);                 // every value, scenes included, before any device work
+    if (!capture.empty()) capture_load(capture);  // RenderDoc's layer must see the instance made
     Device d = create_device(device, validation);
     failure = kExitFailure;
     int status = kExitOk;

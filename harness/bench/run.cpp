@@ -1,4 +1,5 @@
 #include "run.h"
+#include "capture.h"
 #include "error.h"
 #include "images.h"
 #include "record.h"
@@ -127,6 +128,7 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
       timeline.on_frame = [&](int, const Frontend& f) {
         temporal.add(static_cast<const float*>(f.indirect.data), size_t(settings.width) * settings.height * 4);
       };
+    if (b == 0) capture_arm();  // --capture: the first frame of the first backend, after the references
     Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
     json run = run_record(scene, settings, effects, o, name, r);
     repeats[b].push_back(frame_medians(r));

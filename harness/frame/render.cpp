@@ -1,4 +1,5 @@
 #include "render.h"
+#include "capture.h"
 #include "error.h"
 #include "slc_math.h"
 
@@ -15,6 +16,7 @@ static std::vector<float> read_rgba(const Buffer& b, size_t pixels) {
 }
 
 void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer, bool stats) {
+  bool captured = capture_begin(device.instance);  // --capture: this frame, if armed
   VkCommandBuffer cmd = begin_commands(device);
   timer_reset(cmd, timer);
   timer.owner = PassOwner::Frontend;
@@ -25,6 +27,7 @@ void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer
   timer.owner = PassOwner::Frontend;
   record_resolve(cmd, f, timer);
   submit_and_wait(device);
+  if (captured) capture_end(device.instance);
 }
 
 void Progress::frame_done(double seconds) {

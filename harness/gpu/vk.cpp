@@ -43,15 +43,24 @@ static bool has_extension(VkPhysicalDevice physical, const char* name) {
 }
 
 static DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
-  VkPhysicalDeviceVulkan13Properties props13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_PROPERTIES};
-  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES, &props13};
+  // Subgroup size control is core 1.3 and VK_EXT_subgroup_size_control before: the same structs.
+  VkPhysicalDeviceProperties base;
+  vkGetPhysicalDeviceProperties(physical, &base);
+  bool size_control =
+      base.apiVersion >= VK_API_VERSION_1_3 || has_extension(physical, VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME);
+  VkPhysicalDeviceSubgroupSizeControlProperties props13{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES};
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES,
+                                              size_control ? &props13 : nullptr};
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES, &subgroup};
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
   vkGetPhysicalDeviceProperties2(physical, &props);
   VkPhysicalDeviceFeatures features;
   vkGetPhysicalDeviceFeatures(physical, &features);
-  VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-  VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
+  VkPhysicalDeviceSubgroupSizeControlFeatures features13{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES};
+  VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2,
+                                      size_control ? &features13 : nullptr};
   vkGetPhysicalDeviceFeatures2(physical, &features2);
   VkPhysicalDeviceMemoryProperties memory;
   vkGetPhysicalDeviceMemoryProperties(physical, &memory);
@@ -205,8 +214,20 @@ Device create_device(const std::string& selector, bool validation) {
   }
   device.physical = devices[chosen];
   device.info = infos[chosen];
-  if (device.info.api_version < VK_API_VERSION_1_3)
-    throw Error(fmt::format("device {}: Vulkan 1.3 is required", device.info.name));
+  // Vulkan 1.3, or 1.2 with the two extensions of 1.3 that the passes need (subgroup size control, a
+  // third, only for the ballot list path). A capture layer that cannot record buffer device addresses
+  // (RenderDoc 1.24 on a device without bufferDeviceAddressCaptureReplay, as lavapipe and SwiftShader)
+  // hides that feature, which 1.3 requires, and so reports 1.2: this lets `--capture` run there.
+  const char* kCore13[] = {VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME};
+  bool core13 = device.info.api_version >= VK_API_VERSION_1_3;
+  if (!core13) {
+    std::string missing;
+    for (const char* e : kCore13)
+      if (!has_extension(device.physical, e)) missing += (missing.empty() ? "" : ", ") + std::string(e);
+    if (device.info.api_version < VK_API_VERSION_1_2 || !missing.empty())
+      throw Error(fmt::format("device {}: Vulkan 1.3 is required (or 1.2 with {} and {}){}", device.info.name,
+                              kCore13[0], kCore13[1], missing.empty() ? "" : "; it lacks " + missing));
+  }
   if (!device.info.timestamps)
     throw Error(fmt::format("device {}: timestamps on graphics and compute queues are required", device.info.name));
   vkGetPhysicalDeviceMemoryProperties(device.physical, &device.memory);
@@ -226,15 +247,25 @@ Device create_device(const std::string& selector, bool validation) {
   VkPhysicalDeviceVulkan13Features features13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   features13.dynamicRendering = VK_TRUE;
   features13.synchronization2 = VK_TRUE;
-  features13.maintenance4 = VK_TRUE;  // glslang targets Vulkan 1.3 and emits LocalSizeId
   features13.computeFullSubgroups = device.info.subgroup_ballot;
-  VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &features13};
+  // Vulkan 1.2: the same three features through their extensions' structs.
+  VkPhysicalDeviceSubgroupSizeControlFeatures size_control{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES};
+  size_control.computeFullSubgroups = device.info.subgroup_ballot;
+  VkPhysicalDeviceSynchronization2Features sync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES,
+                                                 device.info.subgroup_ballot ? &size_control : nullptr, VK_TRUE};
+  VkPhysicalDeviceDynamicRenderingFeatures rendering{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES,
+                                                     &sync2, VK_TRUE};
+  VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2,
+                                     core13 ? (void*)&features13 : (void*)&rendering};
   features.features.geometryShader = supported.features.geometryShader;
   features.features.fragmentStoresAndAtomics = supported.features.fragmentStoresAndAtomics;
 
   const char* sets = getenv("SLC_DESCRIPTOR_SETS");
   bool push = device.info.push_descriptor && !(sets && strcmp(sets, "1") == 0);
   std::vector<const char*> extensions;
+  if (!core13) extensions.insert(extensions.end(), std::begin(kCore13), std::end(kCore13));
+  if (!core13 && device.info.subgroup_ballot) extensions.push_back(VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME);
   if (push) extensions.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
   if (device.info.conservative_raster) extensions.push_back(VK_EXT_CONSERVATIVE_RASTERIZATION_EXTENSION_NAME);
   device.conservative_raster = device.info.conservative_raster;
