@@ -1,5 +1,6 @@
-// The stochastic light culling math of method.md, in GLSL. Mirrors harness/core/slc_math.h formula
-// for formula (same names, same guards); tests/test_glsl_mirror.cpp holds them equal.
+// The stochastic light culling math (ranges, culling volumes, the Russian roulette), in GLSL.
+// Mirrors harness/core/slc_math.h formula for formula (same names, same guards);
+// tests/test_glsl_mirror.cpp holds them equal.
 #ifndef SLC_MATH_GLSL
 #define SLC_MATH_GLSL
 #include "config.h"

@@ -25,7 +25,7 @@ endforeach()
 # TileCull.RotationTightens is left out until a miss it finds here is fixed: in this clang Debug
 # build its random trials come out in another order (unspecified operand order), and it meets one
 # witnessed spheroid/tile pair of ~5700 that the rotated test rejects; the Release build does
-# too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, reported with issue 31).
+# too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, not fixed yet).
 if(SLC_SANITIZE)
   add_test(NAME TileCull_cpu COMMAND test_tiled --gtest_filter=TileCull.Conservative)
   add_test(NAME Tracks_cpu COMMAND test_dynamic --gtest_filter=Tracks.*)

@@ -1,4 +1,4 @@
-# A second Vulkan driver for the GPU tests (issue 27): Google's SwiftShader, which Debian's
+# A second Vulkan driver for the GPU tests: Google's SwiftShader, which Debian's
 # chromium package ships (scripts/setup installs it). An independent implementation with its own
 # compiler, subgroup size 4, no geometry shaders and no VK_KHR_push_descriptor (so it takes the
 # descriptor-set binding path and clustered's vertex pulling). Each binary below runs once more on

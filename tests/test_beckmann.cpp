@@ -1,4 +1,4 @@
-// Beckmann lobes (issue 28): the Beckmann NDF and its Smith masking (slc_math.h) against their
+// Beckmann lobes: the Beckmann NDF and its Smith masking (slc_math.h) against their
 // textbook forms, GLSL equal to C++, the GGX fit the roulette uses non-zero wherever a Beckmann
 // VPL has light (the condition of unbiasedness), the VPL sum against an independent quadrature
 // of one bounce, every culling backend equal to unculled, and the K-seed mean converging to the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/device-bundle (issue 27): the bundle, copied into an empty folder, runs `devices` and a
+# scripts/device-bundle: the bundle, copied into an empty folder, runs `devices` and a
 # small run on lavapipe with an empty environment, and every library its binaries and the
 # validation layer resolve through the launcher's environment is in the bundle, except glibc,
 # libstdc++, libm and libgcc.   test_bundle.sh ROOT

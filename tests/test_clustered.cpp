@@ -1,4 +1,4 @@
-// Clustered backend (issue #6): the cluster lists are conservative against the exact volume test
+// Clustered backend: the cluster lists are conservative against the exact volume test
 // (spheres, spheroids down to needles, volumes around and behind the camera), the image and the
 // accepted counts equal the unculled estimate's (also over several batches), the result is
 // deterministic, and the memory stays bounded at 1920 x 1080.

@@ -1,4 +1,4 @@
-// The stochastic light culling core on the GPU, end to end (issue #3): the Russian-roulette
+// The stochastic light culling core on the GPU, end to end: the Russian-roulette
 // estimate is unbiased (its mean over seeds converges to the exact sum like 1 / sqrt(K)) while
 // fixed-range culling is biased; scaled scenes scale; hard alphas stay finite; frames are
 // deterministic per seed; the GPU's per-VPL bounds equal slc::vpl_bounds in C++ float.

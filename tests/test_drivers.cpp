@@ -1,4 +1,4 @@
-// The same small frame on two independent Vulkan drivers (issue 27): Mesa's lavapipe and Google's
+// The same small frame on two independent Vulkan drivers: Mesa's lavapipe and Google's
 // SwiftShader (chromium's, found by CMake, tests/drivers.cmake). Two compilers, subgroup sizes 8
 // and 4, push descriptors on one and ordinary descriptor sets on the other. Where SwiftShader is
 // missing the test says so and still renders and checks the lavapipe half.

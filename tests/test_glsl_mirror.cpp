@@ -1,6 +1,8 @@
 // GLSL equals C++: shaders/tests/math_mirror.comp evaluates every shared function of slc_math.glsl
-// on a grid of inputs that holds every hard case of method.md; the test evaluates slc_math.h in
-// float (T = float) on the same records and requires the two to agree and to stay finite.
+// on a grid of inputs that holds the hard cases (scenes scaled by 1e-3 and 1e3, alpha 1e-4,
+// cos_i 1e-6, zero, NaN and infinite flux, receivers on the VPL, grazing and behind it); the test
+// evaluates slc_math.h in float (T = float) on the same records and requires the two to agree and
+// to stay finite.
 #include "gpu.h"
 #include "slc_math.h"
 

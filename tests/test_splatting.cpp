@@ -1,4 +1,4 @@
-// Splatting backend (issue #5): the splatted image and accepted counts equal the unculled
+// Splatting backend: the splatted image and accepted counts equal the unculled
 // estimate's, the proxy mesh circumscribes the unit sphere, and nothing is lost or counted
 // twice with the camera inside volumes or volumes behind it (near-plane clipping).
 #include "frontend.h"

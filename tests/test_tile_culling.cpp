@@ -1,4 +1,4 @@
-// Tiled culling's tighter tests (issue #29): the spheroid against the sub-frustum's planes, the
+// Tiled culling's tighter tests: the spheroid against the sub-frustum's planes, the
 // VPL's tangent plane, depth bins (2.5D culling) and the per-pixel volume test. Each is
 // conservative on sampled points, the GLSL agrees with tile_cull.h on every pixel's list length,
 // and every option gives the unculled image and accepted counts bit for bit.

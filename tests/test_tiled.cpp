@@ -1,4 +1,4 @@
-// The tiled backend (issue #4): its image and accepted counts equal the unculled estimate's,
+// The tiled backend: its image and accepted counts equal the unculled estimate's,
 // its tile test is conservative (also for needles and volumes around or behind the eye), the
 // far-plane rotation tightens the spheroid test, the GLSL agrees with tile_cull.h, and empty
 // tiles cost nothing and produce zero.
@@ -96,7 +96,7 @@ Comparison expect_same(const Frame& tiled, const Frame& unculled, const std::str
 
 }  // namespace
 
-// Test 1 and 3: equal images and accepted counts, both scenes, both bounds, N = 1 and 8, both ranges.
+// Equal images and accepted counts, both scenes, both bounds, N = 1 and 8, both ranges.
 TEST(TiledGpu, MatchesUnculled) {
   for (std::string name : {"cornell-box", "glossy-ring"}) {
     Scene scene = load_scene(name);
@@ -172,7 +172,7 @@ TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
   destroy_frontend(f);
 }
 
-// Test 4: pixels without geometry shade 0 and test nothing; whole empty tiles exist here.
+// Pixels without geometry shade 0 and test nothing; whole empty tiles exist here.
 TEST(TiledGpu, EmptyTilesAreZero) {
   Scene scene = load_scene("cornell-box");
   FrameSettings s = small_frame(scene, 128, 48, 32, 1);
@@ -375,7 +375,7 @@ gpu::VplBounds random_volume(Rng& r, const Tile& t, Place place, bool glossy, bo
 
 }  // namespace
 
-// Test 2: whenever a point lies in both the volume and a sub-frustum (sampled from either
+// Whenever a point lies in both the volume and a sub-frustum (sampled from either
 // side), the tile test says "intersects".
 TEST(TileCull, Conservative) {
   Rng r(7);

@@ -1,5 +1,6 @@
-// The stochastic light culling math of method.md, in C++. shaders/slc_math.glsl mirrors it
-// formula for formula (same names, same guards); tests/test_glsl_mirror.cpp holds them equal.
+// The stochastic light culling math (ranges, culling volumes, the Russian roulette), in C++.
+// shaders/slc_math.glsl mirrors it formula for formula (same names, same guards);
+// tests/test_glsl_mirror.cpp holds them equal.
 // Templated on the scalar so the CPU oracle can run in double and the mirror test in float.
 #pragma once
 #include "config.h"

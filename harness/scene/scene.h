@@ -90,8 +90,8 @@ struct Scene {
 // Throws slc::Error naming the file, field and value on any bad input.
 Scene load_scene(const std::string& name_or_path, const std::string& assets_dir = "");
 
-// Uniformly scales geometry, camera, light position and dmin by S (the hard case of
-// method.md: a scene scaled by 1e-3 or 1e3 must give the same image scaled by 1/S^2).
+// Uniformly scales geometry, camera, light position and dmin by S: with delta / S^2, a scene
+// scaled by 1e-3 or 1e3 must give the same image scaled by 1/S^2 (Core.ScaledSceneScalesImage).
 void scale_scene(Scene& scene, float s);
 
 // A track's value at time T (seconds, already inside [0, duration]): clamped to the first and

@@ -1,4 +1,4 @@
-// Tile-vs-volume tests of the tiled backend (method.md, "The three culling backends", 3).
+// Tile-vs-volume tests of the tiled backend: a VPL's volume against a tile's sub-frustum.
 // Mirrors backends/tiled/tile_cull.h formula for formula (same names, same guards);
 // tests/test_tiled.cpp and test_tile_culling.cpp hold the C++ version conservative and the two in
 // agreement.
