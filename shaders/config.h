@@ -40,7 +40,7 @@ struct Vpl {
 struct VplBounds {
   vec4 sphere;  // bounding sphere: centre xyz, radius w (0: the VPL reaches nothing)
   vec4 axis;    // spheroid major axis xyz (unit), w 1 if the volume is a spheroid, else 0
-  vec4 shape;   // x semi-major a, y semi-minor b, z xi, w unused
+  vec4 shape;   // x semi-major a, y semi-minor b (a sphere: its radius, twice), zw unused (0)
   vec4 m0;      // rows of the stretch into unit-sphere space: p' = M (p - centre)
   vec4 m1;
   vec4 m2;

@@ -234,7 +234,7 @@ void orthonormal_basis(vec3 z, out vec3 x, out vec3 y) {
 
 VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool sphere_bounds) {
   VplBounds o;
-  o.sphere = vec4(0.0); o.axis = vec4(0.0); o.shape = vec4(0.0, 0.0, xi, 0.0);
+  o.sphere = vec4(0.0); o.axis = vec4(0.0); o.shape = vec4(0.0);
   o.m0 = vec4(0.0); o.m1 = vec4(0.0); o.m2 = vec4(0.0);
   o.test_eye = vec4(0.0); o.test_x = vec4(0.0); o.test_y = vec4(0.0); o.test_z = vec4(0.0);
   float flux_bar = max3(v.flux);
@@ -266,7 +266,7 @@ VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool 
       centre = v.pos + s.a * s.e * axis;
       vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
       o.axis = vec4(axis, 1.0);
-      o.shape = vec4(a, b, xi, 0.0);
+      o.shape = vec4(a, b, 0.0, 0.0);
       o.m0 = vec4(r0, -dot(r0, centre));
       o.m1 = vec4(r1, -dot(r1, centre));
       o.m2 = vec4(r2, -dot(r2, centre));

@@ -213,25 +213,25 @@ TEST(Core, DifferentSeedsDifferentImages) {
   slc::FrameSettings settings = cornell_frame(scene);
   Session s(scene, settings, "unculled");
   std::vector<float> a = s.frame(1);
-  std::vector<gpu::VplBounds> ba = slc::read_bounds(s.f);
+  std::vector<gpu::Vpl> va = slc::read_vpls(s.f);  // xi in flux.w
   std::vector<float> b = s.frame(2);
-  std::vector<gpu::VplBounds> bb = slc::read_bounds(s.f);
-  ASSERT_EQ(ba.size(), bb.size());
-  ASSERT_GT(ba.size(), 100u);
+  std::vector<gpu::Vpl> vb = slc::read_vpls(s.f);
+  ASSERT_EQ(va.size(), vb.size());
+  ASSERT_GT(va.size(), 100u);
   size_t same_xi = 0;
-  for (size_t j = 0; j < ba.size(); ++j) {
-    same_xi += ba[j].shape.z == bb[j].shape.z;
-    EXPECT_EQ(ba[j].shape.z, slc::vpl_xi(1, uint32_t(j)));
-    EXPECT_EQ(bb[j].shape.z, slc::vpl_xi(2, uint32_t(j)));
+  for (size_t j = 0; j < va.size(); ++j) {
+    same_xi += va[j].flux.w == vb[j].flux.w;
+    EXPECT_EQ(va[j].flux.w, slc::vpl_xi(1, uint32_t(j)));
+    EXPECT_EQ(vb[j].flux.w, slc::vpl_xi(2, uint32_t(j)));
   }
-  EXPECT_LT(same_xi, 3u) << "of " << ba.size() << " VPLs";
+  EXPECT_LT(same_xi, 3u) << "of " << va.size() << " VPLs";
   size_t differ = 0, covered = 0;
   for (size_t i = 0; i < a.size(); i += 4) {
     if (!(a[i + 3] > 0)) continue;
     ++covered;
     differ += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
   }
-  std::printf("[core] seeds 1 and 2: %zu of %zu xi equal, %zu of %zu pixels differ\n", same_xi, ba.size(), differ,
+  std::printf("[core] seeds 1 and 2: %zu of %zu xi equal, %zu of %zu pixels differ\n", same_xi, va.size(), differ,
               covered);
   EXPECT_GT(differ, covered / 2);
 }

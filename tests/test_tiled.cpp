@@ -224,7 +224,7 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
         glm::vec4 sphere = view_sphere(b, f.view);
         records_off += !near(glm::vec3(sphere), glm::vec3(t.spheres[j]), glm::length(glm::vec3(b.sphere)) + 1) ||
                        sphere.w != t.spheres[j].w;
-        records_off += t.vpls[j].flux.w != b.shape.z;  // xi
+        records_off += t.vpls[j].flux.w != vpl_xi(f.vpl.y, uint32_t(j));  // xi, with the VPL
         if (!(b.axis.w > 0)) continue;
         ++spheroids;
         TestSpace gpu_space = stored_test_space(b);
@@ -431,7 +431,7 @@ TEST(TileCull, RotationTightens) {
     float width = exact.y * std::max(t.slopes.y - t.slopes.x, t.slopes.w - t.slopes.z);
     float a = width * float(r.log_range(0.1, 3)), b = a * float(r.log_range(1e-3, 1));
     glm::vec3 centre = point_in_frustum(r, t, exact) + glm::vec3(r.unit()) * a * float(r.range(0, 2));
-    gpu::VplBounds v = spheroid_volume(centre, glm::vec3(r.unit()), a, b, 1);
+    gpu::VplBounds v = spheroid_volume(centre, glm::vec3(r.unit()), a, b);
     TestSpace rotated = test_space(v, t.view, t.eye, far_plane_rotation(v, -view_axis(t.view, 2)));
     TestSpace plain = test_space(v, t.view, t.eye, glm::mat3(1));
     // All four edges eye + d (s x + t y - z) cross the far plane at one z: x and y have no z

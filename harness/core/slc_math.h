@@ -343,7 +343,6 @@ void orthonormal_basis(vec3t<T> z, vec3t<T>& x, vec3t<T>& y) {
 template <class T>
 gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool sphere_bounds) {
   gpu::VplBounds o{};
-  o.shape.z = float(xi);
   T flux_bar = max3(v.flux);
   if (!(flux_bar > T(0)) || !finite_flux(v.flux)) return o;  // reaches nothing
   T m = T(1) + T(kBoundMargin);
@@ -378,7 +377,7 @@ gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool 
       centre = v.pos + s.a * s.e * axis;
       vec3t<T> r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
       o.axis = glm::vec4(glm::vec3(axis), 1);
-      o.shape = glm::vec4(float(a), float(b), float(xi), 0);
+      o.shape = glm::vec4(float(a), float(b), 0, 0);
       o.m0 = glm::vec4(glm::vec3(r0), float(-glm::dot(r0, centre)));
       o.m1 = glm::vec4(glm::vec3(r1), float(-glm::dot(r1, centre)));
       o.m2 = glm::vec4(glm::vec3(r2), float(-glm::dot(r2, centre)));
