@@ -5,7 +5,9 @@
 #include "scene.h"
 
 #include <cmath>
+#include <cstring>
 #include <gtest/gtest.h>
+#include <vector>
 
 namespace slc::test {
 
@@ -59,6 +61,60 @@ inline bool all_finite(const std::vector<float>& v) {
   for (float x : v)
     if (!std::isfinite(x)) return false;
   return true;
+}
+
+// The front end's passes only (no backend): G-buffer, RSM, VPLs and their volumes, interleaving.
+inline Frontend front_only(const Scene& scene, const FrameSettings& s) {
+  Device& d = device();
+  Frontend f = create_frontend(d, scene, s, scene_effects(scene));
+  GpuTimer timer = create_timer(d, 64);
+  VkCommandBuffer cmd = begin_commands(d);
+  timer_reset(cmd, timer);
+  record_front(cmd, f, timer);
+  submit_and_wait(d);
+  destroy_timer(d, timer);
+  return f;
+}
+
+// A mirror kernel of shaders/tests (binding 0: IN, binding 1: one OUT per input; push constant:
+// the count) over IN, read back; the validation layer must stay silent.
+template <class Out, class In>
+std::vector<Out> run_mirror(const char* shader, const std::vector<In>& in) {
+  Device& d = device();
+  uint32_t before = *d.validation_messages;
+  const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  Pipeline pipe = create_compute_pipeline(d, shader, {kBuf, kBuf}, sizeof(uint32_t));
+  Buffer inputs = create_buffer(d, in.size() * sizeof(In), true);
+  Buffer outputs = create_buffer(d, in.size() * sizeof(Out), true);
+  memcpy(inputs.data, in.data(), in.size() * sizeof(In));
+  uint32_t count = uint32_t(in.size());
+  VkCommandBuffer cmd = begin_commands(d);
+  bind(d, cmd, pipe, {inputs, outputs}, &count);
+  vkCmdDispatch(cmd, groups(count, SLC_GROUP_1D), 1, 1);
+  VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+  barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, barrier.srcAccessMask = VK_ACCESS_2_SHADER_WRITE_BIT;
+  barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT, barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.memoryBarrierCount = 1, dep.pMemoryBarriers = &barrier;
+  vkCmdPipelineBarrier2(cmd, &dep);
+  submit_and_wait(d);
+  const Out* o = static_cast<const Out*>(outputs.data);
+  std::vector<Out> out(o, o + in.size());
+  destroy_buffer(d, inputs);
+  destroy_buffer(d, outputs);
+  destroy_pipeline(d, pipe);
+  EXPECT_EQ(*d.validation_messages, before) << "validation layer messages around " << shader;
+  return out;
+}
+
+// Least-squares slope of log(y) over log(x): a K-seed mean's RMSE falls like K^slope.
+inline double log_log_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double n = double(x.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    double a = std::log(x[i]), b = std::log(y[i]);
+    sx += a, sy += b, sxx += a * a, sxy += a * b;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
 }  // namespace slc::test

@@ -62,16 +62,6 @@ slc::FrameSettings cornell_frame(const slc::Scene& scene) {
   return s;
 }
 
-// Least-squares slope of log(y) over log(x).
-double log_log_slope(const std::vector<double>& x, const std::vector<double>& y) {
-  double n = double(x.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    double a = std::log(x[i]), b = std::log(y[i]);
-    sx += a, sy += b, sxx += a * a, sxy += a * b;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
-
 struct Convergence {
   std::vector<double> k, rmse, bias;
   double frame_bias_std = 0;  // standard deviation of one frame's mean relative bias
@@ -118,7 +108,7 @@ TEST(Core, StochasticMeanConvergesToReference) {
   Convergence c = converge(s, ref, 256);
   for (size_t i = 0; i < c.k.size(); ++i)
     std::printf("[core] stochastic K %4.0f: rmse %.4g, mean rel bias %+.4f%%\n", c.k[i], c.rmse[i], 100 * c.bias[i]);
-  double slope = log_log_slope(c.k, c.rmse);
+  double slope = slc::test::log_log_slope(c.k, c.rmse);
   double sigma = c.frame_bias_std / std::sqrt(c.k.back());
   std::printf(
       "[core] stochastic log-log slope of rmse over K: %.3f; one frame's bias std %.2f%%, so %.3f%% at K = %.0f\n",

@@ -229,19 +229,6 @@ struct Probe {
   size_t material;
 };
 
-// Frontend passes only (no backend): G-buffer, RSM, VPLs, interleaving.
-Frontend front_only(const Scene& scene, const FrameSettings& s) {
-  Device& d = device();
-  Frontend f = create_frontend(d, scene, s, scene_effects(scene));
-  GpuTimer timer = create_timer(d, 64);
-  VkCommandBuffer cmd = begin_commands(d);
-  timer_reset(cmd, timer);
-  record_front(cmd, f, timer);
-  submit_and_wait(d);
-  destroy_timer(d, timer);
-  return f;
-}
-
 // Pixels of a 256 x 256 image on every wall, at least MARGIN from the room's edges.
 std::vector<Probe> probes(const std::vector<gpu::GSample>& samples, int width, double margin) {
   const int pixels[][2] = {{128, 128}, {128, 75},  {170, 110}, {128, 232}, {70, 225},

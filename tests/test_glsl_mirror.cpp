@@ -4,12 +4,12 @@
 // evaluates slc_math.h in float (T = float) on the same records and requires the two to agree and
 // to stay finite.
 #include "gpu.h"
+#include "rng.h"
 #include "slc_math.h"
 
 #include <array>
 #include <cstdio>
 #include <tuple>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -20,6 +20,8 @@ using glm::uvec4;
 using glm::vec3;
 using glm::vec4;
 using VplF = slc::VplT<float>;
+using slc::test::around;
+using slc::test::SplitMix;
 
 // Same layout as MirrorIn / MirrorOut of shaders/tests/math_mirror.comp (16-byte members only).
 struct MirrorIn {
@@ -82,69 +84,13 @@ MirrorOut evaluate(const MirrorIn& m) {
   return r;
 }
 
-std::vector<MirrorOut> evaluate_gpu(const std::vector<MirrorIn>& in) {
-  slc::Device& d = slc::test::device();
-  uint32_t before = *d.validation_messages;
-  const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  slc::Pipeline pipe = slc::create_compute_pipeline(d, "math_mirror.comp", {kBuf, kBuf}, sizeof(uint32_t));
-  slc::Buffer inputs = slc::create_buffer(d, in.size() * sizeof(MirrorIn), true);
-  slc::Buffer outputs = slc::create_buffer(d, in.size() * sizeof(MirrorOut), true);
-  memcpy(inputs.data, in.data(), in.size() * sizeof(MirrorIn));
-  uint32_t count = uint32_t(in.size());
-  VkCommandBuffer cmd = slc::begin_commands(d);
-  slc::bind(d, cmd, pipe, {inputs, outputs}, &count);
-  vkCmdDispatch(cmd, slc::groups(count, SLC_GROUP_1D), 1, 1);
-  VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, barrier.srcAccessMask = VK_ACCESS_2_SHADER_WRITE_BIT;
-  barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT, barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.memoryBarrierCount = 1, dep.pMemoryBarriers = &barrier;
-  vkCmdPipelineBarrier2(cmd, &dep);
-  slc::submit_and_wait(d);
-  const MirrorOut* o = static_cast<const MirrorOut*>(outputs.data);
-  std::vector<MirrorOut> out(o, o + in.size());
-  slc::destroy_buffer(d, inputs);
-  slc::destroy_buffer(d, outputs);
-  slc::destroy_pipeline(d, pipe);
-  EXPECT_EQ(*d.validation_messages, before) << "validation layer messages around math_mirror.comp";
-  return out;
-}
-
-struct Rng {
-  uint64_t s;
-  explicit Rng(uint64_t seed) : s(seed) {}
-  uint64_t next() {  // splitmix64: portable, unlike std:: distributions
-    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull, z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double u() { return double(next() >> 11) * 0x1.0p-53; }
-  double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
-  glm::dvec3 unit() {
-    double z = 2 * u() - 1, phi = 2 * slc::kPi * u(), r = std::sqrt(std::max(0.0, 1 - z * z));
-    return {r * std::cos(phi), r * std::sin(phi), z};
-  }
-  template <class T>
-  T pick(std::initializer_list<T> l) {
-    return l.begin()[next() % l.size()];
-  }
-};
-
-// Unit vector at cosine C from unit Z.
-glm::dvec3 around(glm::dvec3 z, double c, Rng& r) {
-  glm::dvec3 x, y;
-  slc::orthonormal_basis(z, x, y);
-  double phi = 2 * slc::kPi * r.u(), s = std::sqrt(std::max(0.0, 1 - c * c));
-  return glm::normalize(s * std::cos(phi) * x + s * std::sin(phi) * y + c * z);
-}
-
 const float kNaN = std::numeric_limits<float>::quiet_NaN(), kInf = std::numeric_limits<float>::infinity();
 enum Flux { kNormal, kZero, kNaNFlux, kInfFlux };
 enum Receiver { kRandom, kNear, kOnVpl, kGrazing, kMirror, kBehind };
 
 // The grid: scale x kind x alpha x cos_i x xi x flux x receiver, random directions throughout.
 std::vector<MirrorIn> make_inputs() {
-  Rng r(20170628);
+  SplitMix r(20170628);
   std::vector<MirrorIn> out;
   uint32_t j = 0;
   for (double s : {1e-3, 1.0, 1e3})
@@ -246,7 +192,7 @@ double level(const gpu::VplBounds& b, glm::vec3 p) {
 // normalize, dot and cross are not glm's), so where an output amplifies direction errors
 // (GGX lobes of alpha 1e-4 through h = normalize(wi + w), grazing cosines near their sign
 // change) they may differ by that much and no more. Scalar helpers and bounds get no allowance.
-std::array<vec4, 10> conditioning(const MirrorIn& m, Rng& r) {
+std::array<vec4, 10> conditioning(const MirrorIn& m, SplitMix& r) {
   MirrorOut base = evaluate<double>(m);
   std::array<vec4, 10> tol{};
   float d = glm::length(vec3(m.p) - vec3(m.vpl.pos));
@@ -279,7 +225,7 @@ struct Stat {
 TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
   std::vector<MirrorIn> in = make_inputs();
   ASSERT_GE(in.size(), 4000u);
-  std::vector<MirrorOut> gpu_out = evaluate_gpu(in);
+  std::vector<MirrorOut> gpu_out = slc::test::run_mirror<MirrorOut>("math_mirror.comp", in);
   ASSERT_EQ(gpu_out.size(), in.size());
 
   // Output slots: name, and the absolute floor that a relative difference is taken against.
@@ -327,7 +273,7 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
       fail(i, name + ": glsl " + std::to_string(g) + " c++ " + std::to_string(c) + " rel " + std::to_string(rel) +
                   " allowance " + std::to_string(2 * allowance / scale));
   };
-  Rng jitter(7);
+  SplitMix jitter(7);
 
   for (size_t i = 0; i < in.size(); ++i) {
     const MirrorIn& m = in[i];

@@ -3,79 +3,15 @@
 // conservative on sampled points, the GLSL agrees with tile_cull.h on every pixel's list length,
 // and every option gives the unculled image and accepted counts bit for bit.
 #include "gpu.h"
-#include "tiled/tile_cull.h"
+#include "tiles.h"
 
 #include <cstdio>
 #include <fmt/core.h>
-#include <glm/gtc/matrix_transform.hpp>
-#include <random>
 
 using namespace slc;
 using namespace slc::test;
 
 namespace {
-
-struct Rng {
-  std::mt19937_64 g;
-  explicit Rng(uint64_t seed) : g(seed) {}
-  double u() { return double(g() >> 11) * 0x1.0p-53; }
-  double range(double lo, double hi) { return lo + (hi - lo) * u(); }
-  double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
-  glm::dvec3 unit() {
-    double z = 2 * u() - 1, phi = 2 * kPi * u(), s = std::sqrt(std::max(0.0, 1 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-  }
-  glm::dvec3 ball() { return unit() * std::cbrt(u()); }
-};
-
-// A random camera, a tile's screen rectangle and Half-Z's two depth ranges.
-struct Tile {
-  glm::mat4 view;
-  glm::vec3 eye;
-  glm::vec4 slopes;
-  glm::vec2 depth[2];
-};
-
-Tile random_tile(Rng& r) {
-  Tile t;
-  t.eye = glm::vec3(r.range(-3, 3), r.range(-3, 3), r.range(-3, 3));
-  glm::vec3 target = t.eye + glm::vec3(r.unit());
-  glm::vec3 up = std::abs(glm::normalize(target - t.eye).y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-  t.view = glm::lookAt(t.eye, target, up);
-  glm::uvec2 screen(uint32_t(r.range(32, 2000)), uint32_t(r.range(32, 1200)));
-  float tan_y = float(r.range(0.1, 1.5));
-  glm::uvec2 size = glm::min(glm::uvec2(uint32_t(r.log_range(1, 400)), uint32_t(r.log_range(1, 400))), screen);
-  glm::uvec2 lo(uint32_t(r.u() * (screen.x - size.x + 1)), uint32_t(r.u() * (screen.y - size.y + 1)));
-  t.slopes = tile_slopes(lo, lo + size, screen, glm::vec2(tan_y * float(screen.x) / float(screen.y), tan_y));
-  float d0 = float(r.log_range(1e-3, 10)), d1 = d0 * float(1 + r.log_range(1e-5, r.u() < 0.5 ? 0.3 : 19));
-  float split = float(r.range(d0, d1)), gap = float(r.range(0, 1)) * (d1 - split);
-  t.depth[0] = {d0, split}, t.depth[1] = {split + gap, d1};
-  return t;
-}
-
-glm::dvec3 to_view(const Tile& t, glm::vec3 p) { return glm::dvec3(glm::dmat4(t.view) * glm::dvec4(glm::dvec3(p), 1)); }
-
-glm::vec3 point_in_frustum(Rng& r, const Tile& t, glm::vec2 d) {
-  double depth = r.range(d.x, d.y);
-  glm::dvec3 v(r.range(t.slopes.x, t.slopes.y) * depth, r.range(t.slopes.z, t.slopes.w) * depth, -depth);
-  return glm::vec3(glm::inverse(glm::dmat4(t.view)) * glm::dvec4(v, 1));
-}
-
-bool in_frustum(const Tile& t, glm::vec2 d, glm::vec3 p) {
-  glm::dvec3 v = to_view(t, p);
-  double depth = -v.z;
-  return depth >= d.x && depth <= d.y && v.x >= t.slopes.x * depth && v.x <= t.slopes.y * depth &&
-         v.y >= t.slopes.z * depth && v.y <= t.slopes.w * depth;
-}
-
-// A point of the volume: p = centre + sum u_i s_i^2 m_i inverts the stretch (rows m_i = r_i / s_i).
-glm::vec3 point_in_volume(Rng& r, const gpu::VplBounds& b) {
-  glm::dvec3 u = r.ball(), c(glm::vec3(b.sphere));
-  if (!(b.axis.w > 0)) return glm::vec3(c + double(b.sphere.w) * u);
-  double a = b.shape.x, s = b.shape.y;
-  return glm::vec3(c + u.x * a * a * glm::dvec3(glm::vec3(b.m0)) + u.y * s * s * glm::dvec3(glm::vec3(b.m1)) +
-                   u.z * s * s * glm::dvec3(glm::vec3(b.m2)));
-}
 
 // A random VPL near the tile (diffuse spheres, GGX spheroids down to needles, their spheres)
 // and its volume with every per-frame record.
@@ -123,7 +59,7 @@ TEST(TileCulling, TestsConservative) {
   size_t trials = 0, witnessed = 0, missed = 0;
   size_t kept[16] = {}, only_planes = 0, only_aabb = 0, by_tangent = 0, by_slab = 0, by_bins = 0;
   for (int trial = 0; trial < 20000; ++trial) {
-    Tile t = random_tile(r);
+    Tile t = random_tile(r, r.u() < 0.5 ? 1.3 : 20);
     Volume v = random_volume(r, t, trial);
     if (!(v.bounds.sphere.w > 0)) continue;
     glm::vec4 sphere = view_sphere(v.bounds, t.view);
@@ -291,57 +227,42 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
         records_off += !near(b.view_axis, cpu.view_axis) || !near(b.view_plane, cpu.view_plane);
       }
       EXPECT_EQ(records_off, 0u) << name << " " << k.test;
-      uint32_t tiles_x = groups(l.sub_width, tile), tiles_y = groups(l.sub_height, tile);
       size_t pixels = 0, mismatched = 0;
-      for (uint32_t gy = 0; gy < tiles_y * n; ++gy)
-        for (uint32_t gx = 0; gx < tiles_x * n; ++gx) {
-          glm::uvec2 sub(gx / tiles_x, gy / tiles_y), origin = glm::uvec2(gx % tiles_x, gy % tiles_y) * tile;
-          glm::uvec2 last = glm::min(origin + tile, glm::uvec2(l.sub_width, l.sub_height)) - 1u;
-          std::vector<size_t> index;
-          float z_min = INFINITY, z_max = 0;
-          for (uint32_t y = origin.y; y <= last.y; ++y)
-            for (uint32_t x = origin.x; x <= last.x; ++x) {
-              size_t i = size_t(sub.y * l.sub_height + y) * l.shading_width + sub.x * l.sub_width + x;
-              float d = t.samples[i].pos_depth.w;
-              if (!(d > 0)) continue;
-              index.push_back(i);
-              z_min = std::min(z_min, d), z_max = std::max(z_max, d);
-            }
-          if (index.empty()) continue;
-          float half_z = 0.5f * (z_min + z_max), max2 = 0, min2 = INFINITY;
-          TileCulling c{};
-          c.z_min = z_min, c.bin_scale = depth_bin_scale(z_min, z_max, k.bins);
-          // The slab's normal: the tile's first pixel's (0: no geometry there, no slab).
-          const gpu::GSample& first =
-              t.samples[size_t(sub.y * l.sub_height + origin.y) * l.shading_width + sub.x * l.sub_width + origin.x];
-          c.slab_n = first.pos_depth.w > 0 ? glm::vec3(first.normal_mat) : glm::vec3(0);
-          c.slab_a = c.slab_b = glm::vec2(INFINITY, -INFINITY);
-          for (size_t i : index) {
-            float d = t.samples[i].pos_depth.w;
-            uint32_t bin = k.bins ? 1u << depth_bin(d, z_min, c.bin_scale, k.bins) : 0u;
-            float along = glm::dot(c.slab_n, glm::vec3(t.samples[i].pos_depth));
-            glm::vec2& slab = d <= half_z ? c.slab_a : c.slab_b;
-            slab = glm::vec2(std::min(slab.x, along), std::max(slab.y, along));
-            if (d <= half_z)
-              max2 = std::max(max2, d), c.bins_a |= bin;
-            else
-              min2 = std::min(min2, d), c.bins_b |= bin;
-          }
-          c.depth_a = tile_depth_range(z_min, max2), c.depth_b = tile_depth_range(min2, z_max);
-          c.has_b = std::isfinite(min2);
-          if (!c.has_b) c.slab_b = glm::vec2(0);
-          c.frustum =
-              tile_frustum(tile_slopes(origin * n + sub, last * n + sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
-          uint32_t in_a = 0, in_b = 0, subset = sub.x + n * sub.y;
-          for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
-            glm::bvec2 hit = candidate_test(t.spheres[j], t.bounds[j], c, k.tests, k.bins);
-            in_a += hit.x, in_b += hit.y;
-          }
-          for (size_t i : index) {
-            ++pixels;
-            mismatched += t.stats[i].x + t.stats[i].z != (t.samples[i].pos_depth.w > half_z ? in_b : in_a);
-          }
+      for (const FrameTile& tt : frame_tiles(l, t.samples, tile, n)) {
+        float half_z = 0.5f * (tt.z_min + tt.z_max), max2 = 0, min2 = INFINITY;
+        TileCulling c{};
+        c.z_min = tt.z_min, c.bin_scale = depth_bin_scale(tt.z_min, tt.z_max, k.bins);
+        // The slab's normal: the tile's first pixel's (0: no geometry there, no slab).
+        const gpu::GSample& first = t.samples[size_t(tt.sub.y * l.sub_height + tt.origin.y) * l.shading_width +
+                                              tt.sub.x * l.sub_width + tt.origin.x];
+        c.slab_n = first.pos_depth.w > 0 ? glm::vec3(first.normal_mat) : glm::vec3(0);
+        c.slab_a = c.slab_b = glm::vec2(INFINITY, -INFINITY);
+        for (size_t i : tt.pixels) {
+          float d = t.samples[i].pos_depth.w;
+          uint32_t bin = k.bins ? 1u << depth_bin(d, tt.z_min, c.bin_scale, k.bins) : 0u;
+          float along = glm::dot(c.slab_n, glm::vec3(t.samples[i].pos_depth));
+          glm::vec2& slab = d <= half_z ? c.slab_a : c.slab_b;
+          slab = glm::vec2(std::min(slab.x, along), std::max(slab.y, along));
+          if (d <= half_z)
+            max2 = std::max(max2, d), c.bins_a |= bin;
+          else
+            min2 = std::min(min2, d), c.bins_b |= bin;
         }
+        c.depth_a = tile_depth_range(tt.z_min, max2), c.depth_b = tile_depth_range(min2, tt.z_max);
+        c.has_b = std::isfinite(min2);
+        if (!c.has_b) c.slab_b = glm::vec2(0);
+        c.frustum = tile_frustum(
+            tile_slopes(tt.origin * n + tt.sub, tt.last * n + tt.sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
+        uint32_t in_a = 0, in_b = 0, subset = tt.sub.x + n * tt.sub.y;
+        for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
+          glm::bvec2 hit = candidate_test(t.spheres[j], t.bounds[j], c, k.tests, k.bins);
+          in_a += hit.x, in_b += hit.y;
+        }
+        for (size_t i : tt.pixels) {
+          ++pixels;
+          mismatched += t.stats[i].x + t.stats[i].z != (t.samples[i].pos_depth.w > half_z ? in_b : in_a);
+        }
+      }
       ASSERT_GT(pixels, 0u);
       EXPECT_EQ(mismatched, 0u) << name << " " << k.test << " bins " << k.bins << ": of " << pixels << " pixels";
     }

@@ -4,15 +4,13 @@
 // tiles cost nothing and produce zero.
 #include "error.h"
 #include "gpu.h"
+#include "tiles.h"
 #include "volumes.h"
-#include "tiled/tile_cull.h"
 #include "tiled/tiled.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <fmt/core.h>
-#include <glm/gtc/matrix_transform.hpp>
-#include <random>
 
 using namespace slc;
 using namespace slc::test;
@@ -235,119 +233,39 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
       }
       EXPECT_EQ(records_off, 0u) << name << " N " << n;
       if (name == "glossy-ring") EXPECT_GT(spheroids, 0u);
-      uint32_t tiles_x = groups(l.sub_width, tile), tiles_y = groups(l.sub_height, tile);
       size_t pixels = 0, mismatched = 0;
-      for (uint32_t gy = 0; gy < tiles_y * n; ++gy)
-        for (uint32_t gx = 0; gx < tiles_x * n; ++gx) {
-          glm::uvec2 sub(gx / tiles_x, gy / tiles_y), origin = glm::uvec2(gx % tiles_x, gy % tiles_y) * tile;
-          glm::uvec2 last = glm::min(origin + tile, glm::uvec2(l.sub_width, l.sub_height)) - 1u;
-          std::vector<size_t> index;
-          float z_min = INFINITY, z_max = 0;
-          for (uint32_t y = origin.y; y <= last.y; ++y)
-            for (uint32_t x = origin.x; x <= last.x; ++x) {
-              size_t i = size_t(sub.y * l.sub_height + y) * l.shading_width + sub.x * l.sub_width + x;
-              index.push_back(i);
-              float d = t.samples[i].pos_depth.w;
-              if (d > 0) z_min = std::min(z_min, d), z_max = std::max(z_max, d);
-            }
-          if (!(z_max > 0)) continue;
-          float half_z = 0.5f * (z_min + z_max), max2 = 0, min2 = INFINITY;
-          for (size_t i : index) {
-            float d = t.samples[i].pos_depth.w;
-            if (d > 0 && d <= half_z) max2 = std::max(max2, d);
-            if (d > half_z) min2 = std::min(min2, d);
-          }
-          glm::vec2 depth_a = tile_depth_range(z_min, max2), depth_b = tile_depth_range(min2, z_max);
-          bool has_b = std::isfinite(min2);
-          glm::vec4 slopes = tile_slopes(origin * uint32_t(n) + sub, last * uint32_t(n) + sub + 1u,
-                                         glm::uvec2(f.screen), glm::vec2(f.proj));
-          TileFrustum frustum = tile_frustum(slopes);
-          uint32_t in_a = 0, in_b = 0;
-          uint32_t subset = sub.x + n * sub.y;
-          for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
-            glm::vec4 sphere = t.spheres[j];
-            if (sphere.w == 0) continue;
-            glm::bvec2 hit = sphere_test(sphere, frustum, depth_a, depth_b, has_b);
-            if (sphere.w < 0 && (hit.x || hit.y)) hit = spheroid_test(t.bounds[j], hit, slopes, depth_a, depth_b);
-            in_a += hit.x, in_b += hit.y;
-          }
-          for (size_t i : index) {
-            float d = t.samples[i].pos_depth.w;
-            if (!(d > 0)) continue;
-            ++pixels;
-            mismatched += t.stats[i].x != (d > half_z ? in_b : in_a);
-          }
+      for (const FrameTile& tt : frame_tiles(l, t.samples, tile, uint32_t(n))) {
+        float half_z = 0.5f * (tt.z_min + tt.z_max), max2 = 0, min2 = INFINITY;
+        for (size_t i : tt.pixels) {
+          float d = t.samples[i].pos_depth.w;
+          if (d <= half_z) max2 = std::max(max2, d);
+          if (d > half_z) min2 = std::min(min2, d);
         }
+        glm::vec2 depth_a = tile_depth_range(tt.z_min, max2), depth_b = tile_depth_range(min2, tt.z_max);
+        bool has_b = std::isfinite(min2);
+        glm::vec4 slopes = tile_slopes(tt.origin * uint32_t(n) + tt.sub, tt.last * uint32_t(n) + tt.sub + 1u,
+                                       glm::uvec2(f.screen), glm::vec2(f.proj));
+        TileFrustum frustum = tile_frustum(slopes);
+        uint32_t in_a = 0, in_b = 0;
+        uint32_t subset = tt.sub.x + n * tt.sub.y;
+        for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
+          glm::vec4 sphere = t.spheres[j];
+          if (sphere.w == 0) continue;
+          glm::bvec2 hit = sphere_test(sphere, frustum, depth_a, depth_b, has_b);
+          if (sphere.w < 0 && (hit.x || hit.y)) hit = spheroid_test(t.bounds[j], hit, slopes, depth_a, depth_b);
+          in_a += hit.x, in_b += hit.y;
+        }
+        for (size_t i : tt.pixels) {
+          ++pixels;
+          mismatched += t.stats[i].x != (t.samples[i].pos_depth.w > half_z ? in_b : in_a);
+        }
+      }
       ASSERT_GT(pixels, 0u);
       EXPECT_EQ(mismatched, 0u) << name << " N " << n << ": of " << pixels << " pixels";
     }
 }
 
 namespace {
-
-struct Rng {
-  std::mt19937_64 g;
-  explicit Rng(uint64_t seed) : g(seed) {}
-  double u() { return double(g() >> 11) * 0x1.0p-53; }
-  double range(double lo, double hi) { return lo + (hi - lo) * u(); }
-  double log_range(double lo, double hi) { return lo * std::pow(hi / lo, u()); }
-  glm::dvec3 unit() {
-    double z = 2 * u() - 1, phi = 2 * kPi * u(), s = std::sqrt(std::max(0.0, 1 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-  }
-  glm::dvec3 ball() { return unit() * std::cbrt(u()); }
-};
-
-// A random camera and tile: a screen rectangle and two depth ranges (Half-Z's A and B) whose
-// union spans up to DEPTH_RATIO times its near depth.
-struct Tile {
-  glm::mat4 view;
-  glm::vec3 eye;
-  glm::vec4 slopes;
-  glm::vec2 depth[2];  // exact pixel depths, before tile_depth_range
-};
-
-Tile random_tile(Rng& r, double depth_ratio) {
-  Tile t;
-  t.eye = glm::vec3(r.range(-3, 3), r.range(-3, 3), r.range(-3, 3));
-  glm::vec3 target = t.eye + glm::vec3(r.unit());
-  glm::vec3 up = std::abs(glm::normalize(target - t.eye).y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-  t.view = glm::lookAt(t.eye, target, up);
-  glm::uvec2 screen(uint32_t(r.range(32, 2000)), uint32_t(r.range(32, 1200)));
-  float tan_y = float(r.range(0.1, 1.5));
-  glm::vec2 tan(tan_y * float(screen.x) / float(screen.y), tan_y);
-  glm::uvec2 size(uint32_t(r.log_range(1, 400)), uint32_t(r.log_range(1, 400)));
-  size = glm::min(size, screen);
-  glm::uvec2 lo(uint32_t(r.u() * (screen.x - size.x + 1)), uint32_t(r.u() * (screen.y - size.y + 1)));
-  t.slopes = tile_slopes(lo, lo + size, screen, tan);
-  float d0 = float(r.log_range(1e-3, 10)), d1 = d0 * float(1 + r.log_range(1e-5, depth_ratio - 1));
-  float split = float(r.range(d0, d1)), gap = float(r.range(0, 1)) * (d1 - split);
-  t.depth[0] = {d0, split}, t.depth[1] = {split + gap, d1};
-  return t;
-}
-
-// A world point inside the (exact) sub-frustum of T between depths D.
-glm::vec3 point_in_frustum(Rng& r, const Tile& t, glm::vec2 d) {
-  double depth = r.range(d.x, d.y);
-  glm::dvec3 v(r.range(t.slopes.x, t.slopes.y) * depth, r.range(t.slopes.z, t.slopes.w) * depth, -depth);
-  return glm::vec3(glm::inverse(glm::dmat4(t.view)) * glm::dvec4(v, 1));
-}
-
-bool in_frustum(const Tile& t, glm::vec2 d, glm::vec3 p) {
-  glm::dvec3 v(glm::dmat4(t.view) * glm::dvec4(glm::dvec3(p), 1));
-  double depth = -v.z;
-  return depth >= d.x && depth <= d.y && v.x >= t.slopes.x * depth && v.x <= t.slopes.y * depth &&
-         v.y >= t.slopes.z * depth && v.y <= t.slopes.w * depth;
-}
-
-// A point of the volume: p = centre + sum u_i s_i^2 m_i inverts the stretch (rows m_i = r_i / s_i).
-glm::vec3 point_in_volume(Rng& r, const gpu::VplBounds& b) {
-  glm::dvec3 u = r.ball(), c(glm::vec3(b.sphere));
-  if (!(b.axis.w > 0)) return glm::vec3(c + double(b.sphere.w) * u);
-  double a = b.shape.x, s = b.shape.y;
-  return glm::vec3(c + u.x * a * a * glm::dvec3(glm::vec3(b.m0)) + u.y * s * s * glm::dvec3(glm::vec3(b.m1)) +
-                   u.z * s * s * glm::dvec3(glm::vec3(b.m2)));
-}
 
 enum class Place { InFrustum, AroundEye, BehindEye };
 
