@@ -9,7 +9,7 @@
 
 namespace slc::test {
 
-// std::mt19937_64: the volume tests (test_bounds, test_roulette) and the tile tests (tiles.h).
+// std::mt19937_64: the volume tests (test_bounds, test_estimator) and the tile tests (tiles.h).
 struct Rng {
   std::mt19937_64 g;
   explicit Rng(uint64_t seed) : g(seed) {}

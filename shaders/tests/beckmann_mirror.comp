@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Test only (tests/test_beckmann.cpp): evaluates the Beckmann and Blinn-Phong functions of slc_math.glsl, and the
+// Test only (tests/test_beckmann_gpu.cpp): evaluates the Beckmann and Blinn-Phong functions of slc_math.glsl, and the
 // shared functions that take an NDF, on one input record per thread; the test evaluates
 // slc_math.h in float on the same records.
 #include "slc_math.glsl"
