@@ -1,4 +1,4 @@
-// The stochastic light culling core on the GPU, end to end (issue #3): the Russian-roulette
+// The stochastic light culling core on the GPU, end to end: the Russian-roulette
 // estimate is unbiased (its mean over seeds converges to the exact sum like 1 / sqrt(K)) while
 // fixed-range culling is biased; scaled scenes scale; hard alphas stay finite; frames are
 // deterministic per seed; the GPU's per-VPL bounds equal slc::vpl_bounds in C++ float.
@@ -62,16 +62,6 @@ slc::FrameSettings cornell_frame(const slc::Scene& scene) {
   return s;
 }
 
-// Least-squares slope of log(y) over log(x).
-double log_log_slope(const std::vector<double>& x, const std::vector<double>& y) {
-  double n = double(x.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    double a = std::log(x[i]), b = std::log(y[i]);
-    sx += a, sy += b, sxx += a * a, sxy += a * b;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
-
 struct Convergence {
   std::vector<double> k, rmse, bias;
   double frame_bias_std = 0;  // standard deviation of one frame's mean relative bias
@@ -118,7 +108,7 @@ TEST(Core, StochasticMeanConvergesToReference) {
   Convergence c = converge(s, ref, 256);
   for (size_t i = 0; i < c.k.size(); ++i)
     std::printf("[core] stochastic K %4.0f: rmse %.4g, mean rel bias %+.4f%%\n", c.k[i], c.rmse[i], 100 * c.bias[i]);
-  double slope = log_log_slope(c.k, c.rmse);
+  double slope = slc::test::log_log_slope(c.k, c.rmse);
   double sigma = c.frame_bias_std / std::sqrt(c.k.back());
   std::printf(
       "[core] stochastic log-log slope of rmse over K: %.3f; one frame's bias std %.2f%%, so %.3f%% at K = %.0f\n",
@@ -213,25 +203,25 @@ TEST(Core, DifferentSeedsDifferentImages) {
   slc::FrameSettings settings = cornell_frame(scene);
   Session s(scene, settings, "unculled");
   std::vector<float> a = s.frame(1);
-  std::vector<gpu::VplBounds> ba = slc::read_bounds(s.f);
+  std::vector<gpu::Vpl> va = slc::read_vpls(s.f);  // xi in flux.w
   std::vector<float> b = s.frame(2);
-  std::vector<gpu::VplBounds> bb = slc::read_bounds(s.f);
-  ASSERT_EQ(ba.size(), bb.size());
-  ASSERT_GT(ba.size(), 100u);
+  std::vector<gpu::Vpl> vb = slc::read_vpls(s.f);
+  ASSERT_EQ(va.size(), vb.size());
+  ASSERT_GT(va.size(), 100u);
   size_t same_xi = 0;
-  for (size_t j = 0; j < ba.size(); ++j) {
-    same_xi += ba[j].shape.z == bb[j].shape.z;
-    EXPECT_EQ(ba[j].shape.z, slc::vpl_xi(1, uint32_t(j)));
-    EXPECT_EQ(bb[j].shape.z, slc::vpl_xi(2, uint32_t(j)));
+  for (size_t j = 0; j < va.size(); ++j) {
+    same_xi += va[j].flux.w == vb[j].flux.w;
+    EXPECT_EQ(va[j].flux.w, slc::vpl_xi(1, uint32_t(j)));
+    EXPECT_EQ(vb[j].flux.w, slc::vpl_xi(2, uint32_t(j)));
   }
-  EXPECT_LT(same_xi, 3u) << "of " << ba.size() << " VPLs";
+  EXPECT_LT(same_xi, 3u) << "of " << va.size() << " VPLs";
   size_t differ = 0, covered = 0;
   for (size_t i = 0; i < a.size(); i += 4) {
     if (!(a[i + 3] > 0)) continue;
     ++covered;
     differ += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
   }
-  std::printf("[core] seeds 1 and 2: %zu of %zu xi equal, %zu of %zu pixels differ\n", same_xi, ba.size(), differ,
+  std::printf("[core] seeds 1 and 2: %zu of %zu xi equal, %zu of %zu pixels differ\n", same_xi, va.size(), differ,
               covered);
   EXPECT_GT(differ, covered / 2);
 }
