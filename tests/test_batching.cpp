@@ -1,7 +1,9 @@
-// Bounded submits: the exact reference and the unculled sum split into bands of rows equal one
-// dispatch bit for bit; a device lost in a sweep fails that run only, and --resume redoes it.
+// Bounded submits: every pass whose work grows with pixels x VPLs (the exact reference, the
+// unculled sum, tiled, splatting and clustered shading) split into bands equals one dispatch bit
+// for bit; a device lost in a sweep fails that run only, and --resume redoes it.
 #include "gpu.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <sys/wait.h>
 #include <filesystem>
@@ -17,7 +19,7 @@ static Rendered render_bounded(const Scene& scene, const FrameSettings& s, const
                                const char* bound_ms, uint64_t& submits) {
   setenv("SLC_SUBMIT_BOUND_MS", bound_ms, 1);
   uint64_t before = device().submits;
-  Rendered r = render(device(), scene, s, scene_effects(scene), backend, {}, 1, 0);
+  Rendered r = render_checked(scene, s, backend);
   submits = device().submits - before;
   unsetenv("SLC_SUBMIT_BOUND_MS");
   return r;
@@ -25,19 +27,30 @@ static Rendered render_bounded(const Scene& scene, const FrameSettings& s, const
 
 TEST(Batching, BandedPassesEqualOneDispatchBitForBit) {
   Scene scene = load_scene("glossy-ring");
-  for (std::string backend : {"reference", "unculled"})
+  // The banded pass of each backend and the bands a bound of 0.1 us makes at least (an item each:
+  // 32 rows; tiled's rows of 16 x 16 tiles, 2; splatting's instances, more than one).
+  std::vector<std::pair<std::string, std::string>> passes = {{"reference", "reference"},
+                                                             {"unculled", "unculled"},
+                                                             {"tiled", "tile_cull"},
+                                                             {"splatting", "splat"},
+                                                             {"clustered", "cluster_shade"}};
+  for (auto& [backend, pass] : passes)
     for (int n : {1, 2}) {
       FrameSettings s = small_frame(scene, 48, 32, 16, n);
       uint64_t whole_submits = 0, banded_submits = 0;
       Rendered whole = render_bounded(scene, s, backend, "1e9", whole_submits);  // one dispatch: 1e15 pairs fit
-      // A bound of 0.1 us: a band of one shading row each.
       Rendered banded = render_bounded(scene, s, backend, "0.0001", banded_submits);
       std::string what = fmt::format("{} at interleave {}", backend, n);
-      EXPECT_GE(banded_submits, whole_submits + 2 * (32 - 1)) << what << ": not banded (a frame and a stats frame)";
+      uint64_t bands = backend == "tiled" || backend == "splatting" ? 2 : 32;
+      EXPECT_GE(banded_submits, whole_submits + 2 * (bands - 1)) << what << ": not banded (a frame and a stats frame)";
       EXPECT_TRUE(banded.indirect == whole.indirect) << what;
       EXPECT_TRUE(banded.final_image == whole.final_image) << what;
       EXPECT_TRUE(banded.counts.all == whole.counts.all) << what;
       EXPECT_EQ(banded.stats.all.vpls_per_pixel, whole.stats.all.vpls_per_pixel) << what;
+      EXPECT_EQ(banded.stats.all.fp_vpls_per_pixel, whole.stats.all.fp_vpls_per_pixel) << what;
+      // The bands are one timed pass, named once.
+      EXPECT_EQ(std::count(banded.passes.begin(), banded.passes.end(), pass), 1) << what;
+      EXPECT_EQ(banded.passes, whole.passes) << what;
     }
 }
 

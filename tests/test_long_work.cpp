@@ -1,6 +1,7 @@
 // Work that would fail late or run silently for years: a device limit is checked before the first
 // GPU pass, run states its estimate and stops one over a day unless --allow-long, and an effect
-// given twice or one the scene cannot produce is named.
+// given twice or one the scene cannot produce is named. A long banded pass (the exact reference)
+// prints its progress.
 #include "error.h"
 #include "gpu.h"
 #include "reference_cache.h"
@@ -65,6 +66,29 @@ TEST(LongWork, ProgressStopsOnlyAnEstimateOverADayWithoutAllowLong) {
   Progress under{"x", 80000, false};
   EXPECT_NO_THROW(under.frame_done(1.0)) << "80000 frames of 1 s: under a day";
   testing::internal::GetCapturedStderr();
+}
+
+// A pass in bands (backends/submit_bands.h) prints a line every SLC_PROGRESS_INTERVAL_S: with a
+// bound of 0.1 us (a band a row) and an interval of 0, one after every band but the last; with the
+// default 10 s, none for so short a pass.
+TEST(LongWork, ABandedPassPrintsItsProgress) {
+  Scene scene = load_scene("cornell-box");
+  FrameSettings s = small_frame(scene, 24, 16, 8, 1);
+  auto log_of = [&](const char* interval) {
+    setenv("SLC_SUBMIT_BOUND_MS", "0.0001", 1);
+    if (interval) setenv("SLC_PROGRESS_INTERVAL_S", interval, 1);
+    testing::internal::CaptureStderr();
+    render(device(), scene, s, scene_effects(scene), "reference", {}, 1, 0, {}, false);
+    unsetenv("SLC_SUBMIT_BOUND_MS");
+    unsetenv("SLC_PROGRESS_INTERVAL_S");
+    return testing::internal::GetCapturedStderr();
+  };
+  std::string log = log_of("0");
+  EXPECT_NE(log.find("  reference: 1/16 rows in 1 bands, "), std::string::npos) << log;
+  EXPECT_NE(log.find("  reference: 15/16 rows in 15 bands, "), std::string::npos) << log;
+  EXPECT_NE(log.find(" s left\n"), std::string::npos) << log;
+  EXPECT_EQ(log.find("16/16 rows"), std::string::npos) << "the last band goes with the frame: " << log;
+  EXPECT_EQ(log_of(nullptr), "") << "progress lines for a pass of milliseconds";
 }
 
 TEST(LongWork, AnEffectGivenTwiceIsAnError) {

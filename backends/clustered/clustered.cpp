@@ -2,6 +2,7 @@
 #include "proxy_mesh.h"
 #include "config.h"
 #include "error.h"
+#include "submit_bands.h"
 
 #include <algorithm>
 #include <array>
@@ -24,6 +25,7 @@ struct ClusterPush {
   glm::uvec4 batch;    // rank of the batch's first VPL in its subset, batch size, words, subsets
   glm::uvec4 draw;     // subset (raster draw), proxy triangles, first batch, last batch
   glm::vec4 viewport;  // the subset's viewport in the tile raster
+  glm::uvec4 rows;     // cluster_shade: first and end shading row of the band
 };
 
 struct ArgsPush {
@@ -57,6 +59,7 @@ struct Clustered : Backend {
   uint32_t batch = 0, batches = 0;  // VPLs of a subset per batch; batches of the largest subset
   Buffer mesh, args, starts, ends, info, readback;
   Pipeline draw_args, raster, assign, shade, shade_stats;
+  SubmitBands bands{"cluster_shade", "rows"};  // bounded submits (submit_bands.h)
 
   Clustered(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size) : device(d), layout(l) {
     path = o.at("conservative");
@@ -122,7 +125,8 @@ struct Clustered : Backend {
       ClusterPush p{{grid.tiles_x, grid.tiles_y, grid.slices, tile_side},
                     {b * batch, batch, batch / 32, subsets},
                     {0, triangles, b == 0, b + 1 == batches},
-                    glm::vec4(0)};
+                    glm::vec4(0),
+                    glm::uvec4(0)};
       timer_begin(cmd, timer, "cluster_raster");
       if (b == 0) {
         ArgsPush a{subsets, batches, batch, triangles * (path == "vertex" ? 6 : 3)};
@@ -160,11 +164,14 @@ struct Clustered : Backend {
       vkCmdDispatch(cmd, groups(grid.tiles_x * grid.tiles_y * subsets * (batch / 32), SLC_GROUP_1D), 1, 1);
       timer_end(cmd, timer);
 
-      timer_begin(cmd, timer, "cluster_shade");
-      bind(device, cmd, stats ? shade_stats : shade,
-           {in.frame, in.samples, in.materials, in.vpls, in.counts, in.shading, in.stats, starts}, &p);
-      vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(layout.shading_height, SLC_GROUP_2D), 1);
-      timer_end(cmd, timer);
+      // Bands of rows: each pixel walks its cluster's mask of this batch whole, in VPL order.
+      double row_pairs = double(layout.shading_width) * batch;
+      bands.record(device, cmd, timer, layout.shading_height, row_pairs, [&](uint32_t first, uint32_t end) {
+        p.rows = glm::uvec4(first, end, 0, 0);
+        bind(device, cmd, stats ? shade_stats : shade,
+             {in.frame, in.samples, in.materials, in.vpls, in.counts, in.shading, in.stats, starts}, &p);
+        vkCmdDispatch(cmd, groups(layout.shading_width, SLC_GROUP_2D), groups(end - first, SLC_GROUP_2D), 1);
+      });
     }
     pass_barrier(cmd);
     copy_buffer(cmd, info, readback, 16);

@@ -2,6 +2,7 @@
 #include "proxy_mesh.h"
 #include "config.h"
 #include "error.h"
+#include "submit_bands.h"
 
 #include <algorithm>
 #include <array>
@@ -36,6 +37,7 @@ struct Splatting : Backend {
   Buffer vertices, indices, args;  // the indexed proxy mesh; VkDrawIndexedIndirectCommand per subset
   Image target;                    // RGBA32F, shading layout: the blended sum
   Pipeline draw_args, splat, splat_stats;
+  SubmitBands bands{"splat", "instances of each subset"};  // bounded submits (submit_bands.h)
 
   Splatting(Device& d, const FrameLayout& l) : device(d), layout(l) {
     VkFormatProperties props;
@@ -81,44 +83,69 @@ struct Splatting : Backend {
   }
 
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
-    uint32_t n = layout.interleave;
-    timer_begin(cmd, timer, "splat");
-    bind(device, cmd, draw_args, {in.counts, args});
-    vkCmdDispatch(cmd, groups(n * n, SLC_GROUP_1D), 1, 1);
-    pass_barrier(cmd);
-
-    VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-    color.imageView = target.view;
-    color.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
-    color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    color.clearValue.color = {{0, 0, 0, 1}};  // fragments add alpha 0: A stays 1, as vpl_sum.comp writes
-    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, {target.width, target.height}};
-    info.layerCount = 1;
-    info.colorAttachmentCount = 1;
-    info.pColorAttachments = &color;
-    vkCmdBeginRendering(cmd, &info);
+    uint32_t n = layout.interleave, subsets = n * n;
     const Pipeline& p = stats ? splat_stats : splat;
-    bind(device, cmd, p, {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.stats, in.counts});
-    VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices.buffer, &offset);
-    vkCmdBindIndexBuffer(cmd, indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    for (uint32_t by = 0; by < n; ++by)
-      for (uint32_t bx = 0; bx < n; ++bx) {
-        uint32_t subset = bx + n * by;
-        VkRect2D rect{{int32_t(bx * layout.sub_width), int32_t(by * layout.sub_height)},
-                      {layout.sub_width, layout.sub_height}};
-        VkViewport viewport{
-            float(rect.offset.x), float(rect.offset.y), float(layout.sub_width), float(layout.sub_height), 0, 1};
-        vkCmdSetViewport(cmd, 0, 1, &viewport);
-        vkCmdSetScissor(cmd, 0, 1, &rect);
-        vkCmdPushConstants(cmd, p.layout, p.stages, 0, sizeof(subset), &subset);
+    // One render pass into the target, cleared (the pass's first) or loaded: DRAW(subset) records
+    // each subset's draw in its sub-image's viewport.
+    auto render_subsets = [&](bool clear, const auto& draw) {
+      VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+      color.imageView = target.view;
+      color.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+      color.loadOp = clear ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD;
+      color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+      color.clearValue.color = {{0, 0, 0, 1}};  // fragments add alpha 0: A stays 1, as vpl_sum.comp writes
+      VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+      info.renderArea = {{0, 0}, {target.width, target.height}};
+      info.layerCount = 1;
+      info.colorAttachmentCount = 1;
+      info.pColorAttachments = &color;
+      vkCmdBeginRendering(cmd, &info);
+      bind(device, cmd, p, {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.stats, in.counts});
+      VkDeviceSize offset = 0;
+      vkCmdBindVertexBuffers(cmd, 0, 1, &vertices.buffer, &offset);
+      vkCmdBindIndexBuffer(cmd, indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+      for (uint32_t by = 0; by < n; ++by)
+        for (uint32_t bx = 0; bx < n; ++bx) {
+          uint32_t subset = bx + n * by;
+          VkRect2D rect{{int32_t(bx * layout.sub_width), int32_t(by * layout.sub_height)},
+                        {layout.sub_width, layout.sub_height}};
+          VkViewport viewport{
+              float(rect.offset.x), float(rect.offset.y), float(layout.sub_width), float(layout.sub_height), 0, 1};
+          vkCmdSetViewport(cmd, 0, 1, &viewport);
+          vkCmdSetScissor(cmd, 0, 1, &rect);
+          vkCmdPushConstants(cmd, p.layout, p.stages, 0, sizeof(subset), &subset);
+          draw(subset);
+        }
+      vkCmdEndRendering(cmd);
+    };
+
+    // An instance of every subset covers at most the shading pixels: so many pairs.
+    double instance_pairs = double(layout.shading_width) * layout.shading_height;
+    if (bands.fits(instance_pairs * layout.vpl_slots / subsets)) {  // one draw per subset, its count from the GPU
+      timer_begin(cmd, timer, "splat");
+      bind(device, cmd, draw_args, {in.counts, args});
+      vkCmdDispatch(cmd, groups(subsets, SLC_GROUP_1D), 1, 1);
+      pass_barrier(cmd);
+      render_subsets(true, [&](uint32_t subset) {
         vkCmdDrawIndexedIndirect(cmd, args.buffer, subset * sizeof(VkDrawIndexedIndirectCommand), 1,
                                  sizeof(VkDrawIndexedIndirectCommand));
-      }
-    vkCmdEndRendering(cmd);
-    timer_end(cmd, timer);
+      });
+      timer_end(cmd, timer);
+    } else {
+      // Bands of instances: band [first, end) draws instances first .. end - 1 of every subset, so
+      // each pixel (one subset's) blends its VPLs in the order of one draw. The counts come from
+      // the front end, submitted first.
+      flush_commands(device);
+      const uint32_t* start = static_cast<const uint32_t*>(in.counts.data) + SLC_COUNT_SUBSETS;
+      uint32_t largest = 1;  // one band even with no VPL: its render pass clears the target
+      for (uint32_t s = 0; s < subsets; ++s) largest = std::max(largest, start[s + 1] - start[s]);
+      bands.record(device, cmd, timer, largest, instance_pairs, [&](uint32_t first, uint32_t end) {
+        render_subsets(first == 0, [&](uint32_t subset) {
+          uint32_t count = start[subset + 1] - start[subset];
+          if (count > first) vkCmdDrawIndexed(cmd, proxy_indices, std::min(end, count) - first, 0, 0, first);
+        });
+      });
+    }
     pass_barrier(cmd);
 
     // Same texel layout as inputs.shading (vec4 per pixel, rows of shading_width): a plain copy,

@@ -1,6 +1,7 @@
 #include "tiled.h"
 #include "config.h"
 #include "error.h"
+#include "submit_bands.h"
 
 #include <algorithm>
 #include <fmt/core.h>
@@ -42,6 +43,7 @@ struct Tiled : Backend {
   std::string test_name;
   bool ballot;
   Pipeline cull, cull_stats;
+  SubmitBands bands{"tile_cull", "rows of tiles"};  // bounded submits (submit_bands.h)
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
       : device(d),
@@ -66,9 +68,9 @@ struct Tiled : Backend {
     ballot = use_ballot(device, o.at("list_bits"), threads);
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
     std::vector<VkDescriptorType> bindings(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    cull = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 0, tests, bins, pixel_test},
-                                   ballot);
-    cull_stats = create_compute_pipeline(device, shader, bindings, 0,
+    cull = create_compute_pipeline(device, shader, bindings, sizeof(uint32_t),
+                                   {threads, tile, batch, 0, tests, bins, pixel_test}, ballot);
+    cull_stats = create_compute_pipeline(device, shader, bindings, sizeof(uint32_t),
                                          {threads, tile, batch, 1, tests, bins, pixel_test}, ballot);
   }
   ~Tiled() override {
@@ -76,12 +78,16 @@ struct Tiled : Backend {
     destroy_pipeline(device, cull_stats);
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
-    timer_begin(cmd, timer, "tile_cull");
-    bind(device, cmd, stats ? cull_stats : cull,
-         {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, in.spheres});
-    uint32_t n = layout.interleave;
-    vkCmdDispatch(cmd, groups(layout.sub_width, tile) * n, groups(layout.sub_height, tile) * n, 1);
-    timer_end(cmd, timer);
+    // Bands of rows of tiles (a group each): a tile culls and shades its pixels alone, so a
+    // pixel's sum is the same whatever the band.
+    uint32_t n = layout.interleave, columns = groups(layout.sub_width, tile) * n;
+    double row_pairs = double(columns) * tile * tile * double(layout.vpl_slots) / (n * n);
+    bands.record(device, cmd, timer, groups(layout.sub_height, tile) * n, row_pairs, [&](uint32_t first, uint32_t end) {
+      bind(device, cmd, stats ? cull_stats : cull,
+           {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, in.spheres},
+           &first);
+      vkCmdDispatch(cmd, columns, end - first, 1);
+    });
   }
   uint64_t memory_bytes() const override { return 0; }
   nlohmann::json report() override {

@@ -16,6 +16,7 @@ struct ClusterPush {
   uvec4 batch;     // x rank in its subset of the batch's first VPL, y batch size B, z words B / 32, w subsets N^2
   uvec4 draw;      // x subset (raster draw), y proxy triangles, z 1 on the first batch, w 1 on the last
   vec4 viewport;   // raster draw: the subset's viewport (x, y, width, height) in tile pixels
+  uvec4 rows;      // shading: x first, y end shading row of this band (a long pass is split, clustered.cpp)
 };
 
 // Slice k holds view depths near (far/near)^(k/S) .. near (far/near)^((k+1)/S); depths outside

@@ -19,8 +19,8 @@ layout(binding = 7) readonly buffer Members { uint members[]; };  // per cluster
 layout(push_constant) uniform Push { ClusterPush pc; };
 
 void main() {
-  uvec2 sp = gl_GlobalInvocationID.xy;
-  if (sp.x >= frame.shading.x || sp.y >= frame.shading.y) return;
+  uvec2 sp = gl_GlobalInvocationID.xy + uvec2(0, pc.rows.x);
+  if (sp.x >= frame.shading.x || sp.y >= pc.rows.y) return;
   uint index = sp.y * frame.shading.x + sp.x;
   bool first = pc.draw.z == 1u, last = pc.draw.w == 1u;
   GSample g = samples[index];

@@ -38,6 +38,8 @@ layout(binding = 5) readonly buffer Counts { uint counts[]; };
 layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
 layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: list entries tested, accepted
 layout(binding = 8) readonly buffer Spheres { vec4 spheres[]; };  // view_sphere() per VPL
+// The first row of groups of this dispatch: a long pass is split into bounded submits (tiled.cpp).
+layout(push_constant) uniform Band { uint first_row; } band;
 
 // Depths are positive, so their float bits order like the floats: uint atomics suffice.
 shared uint depth_min, depth_max, depth_max2, depth_min2;
@@ -122,7 +124,8 @@ void main() {
   uint n = frame.screen.z, tid = gl_LocalInvocationIndex;
   uvec2 sub_size = frame.shading.zw;
   uvec2 tiles = (sub_size + TILE - 1) / TILE;  // per sub-image: tiles never straddle two
-  uvec2 sub = gl_WorkGroupID.xy / tiles, origin = (gl_WorkGroupID.xy % tiles) * TILE;
+  uvec2 group = gl_WorkGroupID.xy + uvec2(0, band.first_row);
+  uvec2 sub = group / tiles, origin = (group % tiles) * TILE;
   if (tid == 0) {
     depth_min = FLOAT_INF_BITS, depth_max = 0u, depth_max2 = 0u, depth_min2 = FLOAT_INF_BITS;
     bins_a = 0u, bins_b = 0u;
