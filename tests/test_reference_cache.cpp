@@ -45,13 +45,24 @@ static std::vector<nlohmann::json> errors_of(const fs::path& results) {
   return errors;
 }
 
-static std::vector<fs::path> entries(const fs::path& cache, const std::string& extension) {
+// File NAME ("key", "indirect.exr") of every entry (a folder) in CACHE.
+static std::vector<fs::path> entries(const fs::path& cache, const std::string& name) {
   std::vector<fs::path> files;
   if (fs::exists(cache))
     for (auto& e : fs::directory_iterator(cache))
-      if (e.path().string().ends_with(extension)) files.push_back(e.path());
+      if (e.is_directory() && fs::exists(e.path() / name)) files.push_back(e.path() / name);
   std::sort(files.begin(), files.end());
   return files;
+}
+
+// What a writer leaves only while it writes: its folder (.tmp) and the entry it replaces (.old).
+static std::vector<fs::path> leftovers(const fs::path& cache) {
+  std::vector<fs::path> found;
+  for (auto& e : fs::recursive_directory_iterator(cache)) {
+    std::string name = e.path().filename().string();
+    if (name.ends_with(".tmp") || name.ends_with(".old")) found.push_back(e.path());
+  }
+  return found;
 }
 
 // Runs COMMAND in /bin/sh; returns its exit status and, in MAX_RSS_KB, its peak memory.
@@ -79,7 +90,7 @@ TEST(ReferenceCache, LandsNextToTheResultsFile) {
         fmt::format("cd {} && \"{}\" sweep {} --out {} 2> {}/log", dir.string(), SLC_BIN, plan, out, dir.string());
     ASSERT_EQ(run_command(cmd), 0) << cmd << "\n" << read_file(dir / "log");
     fs::path expected = out.starts_with("/") ? dir / "abs" / "cache" : dir / "cache";
-    EXPECT_EQ(entries(expected, ".key").size(), 2u) << out << ": no cache in " << expected;
+    EXPECT_EQ(entries(expected, "key").size(), 2u) << out << ": no cache in " << expected;
     if (out.starts_with("/")) {
       EXPECT_FALSE(fs::exists(dir / "cache")) << out << ": a cache in the working directory";
     }
@@ -107,7 +118,7 @@ TEST(ReferenceCache, ADamagedEntryIsReportedRenderedAgainAndReplaced) {
   };
   std::string log;
   std::vector<nlohmann::json> clean = sweep_logged("clean.json", log);
-  std::vector<fs::path> images = entries(cache, "_indirect.exr"), keys = entries(cache, ".key");
+  std::vector<fs::path> images = entries(cache, "indirect.exr"), keys = entries(cache, "key");
   ASSERT_EQ(images.size(), 2u);
   ASSERT_EQ(keys.size(), 2u);
   std::string whole = read_file(images[0]);
@@ -183,9 +194,48 @@ TEST(ReferenceCache, TwoSweepsRacingOnOneFolderAgree) {
       ASSERT_EQ(read_file(dir / log).find("reference cache:"), std::string::npos)
           << "round " << round << ": " << read_file(dir / log);
     ASSERT_EQ(errors_of(dir / "a.json"), errors_of(dir / "b.json")) << "round " << round;
-    ASSERT_EQ(entries(dir / "cache", ".key").size(), 2u);
-    ASSERT_TRUE(entries(dir / "cache", ".tmp").empty()) << "round " << round << ": temporaries left behind";
+    ASSERT_EQ(entries(dir / "cache", "key").size(), 2u);
+    ASSERT_TRUE(leftovers(dir / "cache").empty()) << "round " << round << ": temporaries left behind";
   }
+  fs::remove_all(dir);
+}
+
+// A sweep that looks for an entry while another writes it, slowly (SLC_CACHE_WRITE_DELAY_MS: a
+// second after each of its parts): it finds no entry, not a half-written one (which it would
+// report, so a wrong write order or a missing rename fails here), renders the reference itself,
+// and both agree. B must look inside A's 3-second write: a try where B came too late (it read
+// A's entry whole) is repeated, up to 3 times.
+TEST(ReferenceCache, AnEntryBeingWrittenIsNotSeen) {
+  fs::path dir = fresh_dir("slc_cache_slow_writer");
+  std::string plan = tiny_plan(dir);
+  auto sweep_cmd = [&](const char* name) {
+    return fmt::format("\"{}\" sweep {} --out {}/{}.json 2> {}/{}.log", SLC_BIN, plan, dir.string(), name, dir.string(),
+                       name);
+  };
+  bool looked_during_a_write = false;
+  for (int attempt = 0; attempt < 3 && !looked_during_a_write; ++attempt) {
+    fs::remove_all(dir / "cache");
+    fs::remove(dir / "a.log");
+    // A writes with the delay; B starts once A has rendered its first reference (the line
+    // "  reference cornell-box ...: S s" comes before its entry is written).
+    std::string cmd = fmt::format(
+        "SLC_CACHE_WRITE_DELAY_MS=1000 {} & a=$!; "
+        "until grep -q '^  reference cornell-box' {}/a.log 2>/dev/null || ! kill -0 $a; do sleep 0.02; done; {}; b=$?; "
+        "wait $a && exit $b",
+        sweep_cmd("a"), dir.string(), sweep_cmd("b"));
+    ASSERT_EQ(run_command(cmd), 0) << read_file(dir / "a.log") << read_file(dir / "b.log");
+    std::string a = read_file(dir / "a.log"), b = read_file(dir / "b.log");
+    ASSERT_EQ(b.find("reference cache:"), std::string::npos) << "B saw A's entry half-written:\n" << b;
+    ASSERT_EQ(a.find("reference cache:"), std::string::npos) << a;
+    ASSERT_EQ(errors_of(dir / "a.json"), errors_of(dir / "b.json"));
+    ASSERT_EQ(entries(dir / "cache", "key").size(), 2u);
+    ASSERT_TRUE(leftovers(dir / "cache").empty());
+    ASSERT_NE(a.find("  reference cornell-box"), std::string::npos) << a;
+    std::string first = a.substr(a.find("  reference cornell-box"));
+    first = first.substr(0, first.find(':'));  // "  reference cornell-box 24x16 rsm 8 interleave N"
+    looked_during_a_write = b.find(first) != std::string::npos;
+  }
+  EXPECT_TRUE(looked_during_a_write) << "B never looked while A wrote: the test saw no race";
   fs::remove_all(dir);
 }
 

@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/core.h>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
+#include <thread>
+#include <unistd.h>
 
 namespace slc {
 
@@ -108,23 +111,25 @@ static std::optional<std::string> read_bytes(const std::string& path) {
   return bytes.str();
 }
 
-// The images of an entry and the names they have in its key file, after the key's text.
+// An entry is a folder STEM holding its key file and its images, named in the key file after the
+// key's text by these names.
 static const char* const kImages[2] = {"indirect", "final"};
-static std::string image_path(const std::string& stem, const char* image) { return stem + "_" + image + ".exr"; }
+static std::string image_path(const std::string& stem, const char* image) { return stem + "/" + image + ".exr"; }
+static std::string key_path(const std::string& stem) { return stem + "/key"; }
 
 // The entry at STEM if its key file holds KEY and its images' content hashes; else the reason
-// it cannot be used (null: there is no entry at all).
+// it cannot be used (null: there is no entry at all). An entry's folder appears whole
+// (write_entry), so every fault is damage, never another writer at work.
 static std::optional<Rendered> read_entry(const std::string& stem, const std::string& key, int width, int height,
                                           std::string& reason) {
-  std::optional<std::string> text = read_bytes(stem + ".key");
+  if (!std::filesystem::exists(stem)) return std::nullopt;
+  std::optional<std::string> text = read_bytes(key_path(stem));
   if (!text) {
-    bool images =
-        std::filesystem::exists(image_path(stem, kImages[0])) || std::filesystem::exists(image_path(stem, kImages[1]));
-    if (images) reason = fmt::format("{}.key: missing (images without their key file)", stem);
+    reason = fmt::format("{}: missing (an entry without its key file)", key_path(stem));
     return std::nullopt;
   }
   if (text->compare(0, key.size(), key) != 0) {
-    reason = fmt::format("{}.key: does not hold this configuration's key", stem);
+    reason = fmt::format("{}: does not hold this configuration's key", key_path(stem));
     return std::nullopt;
   }
   std::istringstream hashes(text->substr(key.size()));
@@ -133,7 +138,7 @@ static std::optional<Rendered> read_entry(const std::string& stem, const std::st
     std::string name, path = image_path(stem, image);
     uint64_t want = 0;
     if (!(hashes >> name >> std::hex >> want) || name != image) {
-      reason = fmt::format("{}.key: no content hash of the {} image", stem, image);
+      reason = fmt::format("{}: no content hash of the {} image", key_path(stem), image);
       return std::nullopt;
     }
     std::optional<std::string> bytes = read_bytes(path);
@@ -161,18 +166,41 @@ static std::optional<Rendered> read_entry(const std::string& stem, const std::st
   return r;
 }
 
-// Images first, each renamed into place, then the key file with their hashes: a key file names
-// the exact bytes it was written with, so a reader never uses a half-written or mixed entry.
+// SLC_CACHE_WRITE_DELAY_MS (for tests): a pause after each part of an entry is written, so a
+// reader racing the writer would see a half-written entry if one could be seen.
+static void write_delay() {
+  const char* ms = getenv("SLC_CACHE_WRITE_DELAY_MS");
+  if (ms) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(std::atof(ms)));
+}
+
+// The entry is written whole into a folder of this process's, then renamed into place: a reader
+// sees no entry or all of it, never a half-written or mixed one. The key file holds the images'
+// hashes, so bytes changed later are caught too. An entry already there (another writer's, or the
+// damaged one this replaces) is moved aside first.
 static void write_entry(const std::string& stem, const std::string& key, int width, int height, const Rendered& r) {
+  namespace fs = std::filesystem;
+  std::string folder = fmt::format("{}.{}.tmp", stem, getpid()), aside = fmt::format("{}.{}.old", stem, getpid());
+  fs::remove_all(folder);
   std::string text = key;
   for (const char* image : kImages) {
-    std::string path = image_path(stem, image);
+    std::string path = image_path(folder, image);
     write_exr(path, width, height, image == kImages[0] ? r.indirect : r.final_image);
     std::optional<std::string> bytes = read_bytes(path);
     if (!bytes) throw Error(fmt::format("{}: cannot read it back", path));
     text += fmt::format("{} {:016x}\n", image, fnv1a(bytes->data(), bytes->size()));
+    write_delay();
   }
-  write_file_atomic(stem + ".key", text);
+  write_file_atomic(key_path(folder), text);
+  write_delay();
+  std::error_code taken;
+  fs::rename(folder, stem, taken);
+  if (taken) {  // a folder there, not empty
+    std::error_code ignored;
+    fs::rename(stem, aside, ignored);
+    fs::rename(folder, stem, taken);
+    fs::remove_all(aside, ignored);
+    if (taken) fs::remove_all(folder, ignored);  // yet another writer's came between: it is as good
+  }
 }
 
 const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
