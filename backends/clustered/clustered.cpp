@@ -59,7 +59,7 @@ struct Clustered : Backend {
   uint32_t batch = 0, batches = 0;  // VPLs of a subset per batch; batches of the largest subset
   Buffer mesh, args, starts, ends, info, readback;
   Pipeline draw_args, raster, assign, shade, shade_stats;
-  SubmitBands bands{"cluster_shade", "rows"};  // bounded submits (submit_bands.h)
+  SubmitBands raster_bands{"cluster_raster", "subsets"}, bands{"cluster_shade", "rows"};  // submit_bands.h
 
   Clustered(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size) : device(d), layout(l) {
     path = o.at("conservative");
@@ -127,37 +127,43 @@ struct Clustered : Backend {
                     {0, triangles, b == 0, b + 1 == batches},
                     glm::vec4(0),
                     glm::uvec4(0)};
-      timer_begin(cmd, timer, "cluster_raster");
-      if (b == 0) {
-        ArgsPush a{subsets, batches, batch, triangles * (path == "vertex" ? 6 : 3)};
-        bind(device, cmd, draw_args, {in.counts, args}, &a);
-        vkCmdDispatch(cmd, groups(subsets * batches, SLC_GROUP_1D), 1, 1);
-        fill_buffer(cmd, info, 0);
-      }
-      fill_buffer(cmd, starts, 0);
-      fill_buffer(cmd, ends, 0);
-      pass_barrier(cmd);
-      VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
-      rendering.renderArea = {{0, 0}, {grid.tiles_x * n, grid.tiles_y * n}};
-      rendering.layerCount = 1;
-      vkCmdBeginRendering(cmd, &rendering);
-      bind(device, cmd, raster, {in.frame, in.bounds, in.counts, mesh, starts, ends});
-      // One viewport per subset: its block of tiles_x x tiles_y tile pixels.
-      float vw = float(grid.tiles_x), vh = float(grid.tiles_y);
-      for (uint32_t s = 0; s < subsets; ++s) {
-        uint32_t bx = s % n, by = s / n;
-        p.draw.x = s;
-        p.viewport = glm::vec4(float(bx * grid.tiles_x), float(by * grid.tiles_y), vw, vh);
-        VkViewport viewport{p.viewport.x, p.viewport.y, vw, vh, 0, 1};
-        VkRect2D scissor{{int32_t(bx * grid.tiles_x), int32_t(by * grid.tiles_y)}, {grid.tiles_x, grid.tiles_y}};
-        vkCmdSetViewport(cmd, 0, 1, &viewport);
-        vkCmdSetScissor(cmd, 0, 1, &scissor);
-        vkCmdPushConstants(cmd, raster.layout, raster.stages, 0, sizeof p, &p);
-        vkCmdDrawIndirect(cmd, args.buffer, (uint64_t(b) * subsets + s) * sizeof(VkDrawIndirectCommand), 1,
-                          sizeof(VkDrawIndirectCommand));
-      }
-      vkCmdEndRendering(cmd);
-      timer_end(cmd, timer);
+      // Bands of subsets: the raster only ORs marks into the masks, in any order. Its work grows
+      // with the VPLs times the tiles they cover (lavapipe, glossy-ring 640x360, RSM 128: 1.9 s,
+      // more than the shading), the assign's with the masks' words (52 ms there): not banded.
+      double subset_pairs = double(batch) * grid.tiles_x * grid.tiles_y;
+      raster_bands.record(device, cmd, timer, subsets, subset_pairs, [&](uint32_t first, uint32_t end) {
+        if (first == 0) {
+          if (b == 0) {
+            ArgsPush a{subsets, batches, batch, triangles * (path == "vertex" ? 6 : 3)};
+            bind(device, cmd, draw_args, {in.counts, args}, &a);
+            vkCmdDispatch(cmd, groups(subsets * batches, SLC_GROUP_1D), 1, 1);
+            fill_buffer(cmd, info, 0);
+          }
+          fill_buffer(cmd, starts, 0);
+          fill_buffer(cmd, ends, 0);
+          pass_barrier(cmd);
+        }
+        VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+        rendering.renderArea = {{0, 0}, {grid.tiles_x * n, grid.tiles_y * n}};
+        rendering.layerCount = 1;
+        vkCmdBeginRendering(cmd, &rendering);
+        bind(device, cmd, raster, {in.frame, in.bounds, in.counts, mesh, starts, ends});
+        // One viewport per subset: its block of tiles_x x tiles_y tile pixels.
+        float vw = float(grid.tiles_x), vh = float(grid.tiles_y);
+        for (uint32_t s = first; s < end; ++s) {
+          uint32_t bx = s % n, by = s / n;
+          p.draw.x = s;
+          p.viewport = glm::vec4(float(bx * grid.tiles_x), float(by * grid.tiles_y), vw, vh);
+          VkViewport viewport{p.viewport.x, p.viewport.y, vw, vh, 0, 1};
+          VkRect2D scissor{{int32_t(bx * grid.tiles_x), int32_t(by * grid.tiles_y)}, {grid.tiles_x, grid.tiles_y}};
+          vkCmdSetViewport(cmd, 0, 1, &viewport);
+          vkCmdSetScissor(cmd, 0, 1, &scissor);
+          vkCmdPushConstants(cmd, raster.layout, raster.stages, 0, sizeof p, &p);
+          vkCmdDrawIndirect(cmd, args.buffer, (uint64_t(b) * subsets + s) * sizeof(VkDrawIndirectCommand), 1,
+                            sizeof(VkDrawIndirectCommand));
+        }
+        vkCmdEndRendering(cmd);
+      });
 
       timer_begin(cmd, timer, "cluster_assign");
       bind(device, cmd, assign, {starts, ends, info}, &p);
