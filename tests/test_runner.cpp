@@ -301,8 +301,9 @@ TEST(ReferenceCache, AnEditedSceneGetsANewReference) {
   };
   auto cached = [&] {
     std::vector<std::pair<std::string, fs::file_time_type>> keys;
-    for (auto& entry : fs::directory_iterator(dir / "cache"))
-      if (entry.path().extension() == ".key") keys.push_back({entry.path().string(), entry.last_write_time()});
+    for (auto& entry : fs::directory_iterator(dir / "cache"))  // an entry is a folder holding its key file
+      if (fs::exists(entry.path() / "key"))
+        keys.push_back({entry.path().string(), fs::last_write_time(entry.path() / "key")});
     std::sort(keys.begin(), keys.end());
     return keys;
   };
