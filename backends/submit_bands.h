@@ -1,12 +1,12 @@
 // Bounded submits. A pass whose work grows with pixels x VPLs is one dispatch or draw that, at
 // 1920x1080 with RSM 256, outlasts a display driver's watchdog (about 2 s: Windows TDR, Linux
 // with a display) and loses the device. So such a pass goes in bands of consecutive items (rows,
-// rows of tiles, subsets, instances), each submitted and waited for and each about the bound long: 100 ms,
-// or SLC_SUBMIT_BOUND_MS. The first band holds the pixel-VPL pairs a device of 1e6 pairs/s
-// (slower than lavapipe on a loaded CPU) does in the bound, at least one item; each next band as
-// many as the rate measured on the band before fits (the rate carries over to the next frame).
-// The last band goes with the rest of the frame's submit, so work that fits in the first band is
-// one submit as before.
+// rows of tiles, subsets, instances), each submitted and waited for and each about the bound
+// long: 100 ms, or SLC_SUBMIT_BOUND_MS. The first band holds the pixel-VPL pairs a device of
+// 1e6 pairs/s (slower than lavapipe on a loaded CPU) does in the bound, at least one item; each
+// next band as many as the rate measured on the band before fits (the rate carries over to the
+// next frame). The last band goes with the rest of the frame's submit, so work that fits in the
+// first band is one submit as before.
 //
 // Summation order: a band holds whole pixels (each pixel's VPLs are all in its band), whole
 // subsets (the cluster raster, whose marks are ORed) or, for splatting, a range of every subset's
