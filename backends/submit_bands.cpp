@@ -30,8 +30,8 @@ SubmitBands::SubmitBands(std::string p, std::string u)
   if (!(bound > 0)) bound = 0.1;
 }
 
-uint32_t SubmitBands::record(Device& device, VkCommandBuffer cmd, GpuTimer& timer, uint32_t count, double item_pairs,
-                             const std::function<void(uint32_t, uint32_t)>& band) {
+void SubmitBands::record(Device& device, VkCommandBuffer cmd, GpuTimer& timer, uint32_t count, double item_pairs,
+                         const std::function<void(uint32_t, uint32_t)>& band) {
   auto start = Clock::now();
   double printed = 0;
   uint32_t bands = 0;
@@ -59,7 +59,6 @@ uint32_t SubmitBands::record(Device& device, VkCommandBuffer cmd, GpuTimer& time
                  elapsed, elapsed / first * (count - first));
     }
   }
-  return bands;
 }
 
 }  // namespace slc

@@ -35,9 +35,9 @@ struct SubmitBands {
   bool fits(double pairs) const { return pairs <= rate * bound; }
   // Records items [0, COUNT) of ITEM_PAIRS pairs each in bands, in order: BAND(first, end) records
   // items [first, end) on CMD, timed as a pass named PASS; between bands the commands recorded so
-  // far are submitted and waited for (flush_commands: CMD stays the handle). Returns the bands.
-  uint32_t record(Device& device, VkCommandBuffer cmd, GpuTimer& timer, uint32_t count, double item_pairs,
-                  const std::function<void(uint32_t first, uint32_t end)>& band);
+  // far are submitted and waited for (flush_commands: CMD stays the handle).
+  void record(Device& device, VkCommandBuffer cmd, GpuTimer& timer, uint32_t count, double item_pairs,
+              const std::function<void(uint32_t first, uint32_t end)>& band);
 };
 
 }  // namespace slc
