@@ -56,7 +56,8 @@ void check_backend(const std::string& name);
 BackendOptions backend_options(const BackendOptions& given, const FrameLayout& layout);
 // The rows every backend registered, in registry order.
 const std::vector<Parameter>& backend_parameters();
-// NAME: see backend_names(). OPTIONS: as given (backend_options resolves them).
+// NAME: see backend_names(). OPTIONS: resolved (backend_options), once per configuration: a backend
+// reads each of its own with at().
 std::unique_ptr<Backend> create_backend(Device& device, const std::string& name, const FrameLayout& layout,
                                         const BackendOptions& options);
 std::vector<std::string> backend_names();

@@ -1,6 +1,7 @@
 // Shared by the GPU tests: one device for the whole test binary, with the Khronos validation
 // layer on; every render through here fails the test if the layer reported anything.
 #pragma once
+#include "reference_cache.h"
 #include "run.h"
 #include "scene.h"
 
@@ -25,21 +26,28 @@ struct ValidationSilence : ::testing::Environment {
 };
 inline ::testing::Environment* const validation_silence = ::testing::AddGlobalTestEnvironment(new ValidationSilence);
 
-// A small frame of a built-in scene: WIDTH x HEIGHT, RSM x RSM texels, interleave N.
-inline FrameSettings small_frame(const Scene& scene, int width, int height, int rsm, int n) {
-  FrameSettings s;
-  s.width = width, s.height = height, s.rsm = rsm, s.interleave = n;
-  s.delta = scene.defaults.error_bound, s.dmin = scene.defaults.dmin;
-  return s;
+// The references of the test binary, in memory (each test runs in a process of its own).
+inline ReferenceCache& references() {
+  static ReferenceCache cache;
+  return cache;
+}
+// OPTIONS resolved and run: one record per backend.
+inline std::vector<nlohmann::json> run_options(const RunOptions& options) {
+  return run_all(device(), resolve(options), references());
 }
 
-inline Effects scene_effects(const Scene& scene) { return effects_for(scene, RunOptions{}); }
+// A small frame of a built-in scene: WIDTH x HEIGHT, RSM x RSM texels, interleave N.
+inline FrameSettings small_frame(const Scene& scene, int width, int height, int rsm, int n) {
+  FrameSettings s = scene.defaults;
+  s.width = width, s.height = height, s.rsm = rsm, s.interleave = n;
+  return s;
+}
 
 inline Rendered render_checked(const Scene& scene, const FrameSettings& s, const std::string& backend,
                                const BackendOptions& options = {}, const Effects* effects = nullptr) {
   Device& d = device();
   uint32_t before = *d.validation_messages;
-  Rendered r = render(d, scene, s, effects ? *effects : scene_effects(scene), backend, options, 1, 0);
+  Rendered r = render(d, scene, frame_config(s, effects ? *effects : scene_effects(scene), options), backend);
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
   return r;
 }

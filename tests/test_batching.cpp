@@ -17,7 +17,7 @@ static Rendered render_bounded(const Scene& scene, const FrameSettings& s, const
                                const char* bound_ms, uint64_t& submits) {
   setenv("SLC_SUBMIT_BOUND_MS", bound_ms, 1);
   uint64_t before = device().submits;
-  Rendered r = render(device(), scene, s, scene_effects(scene), backend, {}, 1, 0);
+  Rendered r = render(device(), scene, frame_config(s, scene_effects(scene)), backend);
   submits = device().submits - before;
   unsetenv("SLC_SUBMIT_BOUND_MS");
   return r;

@@ -606,7 +606,7 @@ Convergence converge(const Scene& scene, const FrameSettings& settings, uint32_t
   std::vector<float> ref;
   {
     Frontend f = create_frontend(d, scene, settings, scene_effects(scene));
-    auto reference = create_backend(d, "reference", f.layout, {});
+    auto reference = create_backend(d, "reference", f.layout, backend_options({}, f.layout));
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *reference, timer, false);
     const float* p = static_cast<const float*>(f.indirect.data);
@@ -616,7 +616,8 @@ Convergence converge(const Scene& scene, const FrameSettings& settings, uint32_t
     destroy_frontend(f);
   }
   Frontend f = create_frontend(d, scene, settings, scene_effects(scene));
-  auto backend = create_backend(d, "unculled", f.layout, {});  // every culling backend's image (above)
+  auto backend =
+      create_backend(d, "unculled", f.layout, backend_options({}, f.layout));  // every culling backend's image (above)
   GpuTimer timer = create_timer(d, 64);
   Convergence c;
   std::vector<double> sum(ref.size(), 0.0);

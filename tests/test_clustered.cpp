@@ -119,7 +119,8 @@ void check_assignment(const std::string& conservative) {
   Buffer shading = host_buffer(d, nullptr, pixels * 16), stats = host_buffer(d, nullptr, pixels * 16);
 
   uint32_t before = *d.validation_messages;
-  std::unique_ptr<Backend> backend = create_clustered(d, layout, options);
+  BackendOptions resolved = backend_options(options, layout);
+  std::unique_ptr<Backend> backend = create_clustered(d, layout, resolved);
   GpuTimer timer = create_timer(d, 8);
   VkCommandBuffer cmd = begin_commands(d);
   timer_reset(cmd, timer);
@@ -131,7 +132,7 @@ void check_assignment(const std::string& conservative) {
   EXPECT_EQ(*d.validation_messages, before);
   EXPECT_EQ(report["conservative"], conservative);
 
-  ClusterGrid grid = cluster_grid(layout, options);
+  ClusterGrid grid = cluster_grid(layout, resolved);
   ASSERT_EQ(lists.size(), grid.clusters());
   std::vector<std::vector<bool>> has(bounds.size(), std::vector<bool>(grid.clusters(), false));
   for (size_t c = 0; c < lists.size(); ++c) {
@@ -238,7 +239,7 @@ TEST(Clustered, ExtensionWithoutDeviceSupportIsAnError) {
   FrameLayout layout{96, 64, 96, 64, 1, 64};
   BackendOptions options;
   options["conservative"] = "ext";
-  EXPECT_THROW(create_clustered(test::device(), layout, options), Error);
+  EXPECT_THROW(create_clustered(test::device(), layout, backend_options(options, layout)), Error);
 }
 
 struct Case {
@@ -307,11 +308,12 @@ StatsFrame stats_frame(const Scene& scene, const FrameSettings& s, const std::st
                        const BackendOptions& options) {
   Device& d = test::device();
   uint32_t before = *d.validation_messages;
-  Frontend f = create_frontend(d, scene, s, test::scene_effects(scene));
+  Frontend f = create_frontend(d, scene, s, scene_effects(scene));
   StatsFrame out;
   {
-    auto b = backend == "clustered" ? create_clustered(d, f.layout, options, batch)
-                                    : create_backend(d, backend, f.layout, options);
+    BackendOptions resolved = backend_options(options, f.layout);
+    auto b = backend == "clustered" ? create_clustered(d, f.layout, resolved, batch)
+                                    : create_backend(d, backend, f.layout, resolved);
     GpuTimer timer = create_timer(d, kFrameTimedPasses);
     render_frame(d, f, *b, timer, true);
     destroy_timer(d, timer);
@@ -359,10 +361,10 @@ TEST(Clustered, BatchesEqualUnculled) {
 // 1920 x 1080 at RSM 256, the default interleave and grid: the masks stay within the budget.
 TEST(Clustered, MemoryIsBoundedAtFullHd) {
   FrameLayout layout{1920, 1080, 240, 135, 8, 256 * 256 * 2};
-  std::unique_ptr<Backend> b = create_clustered(test::device(), layout, BackendOptions{});
+  std::unique_ptr<Backend> b = create_clustered(test::device(), layout, backend_options({}, layout));
   EXPECT_LE(b->memory_bytes(), 16u << 20);
   FrameLayout plain{1920, 1080, 1920, 1080, 1, 256 * 256 * 2};
-  std::unique_ptr<Backend> p = create_clustered(test::device(), plain, BackendOptions{});
+  std::unique_ptr<Backend> p = create_clustered(test::device(), plain, backend_options({}, plain));
   EXPECT_LE(p->memory_bytes(), 16u << 20);
 }
 

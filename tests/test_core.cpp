@@ -26,8 +26,8 @@ struct Session {
   uint32_t messages;
   Session(const slc::Scene& s, const slc::FrameSettings& settings, const std::string& name)
       : d(device()), scene(s), messages(*d.validation_messages) {
-    f = slc::create_frontend(d, scene, settings, slc::test::scene_effects(scene));
-    backend = slc::create_backend(d, name, f.layout, {});
+    f = slc::create_frontend(d, scene, settings, slc::scene_effects(scene));
+    backend = slc::create_backend(d, name, f.layout, backend_options({}, f.layout));
     timer = slc::create_timer(d, 64);
   }
   ~Session() {

@@ -32,7 +32,7 @@ Half render_on(const std::string& selector, const Scene& scene, const FrameSetti
   Device d = create_device(selector, true);
   Half half{d.info.name + " (" + d.info.driver + ")", {}};
   for (const std::string& b : backends) {
-    half.backends[b] = render(d, scene, s, test::scene_effects(scene), b, {}, 1, 0);
+    half.backends[b] = render(d, scene, frame_config(s, scene_effects(scene)), b);
     EXPECT_EQ(*d.validation_messages, 0u) << half.driver << ": validation layer messages with " << b;
   }
   destroy_device(d);

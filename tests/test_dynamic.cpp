@@ -3,6 +3,7 @@
 #include "error.h"
 #include "gpu.h"
 #include "images.h"
+#include "parameters.h"
 
 #include <cstring>
 #include <filesystem>
@@ -104,15 +105,15 @@ struct Captured {
 
 static Rendered render_sequence(const Scene& scene, const FrameSettings& s, const std::string& backend, int frames,
                                 double time, double step, Captured& out) {
-  Timeline timeline{time, step};
+  RenderHooks hooks;
   size_t n = size_t(s.width) * s.height * 4;
-  timeline.on_frame = [&](int, const Frontend& f) {
+  hooks.on_frame = [&](int, const Frontend& f) {
     const float* i = static_cast<const float*>(f.indirect.data);
     const float* c = static_cast<const float*>(f.final_image.data);
     out.indirect.emplace_back(i, i + n);
     out.final_image.emplace_back(c, c + n);
   };
-  return render(device(), scene, s, scene_effects(scene), backend, {}, frames, 1, timeline);
+  return render(device(), scene, frame_config(s, scene_effects(scene), {}, {frames, 1, time, step}), backend, hooks);
 }
 
 class AnimatedScene : public ::testing::TestWithParam<std::string> {};
@@ -138,13 +139,15 @@ TEST_P(AnimatedScene, EveryFrameEqualsAFreshRenderOfItsInstant) {
     EXPECT_EQ(r.frames[k].seed, frame_seed(11, k));
     FrameSettings fresh = s;
     fresh.seed = frame_seed(11, k);
-    Rendered one = render(device(), scene, fresh, scene_effects(scene), "tiled", {}, 1, 0, Timeline{0.25 + k * step});
+    Rendered one =
+        render(device(), scene, frame_config(fresh, scene_effects(scene), {}, {.time = 0.25 + k * step}), "tiled");
     EXPECT_TRUE(bit_identical(one.indirect, seq.indirect[k]));
     EXPECT_TRUE(bit_identical(one.final_image, seq.final_image[k]));
     EXPECT_EQ(one.vpls.vpls, r.frames[k].vpls.vpls);
     EXPECT_EQ(one.vpls.glossy, r.frames[k].vpls.glossy);
     // And a static snapshot of that instant renders the same frame too.
-    Rendered snap = render(device(), scene_at(scene, 0.25 + k * step), fresh, scene_effects(scene), "tiled", {}, 1, 0);
+    Rendered snap =
+        render(device(), scene_at(scene, 0.25 + k * step), frame_config(fresh, scene_effects(scene)), "tiled");
     EXPECT_TRUE(bit_identical(snap.indirect, seq.indirect[k]));
   }
   // Same seed: the same sequence, frame by frame.
@@ -162,10 +165,7 @@ INSTANTIATE_TEST_SUITE_P(Dynamic, AnimatedScene, ::testing::Values("cornell-box-
                            return info.param == "cornell-box-swing" ? std::string("Swing") : std::string("Turning");
                          });
 
-static nlohmann::json run_one(RunOptions o) {
-  std::vector<nlohmann::json> runs = run_all(device(), o);
-  return runs.at(0);
-}
+static nlohmann::json run_one(RunOptions o) { return run_options(o).at(0); }
 
 static RunOptions small_run(const std::string& scene, const std::string& backend) {
   RunOptions o;
@@ -206,7 +206,7 @@ TEST(Dynamic, TimeOptionEqualsTheSequencesFrame) {
 
   Captured captured;
   Scene scene = load_scene("glossy-ring-turning");
-  FrameSettings s = frame_settings(scene, o);
+  FrameSettings s = resolve(o).frame.settings;
   render_sequence(scene, s, "tiled", 3, 0, 0.25, captured);
   RunOptions at = o;
   at.frames = 1, at.time = 0.5, at.seed = frame_seed(5, 2), at.per_frame_stats = false;
@@ -228,7 +228,7 @@ TEST(Dynamic, TemporalMetricsOfAStaticScene) {
   o.backends = {"reference", "tiled"};
   o.interleave = 1, o.frames = 8;
   o.error_bound = 1e-2f;  // 20x the scene's delta: most VPLs are culled stochastically
-  std::vector<nlohmann::json> runs = run_all(device(), o);
+  std::vector<nlohmann::json> runs = run_options(o);
   ASSERT_EQ(runs.size(), 2u);
   for (const nlohmann::json& r : runs) {
     SCOPED_TRACE(r["backend"].get<std::string>());
@@ -271,18 +271,20 @@ TEST(Dynamic, TemporalMetricsOfAStaticScene) {
   EXPECT_EQ(*device().validation_messages, before);
 }
 
+// The timeline's values are checked once, by the parameter table (render takes them as checked).
 TEST(Dynamic, BadTimelineNamesTheOption) {
-  Scene scene = load_scene("cornell-box-swing");
-  FrameSettings s = frame_of(scene);
-  auto message = [&](Timeline t) {
-    try {
-      render(device(), scene, s, scene_effects(scene), "tiled", {}, 1, 0, t);
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
+  auto message = [&](const std::string& flag, const std::string& text) {
+    for (const Parameter& p : parameters())
+      if (p.flag == flag) try {
+          checked_text(p, text, flag);
+        } catch (const Error& e) {
+          return std::string(e.what());
+        }
     return std::string("(no error)");
   };
-  EXPECT_NE(message(Timeline{0, -0.5}).find("--time-step: -0.5"), std::string::npos);
-  EXPECT_NE(message(Timeline{NAN, 0}).find("--time: nan"), std::string::npos);
-  EXPECT_NE(message(Timeline{0, INFINITY}).find("--time-step: inf"), std::string::npos);
+  EXPECT_NE(message("--time-step", "-0.5").find("--time-step: -0.5"), std::string::npos);
+  EXPECT_NE(message("--time", "nan").find("--time: nan"), std::string::npos);
+  EXPECT_NE(message("--time-step", "inf").find("--time-step: inf"), std::string::npos);
+  EXPECT_NE(message("--frames", "0").find("--frames: 0"), std::string::npos);
+  EXPECT_NE(message("--warmup", "-1").find("--warmup: -1"), std::string::npos);
 }

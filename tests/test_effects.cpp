@@ -29,7 +29,7 @@ json run_record(const std::string& scene, const std::string& effects = "", const
   o.effects = effects;
   Device& d = device();
   uint32_t before = *d.validation_messages;
-  std::vector<json> runs = run_all(d, o);
+  std::vector<json> runs = run_options(o);
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages: " << scene << " " << effects;
   return runs.at(0);
 }
@@ -144,7 +144,7 @@ TEST(Effects, ImagesAndBoundsFollowTheEffects) {
   Device& d = device();
   auto bounds = [&](const Effects& e) {
     Frontend f = create_frontend(d, scene, s, e);
-    auto backend = create_backend(d, "reference", f.layout, {});
+    auto backend = create_backend(d, "reference", f.layout, backend_options({}, f.layout));
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *backend, timer, false);
     std::vector<gpu::VplBounds> out = read_bounds(f);

@@ -23,7 +23,7 @@ static std::string fixture(const char* name) { return std::string(SLC_SOURCE_DIR
 static Frontend frame_with(const Scene& scene, const FrameSettings& s, const char* backend) {
   Device& d = device();
   Frontend f = create_frontend(d, scene, s, scene_effects(scene));
-  auto b = create_backend(d, backend, f.layout, {});
+  auto b = create_backend(d, backend, f.layout, backend_options({}, f.layout));
   GpuTimer timer = create_timer(d, 64);
   render_frame(d, f, *b, timer, false);
   destroy_timer(d, timer);

@@ -27,15 +27,15 @@ static int interleave_over_shared_memory() {
 TEST(LongWork, ADeviceLimitFailsBeforeTheReferenceIsRendered) {
   RunOptions o = tiny_run();
   o.interleave = interleave_over_shared_memory();
-  int rendered = reference_time().rendered;
+  int rendered = references().spent.rendered;
   try {
-    run_all(device(), o);
+    run_options(o);
     ADD_FAILURE() << "interleave " << *o.interleave << " accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(fmt::format("--interleave: {}", *o.interleave)), std::string::npos)
         << e.what();
   }
-  EXPECT_EQ(reference_time().rendered, rendered) << "a reference was rendered before the limit was checked";
+  EXPECT_EQ(references().spent.rendered, rendered) << "a reference was rendered before the limit was checked";
 }
 
 TEST(LongWork, RunStatesItsEstimateAndStopsOneOverADay) {
@@ -43,7 +43,7 @@ TEST(LongWork, RunStatesItsEstimateAndStopsOneOverADay) {
   o.frames = 100000000;
   testing::internal::CaptureStderr();
   try {
-    run_all(device(), o);
+    run_options(o);
     ADD_FAILURE() << "1e8 frames started without --allow-long";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--allow-long"), std::string::npos) << e.what();
@@ -53,7 +53,7 @@ TEST(LongWork, RunStatesItsEstimateAndStopsOneOverADay) {
   EXPECT_NE(log.find("100000001 frames: "), std::string::npos) << "no estimate before the first frame:\n" << log;
 
   o.frames = 1, o.seeds = 1000000000;
-  EXPECT_THROW(run_all(device(), o), Error) << "1e9 seeds started without --allow-long";
+  EXPECT_THROW(run_options(o), Error) << "1e9 seeds started without --allow-long";
 }
 
 TEST(LongWork, ProgressStopsOnlyAnEstimateOverADayWithoutAllowLong) {

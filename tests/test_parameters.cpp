@@ -5,6 +5,7 @@
 #include "error.h"
 #include "options.h"
 #include "parameters.h"
+#include "record.h"
 #include "sweep.h"
 
 #include <filesystem>
@@ -103,6 +104,32 @@ TEST(Parameters, ABadValueNamesTheFieldTheValueAndWhatIsAccepted) {
     }
   }
   EXPECT_THROW(checked_text(parameters()[1], "12abc", "--rsm"), Error) << "trailing text after a number";
+}
+
+// Adding a parameter is its row (and, for the front end's, its RunOptions field) plus its schema
+// property: nothing else names it. For every row, a value other than its default reaches the run
+// as resolved once (RunConfig), the record's parameters and, for an axis, the config_id; a
+// backend's own reaches the options every backend is made with. (The schema: check_parameters.py.)
+TEST(Parameters, EveryRowReachesTheResolvedRunItsRecordAndItsId) {
+  RunOptions base;
+  base.backends = {"tiled"};
+  SceneFiles scenes;
+  json plain = recorded_parameters(resolve(base, &scenes).used);
+  for (const Parameter& p : parameters()) {
+    RunOptions o = base;
+    apply(o, p, checked(p, other_value(p), p.key));
+    RunConfig c = resolve(o, &scenes);
+    json used = value_of(c.used, p), recorded = recorded_parameters(c.used);
+    EXPECT_EQ(used, value_of(o, p)) << p.key << ": resolving changed a value given";
+    json entries = used.is_object() ? used : json{{p.key, used}};  // the resolution: width and height
+    for (auto& [key, value] : entries.items()) {
+      EXPECT_EQ(recorded.value(key, json()), value) << p.key << ": not recorded as used";
+      EXPECT_NE(recorded.value(key, json()), plain.value(key, json())) << p.key << ": the record did not change";
+    }
+    EXPECT_EQ(recorded.size(), plain.size()) << p.key << ": a record has every row, given or not";
+    if (p.axis) EXPECT_NE(config_id(o), config_id(base)) << p.key << ": an axis must tell runs apart";
+    if (!p.set) EXPECT_EQ(c.frame.backend.value(p.key, json()), used) << p.key << ": not what the backends get";
+  }
 }
 
 // --resume and merge match runs by config_id, so results written before the table keep theirs.

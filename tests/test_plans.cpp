@@ -92,12 +92,11 @@ struct Cost {
 static Cost plan_cost(const std::string& path, const CostModel& m = {}) {
   Cost c;
   std::set<std::string> references;
-  std::map<std::string, Scene> scenes;
+  SceneFiles scenes;
   for (const RunOptions& o : expand_plan(path)) {
-    if (!scenes.count(o.scene)) scenes.emplace(o.scene, load_scene(o.scene));
-    const Scene& scene = scenes.at(o.scene);
-    FrameSettings s = frame_settings(scene, o);
-    Effects e = effects_for(scene, o);
+    RunConfig config = resolve(o, &scenes);
+    const FrameSettings& s = config.frame.settings;
+    const Effects& e = config.frame.effects;
     double pixels = double(s.width) * s.height;
     double vpls = double(s.rsm) * s.rsm * (int(e.diffuse) + int(e.glossy));  // slots: at most this many
     double n2 = double(s.interleave) * s.interleave;
@@ -108,10 +107,10 @@ static Cost plan_cost(const std::string& path, const CostModel& m = {}) {
     c.seconds += m.run + renders * (m.frame + pixels * vpls / n2 * m.evaluated.at(b) * m.pixel_vpl + vpls * vpl_cost);
     ++c.runs;
     if (!o.errors) continue;
-    std::string key = fmt::format("{}|{}x{}|{}|{}", o.scene, s.width, s.height, s.rsm, o.alpha.value_or(-1));
-    if (references.insert(key).second) c.seconds += m.reference_renders * pixels * vpls * m.pixel_vpl;
-    if (s.interleave > 1 && references.insert(fmt::format("{}|n{}", key, s.interleave)).second)
-      c.seconds += m.reference_renders * pixels * vpls / n2 * m.pixel_vpl;
+    for (const ReferenceId& id : config.references)  // the exact one, then the interleaved one
+      if (references.insert(id.text()).second)
+        c.seconds +=
+            m.reference_renders * pixels * vpls / double(id.settings.interleave * id.settings.interleave) * m.pixel_vpl;
   }
   c.references = references.size();
   return c;

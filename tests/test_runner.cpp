@@ -68,7 +68,7 @@ TEST(Metrics, StatsFrameEqualsCpuRecountPerLobe) {
   FrameSettings s = small_frame(scene, 48, 32, 16, 4);
   Device& d = device();
   Frontend f = create_frontend(d, scene, s, scene_effects(scene));
-  auto backend = create_backend(d, "unculled", f.layout, {});
+  auto backend = create_backend(d, "unculled", f.layout, backend_options({}, f.layout));
   GpuTimer timer = create_timer(d, 64);
   render_frame(d, f, *backend, timer, true);
   std::vector<gpu::Vpl> vpls = read_vpls(f);
@@ -231,6 +231,9 @@ TEST(ReferenceCache, KeyCoversEveryInputOfTheExactSum) {
   Scene base = load_scene("glossy-ring");
   FrameSettings s = small_frame(base, 64, 40, 16, 4);
   Effects e = scene_effects(base);
+  auto reference_key = [&](const Device& d, const Scene& scene, const FrameSettings& s, const Effects& e) {
+    return slc::reference_key(d, scene, ReferenceId{"glossy-ring", {}, 0, s, e});
+  };
   std::string key = reference_key(d, base, s, e);
   EXPECT_EQ(reference_key(d, load_scene("glossy-ring"), s, e), key) << "an unchanged input must reuse the reference";
   FrameSettings same = s;
@@ -350,7 +353,7 @@ TEST(Record, BackendTimeIsTheSumOfTheBackendsOwnPasses) {
   RunOptions o;
   o.scene = "cornell-box", o.backends = {"splatting"};
   o.width = 48, o.height = 32, o.rsm = 8, o.frames = 2, o.warmup = 0, o.errors = false;
-  nlohmann::json r = run_all(device(), o).at(0);
+  nlohmann::json r = run_options(o).at(0);
   const nlohmann::json& owners = r["pass_owners"];
   EXPECT_EQ(owners.size(), r["passes"].size());
   for (const char* front : {"gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "resolve", "direct"})

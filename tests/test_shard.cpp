@@ -23,7 +23,7 @@ static std::vector<RunOptions> expand(const std::string& text) { return expand_p
 
 // Pixels x VPL slots of one run's frame, from the plan's resolution and RSM.
 static uint64_t pairs(const RunOptions& o) {
-  Effects e = effects_for(load_scene(o.scene), o);
+  Effects e = resolve(o).frame.effects;
   return uint64_t(*o.width) * uint64_t(*o.height) * uint64_t(*o.rsm) * uint64_t(*o.rsm) * (e.diffuse + e.glossy);
 }
 // The pairs a run evaluates in its warmup, timed and stats frames, each pixel seeing one subset.

@@ -205,7 +205,7 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   Frontend f = create_frontend(d, scene, s, scene_effects(scene));
   Frame out;
   {
-    auto b = create_backend(d, backend, f.layout, o);
+    auto b = create_backend(d, backend, f.layout, backend_options(o, f.layout));
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *b, timer, true);
     destroy_timer(d, timer);

@@ -42,7 +42,8 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   Frontend f = create_frontend(d, scene, s, scene_effects(scene));
   Frame out;
   {
-    auto b = batch ? create_tiled(d, f.layout, options, batch) : create_backend(d, backend, f.layout, options);
+    BackendOptions resolved = backend_options(options, f.layout);
+    auto b = batch ? create_tiled(d, f.layout, resolved, batch) : create_backend(d, backend, f.layout, resolved);
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *b, timer, true);
     destroy_timer(d, timer);
@@ -161,10 +162,11 @@ TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
     EXPECT_EQ(ballot.stats, atomic.stats) << what << ": ballot and atomic counts differ";
   }
   Frontend f = create_frontend(d, scene, small_frame(scene, 32, 32, 8, 1), scene_effects(scene));
-  EXPECT_EQ(create_backend(d, "tiled", f.layout, {})->report()["list_bits"],
+  EXPECT_EQ(create_backend(d, "tiled", f.layout, backend_options({}, f.layout))->report()["list_bits"],
             d.info.type == "cpu" ? "atomic" : "ballot");
   try {
-    create_backend(d, "tiled", f.layout, {{"tile", 3}, {"list_bits", "ballot"}});  // 9 threads a group
+    create_backend(d, "tiled", f.layout,
+                   backend_options({{"tile", 3}, {"list_bits", "ballot"}}, f.layout));  // 9 threads a group
     if (9 % d.info.max_subgroup_size) ADD_FAILURE() << "ballot with 9 threads a group was not refused";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--list-bits ballot: device " + d.info.name), std::string::npos) << e.what();

@@ -191,8 +191,7 @@ struct Clustered : Backend {
 
 }  // namespace
 
-ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& given) {
-  BackendOptions o = backend_options(given, layout);
+ClusterGrid cluster_grid(const FrameLayout& layout, const BackendOptions& o) {
   uint32_t t = o.at("cluster_tile");
   return {(layout.sub_width + t - 1) / t, (layout.sub_height + t - 1) / t, o.at("cluster_slices"),
           layout.interleave * layout.interleave};
@@ -223,7 +222,7 @@ const std::vector<Parameter> kClusteredParameters = {
 
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                           uint32_t batch) {
-  return std::make_unique<Clustered>(device, layout, backend_options(options, layout), batch);
+  return std::make_unique<Clustered>(device, layout, options, batch);
 }
 
 std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend) {

@@ -9,7 +9,7 @@ namespace slc {
 // cluster's mask, batch after batch. BATCH (a multiple of 32; 0: the largest whose masks fit the
 // memory budget) is a test hook. Throws slc::Error on bad options or a device that cannot run it
 // (conservative = ext without VK_EXT_conservative_rasterization, ...).
-// OPTIONS as given (backend_options checks and resolves them).
+// OPTIONS: resolved (backend_options), as for cluster_grid.
 extern const std::vector<Parameter> kClusteredParameters;  // cluster_tile, cluster_slices, conservative
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                           uint32_t batch = 0);

@@ -140,7 +140,7 @@ const std::vector<Parameter> kTiledParameters = {
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                       uint32_t batch) {
-  return std::make_unique<Tiled>(device, layout, backend_options(options, layout), batch);
+  return std::make_unique<Tiled>(device, layout, options, batch);
 }
 
 }  // namespace slc

@@ -7,6 +7,7 @@
 #include "merge.h"
 #include "options.h"
 #include "parameters.h"
+#include "reference_cache.h"
 #include "run.h"
 #include "sweep.h"
 #include "vk.h"
@@ -175,13 +176,14 @@ int main(int argc, char** argv) {
       if (!shard.empty()) sw.shard = parse_shard(shard);
       std::vector<RunOptions> runs = expand_plan(sw.plan);
       for (RunOptions& r : runs) r.assets = sw.assets;
-      SceneFiles scenes;             // each scene file read once, here
-      check_options(runs, &scenes);  // a bad plan or scene value fails before any device work
+      SceneFiles scenes;  // each scene file read once, here
+      // A bad plan or scene value fails before any device work.
+      std::vector<RunConfig> configs = check_options(runs, &scenes);
       Device d = create_device(device, validation);
       failure = kExitFailure;
       int failed = 0;
       try {
-        for (RunOptions& r : runs) check_on_device(d, r, &scenes, false);  // the device's limits, before any pass
+        for (const RunConfig& c : configs) check_on_device(d, c, false);  // the device's limits, before any pass
         failed = sweep(d, sw, &scenes);
       } catch (...) {
         destroy_device(d);
@@ -205,16 +207,18 @@ int main(int argc, char** argv) {
     std::vector<RunOptions> runs;
     for (auto& scene : scenes) runs.push_back(o), runs.back().scene = scene;
     SceneFiles scenes;
-    check_options(runs, &scenes);  // every value, scenes included, before any device work
+    // Every value, scenes included, before any device work.
+    std::vector<RunConfig> configs = check_options(runs, &scenes);
     Device d = create_device(device, validation);
     failure = kExitFailure;
     int status = kExitOk;
     try {
-      for (auto& r : runs) check_on_device(d, r, &scenes);  // the device's limits, before any GPU pass
+      for (const RunConfig& c : configs) check_on_device(d, c);  // the device's limits, before any GPU pass
       nlohmann::json results = results_header(d);
       std::vector<PendingImage> images;
-      for (auto& r : runs)
-        for (auto& record : run_all(d, r, &images, &scenes)) results["runs"].push_back(record);
+      ReferenceCache references;  // memory only
+      for (const RunConfig& c : configs)
+        for (auto& record : run_all(d, c, references, &images)) results["runs"].push_back(record);
       write_images(images);  // only now that every scene and backend has succeeded
       if (!out.empty()) write_file_atomic(out, results.dump(2) + "\n");
       print_table(results["runs"]);

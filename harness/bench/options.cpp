@@ -1,6 +1,6 @@
 #include "options.h"
 #include "error.h"
-#include "render.h"
+#include "parameters.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,41 +12,61 @@
 
 namespace slc {
 
+using nlohmann::json;
+
 const Scene& SceneFiles::get(const std::string& scene, const std::string& assets) {
   std::string key = scene + "\n" + assets;
   auto it = loaded.find(key);
-  return it != loaded.end() ? it->second : loaded.emplace(key, load_scene(scene, assets)).first->second;
+  if (it == loaded.end()) it = loaded.emplace(key, std::make_shared<const Scene>(load_scene(scene, assets))).first;
+  return *it->second;
 }
 
-Scene prepare_scene(const RunOptions& o) { return prepare_scene(load_scene(o.scene, o.assets), o); }
+std::shared_ptr<const Scene> SceneFiles::prepared(const RunOptions& o) {
+  get(o.scene, o.assets);
+  std::string key = o.scene + "\n" + o.assets;
+  if (!o.alpha) return loaded.at(key);
+  std::string with_alpha = fmt::format("{}\nalpha {}", key, *o.alpha);
+  auto it = loaded.find(with_alpha);
+  if (it != loaded.end()) return it->second;
+  Scene scene = *loaded.at(key);
+  for (auto& m : scene.materials)
+    if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = *o.alpha;
+  return loaded.emplace(with_alpha, std::make_shared<const Scene>(std::move(scene))).first->second;
+}
 
-Scene prepare_scene(Scene scene, const RunOptions& o) {
-  if (o.alpha) {
-    for (auto& m : scene.materials)
-      if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = *o.alpha;
+// The scene, the backend, and every axis by its tag: "cornell-box|tiled|640x360|rsm128|n8|..."
+// ("default" where the plan leaves it to the scene). Numbers print as their RunOptions fields
+// (floats as floats), so the ids of earlier results stay the same.
+std::string config_id(const RunOptions& o) {
+  std::string id = o.scene + "|" + o.backends[0];
+  for (const Parameter& p : parameters()) {
+    if (!p.axis) continue;
+    json v = value_of(o, p);
+    std::string text = v.is_null()                   ? "default"
+                       : v.is_string()               ? v.get<std::string>()
+                       : v.is_object()               ? fmt::format("{}x{}", int(v["width"]), int(v["height"]))
+                       : p.rule.kind == Rule::Number ? fmt::format("{}", v.get<float>())
+                                                     : v.dump();
+    if (v.is_null() && p.rule.kind == Rule::Resolution) text = "defaultxdefault";
+    id += "|" + std::string(p.axis) + text;
   }
-  return scene;
+  return id;
 }
 
-FrameSettings frame_settings(const Scene& scene, const RunOptions& o) {
-  const RenderSettings& d = scene.defaults;
-  FrameSettings s;
-  s.width = o.width.value_or(d.width);
-  s.height = o.height.value_or(d.height);
-  s.rsm = o.rsm.value_or(d.rsm);
-  s.interleave = o.interleave.value_or(d.interleave);
-  s.delta = o.error_bound.value_or(d.error_bound);
-  s.dmin = o.dmin.value_or(d.dmin);
-  s.seed = o.seed;
-  s.fixed_range = o.range == "fixed";
-  s.sphere_bounds = o.bounds == "sphere";
-  return s;
+std::string ReferenceId::text() const {
+  const FrameSettings& s = settings;
+  std::string t =
+      fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", scene, s.width, s.height, s.rsm, s.dmin, effects.direct,
+                  effects.diffuse, effects.glossy, alpha ? fmt::format("{}", *alpha) : "scene", time);
+  return s.interleave > 1 ? fmt::format("{}|n{}", t, s.interleave) : t;
 }
 
-Effects effects_for(const Scene& scene, const RunOptions& o) {
-  if (!o.effects.empty()) {
-    return parse_effects(split_commas(o.effects), "--effects");  // checked by the parameter table
-  }
+double ReferenceId::work() const {
+  const FrameSettings& s = settings;
+  return double(s.width) * s.height * double(vpl_slots(s, effects)) / (s.interleave * s.interleave);
+}
+
+Effects scene_effects(const Scene& scene) {
   if (!scene.effects.empty()) return parse_effects(scene.effects, scene.path + ": effects");
   Effects e;
   e.diffuse = has_diffuse(scene);
@@ -54,15 +74,41 @@ Effects effects_for(const Scene& scene, const RunOptions& o) {
   return e;
 }
 
-RunOptions resolved_options(const Scene& scene, RunOptions o) {
-  FrameSettings s = frame_settings(scene, o);
-  Effects e = effects_for(scene, o);
-  o.width = s.width, o.height = s.height, o.rsm = s.rsm, o.interleave = s.interleave;
-  o.error_bound = s.delta, o.dmin = s.dmin;
-  o.time_step = o.time_step.value_or(scene.animation ? scene.animation->frame_step : 0.0);
-  o.effects = effect_names(e);
-  o.backend = backend_options(o.backend, frame_layout(s, e));
-  return o;
+RunConfig resolve(std::shared_ptr<const Scene> scene, const RunOptions& given) {
+  FrameSettings s = scene->defaults;
+  s.width = given.width.value_or(s.width), s.height = given.height.value_or(s.height);
+  s.rsm = given.rsm.value_or(s.rsm), s.interleave = given.interleave.value_or(s.interleave);
+  s.delta = given.error_bound.value_or(s.delta), s.dmin = given.dmin.value_or(s.dmin);
+  s.seed = given.seed;
+  s.fixed_range = given.range == "fixed", s.sphere_bounds = given.bounds == "sphere";
+  Effects e = given.effects.empty() ? scene_effects(*scene)
+                                    : parse_effects(split_commas(given.effects), "--effects");  // checked by the table
+  double step = given.time_step.value_or(scene->animation ? scene->animation->frame_step : 0.0);
+  RunConfig c;
+  c.frame = frame_config(s, e, given.backend, {given.frames, given.warmup, given.time, step, given.per_frame_stats});
+  RunOptions& used = c.used = given;
+  used.width = s.width, used.height = s.height, used.rsm = s.rsm, used.interleave = s.interleave;
+  used.error_bound = s.delta, used.dmin = s.dmin, used.time_step = step;
+  used.effects = effect_names(e);
+  used.backend = c.frame.backend;
+  c.scene = std::move(scene);
+  c.backends = given.backends == std::vector<std::string>{"all"} ? backend_names() : given.backends;
+  if (given.in_plan)
+    for (const std::string& b : c.backends) {
+      RunOptions one = given;
+      one.backends = {b};
+      c.ids.push_back(config_id(one));
+    }
+  FrameSettings exact = s;  // rendered with the run's settings but for the interleave (reference_cache.h)
+  exact.interleave = 1;
+  c.references.push_back({given.scene, given.alpha, given.time, exact, e});
+  if (s.interleave > 1) c.references.push_back({given.scene, given.alpha, given.time, s, e});
+  return c;
+}
+
+RunConfig resolve(const RunOptions& given, SceneFiles* files) {
+  SceneFiles here;
+  return resolve((files ? *files : here).prepared(given), given);
 }
 
 // An effect asked for that no triangle's material has the lobe of: it would compute nothing and
@@ -84,18 +130,22 @@ static void warn_unproducible(const Scene& scene, const Effects& e, std::set<std
              scene.path, missing, fmt::join(materials, ", "));
 }
 
-void check_options(const std::vector<RunOptions>& runs, SceneFiles* files) {
+std::vector<RunConfig> check_options(const std::vector<RunOptions>& runs, SceneFiles* files) {
   SceneFiles here;
   SceneFiles& scenes = files ? *files : here;
   std::set<std::string> warned;
+  std::vector<RunConfig> configs;
   for (const RunOptions& o : runs) {
     for (const std::string& b : o.backends)
       if (b != "all") check_backend(b);
-    Scene scene = prepare_scene(scenes.get(o.scene, o.assets), o);
-    check_settings(frame_settings(scene, resolved_options(scene, o)));
-    if (!scene.vertices.empty()) warn_unproducible(scene, effects_for(scene, o), warned);
+    RunConfig c = resolve(scenes.prepared(o), o);
+    const Scene& scene = *c.scene;
+    check_settings(c.frame.settings);
+    if (!scene.vertices.empty()) warn_unproducible(scene, c.frame.effects, warned);
     if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
+    configs.push_back(std::move(c));
   }
+  return configs;
 }
 
 }  // namespace slc

@@ -98,13 +98,7 @@ void add_repeats(json& run, const std::vector<FrameMedians>& repeats) {
   }
 }
 
-json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects, const RunOptions& used,
-                const std::string& name, const Rendered& r) {
-  json run;
-  run["scene"] = scene.name;
-  run["scene_path"] = scene.path;
-  run["backend"] = name;
-  run["status"] = "ok";
+json recorded_parameters(const RunOptions& used) {
   json parameters = {{"tile_units", "sub-image pixels"}};  // of tile and cluster_tile
   for (const Parameter& p : slc::parameters()) {
     json v = value_of(used, p);
@@ -113,7 +107,26 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
     else
       parameters[p.key] = v;
   }
-  run["parameters"] = parameters;
+  return parameters;
+}
+
+json failed_record(const RunOptions& given, const std::string& why) {
+  return {{"scene", given.scene},
+          {"backend", given.backends[0]},
+          {"status", "failed"},
+          {"error_message", why},
+          {"config_id", config_id(given)}};
+}
+
+json run_record(const RunConfig& config, size_t backend, const Rendered& r) {
+  const Scene& scene = *config.scene;
+  json run;
+  run["scene"] = scene.name;
+  run["scene_path"] = scene.path;
+  run["backend"] = config.backends[backend];
+  run["status"] = "ok";
+  if (!config.ids.empty()) run["config_id"] = config.ids[backend];
+  run["parameters"] = recorded_parameters(config.used);
   if (scene.animation) {
     json targets = json::array();
     for (const Track& t : scene.animation->tracks) targets.push_back(t.name);
@@ -158,7 +171,9 @@ json run_record(const Scene& scene, const FrameSettings& settings, const Effects
                  {"diffuse", r.vpls.diffuse},
                  {"glossy", r.vpls.glossy},
                  {"texels_dropped", r.vpls.texels_dropped},
-                 {"slots", effects.diffuse || effects.glossy ? vpl_slots(settings, effects) : 0}};
+                 {"slots", config.frame.effects.diffuse || config.frame.effects.glossy
+                               ? vpl_slots(config.frame.settings, config.frame.effects)
+                               : 0}};
   run["stats"] = stats_json(r.stats);
   run["memory_bytes"] = {{"frontend", r.frontend_memory}, {"backend", r.backend_memory}};
   run["backend_report"] = r.report;

@@ -12,11 +12,13 @@ namespace slc {
 nlohmann::json device_json(const Device& device);
 nlohmann::json results_header(const Device& device);
 nlohmann::json error_json(const ImageError& error);
-// The record of backend NAME's render R of SCENE with the options USED (resolved_options: every
-// parameter of the table is recorded as used); the caller adds the errors, images and temporal
-// statistics it measured.
-nlohmann::json run_record(const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                          const RunOptions& used, const std::string& name, const Rendered& r);
+// The record of CONFIG's backend number BACKEND's render R: every parameter of the table as used,
+// and a plan's config_id; the caller adds the errors, images and temporal statistics it measured.
+nlohmann::json run_record(const RunConfig& config, size_t backend, const Rendered& r);
+// The record of a plan's run that failed (WHY): scene, backend, status, error_message, config_id.
+nlohmann::json failed_record(const RunOptions& given, const std::string& why);
+// The record's "parameters": every row of the table, as USED.
+nlohmann::json recorded_parameters(const RunOptions& used);
 // Medians over R's timed frames of the whole frame and of the backend's own passes, ms.
 struct FrameMedians {
   double frame = 0, backend = 0;

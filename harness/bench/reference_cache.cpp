@@ -47,9 +47,9 @@ static const std::string& code_key() {
   return key;
 }
 
-std::string reference_key(const Device& device, const Scene& scene, const FrameSettings& settings,
-                          const Effects& effects) {
-  FrameSettings s = settings;
+std::string reference_key(const Device& device, const Scene& scene, const ReferenceId& id) {
+  const Effects& effects = id.effects;
+  FrameSettings s = id.settings;
   s.seed = 1, s.delta = 1, s.fixed_range = false, s.sphere_bounds = false;  // no xi, no culling
   FrameLayout layout = frame_layout(s, effects);
   gpu::FrameData frame = frame_data(scene, s, layout, s.seed);
@@ -73,31 +73,27 @@ std::string reference_key(const Device& device, const Scene& scene, const FrameS
       d.api_version, code_key());
 }
 
-static std::string reference_cache_folder;
-static ReferenceTime spent;
-static std::map<std::string, Rendered> in_memory;  // by key
-ReferenceTime reference_time() { return spent; }
-
-static void no_disk_cache(const std::string& why) {
-  fmt::print(stderr, "slcbench: warning: reference cache {}: {}; going on without a disk cache\n",
-             reference_cache_folder, why);
-  reference_cache_folder.clear();
+// A disk cache that fails costs the cache, not the sweep.
+static void no_disk_cache(ReferenceCache& cache, const std::string& why) {
+  fmt::print(stderr, "slcbench: warning: reference cache {}: {}; going on without a disk cache\n", cache.folder, why);
+  cache.folder.clear();
 }
 
-void set_reference_cache(const std::string& folder) {
-  reference_cache_folder = folder;
-  if (folder.empty()) return;
+ReferenceCache open_reference_cache(const std::string& folder) {
+  ReferenceCache cache{folder};
+  if (folder.empty()) return cache;
   std::string probe = fmt::format("{}/.write_test", folder);
-  try {  // a folder that cannot be written costs the cache, not the sweep
+  try {
     write_file_atomic(probe, "");
     std::filesystem::remove(probe);
   } catch (const std::exception& e) {
-    no_disk_cache(fmt::format("cannot write in it ({})", e.what()));
+    no_disk_cache(cache, fmt::format("cannot write in it ({})", e.what()));
   }
+  return cache;
 }
 
-void keep_references(const std::set<std::string>& keys) {
-  std::erase_if(in_memory, [&](const auto& entry) { return !keys.count(entry.first); });
+void keep_references(ReferenceCache& cache, const std::set<std::string>& keys) {
+  std::erase_if(cache.in_memory, [&](const auto& entry) { return !keys.count(entry.first); });
 }
 
 static std::optional<std::string> read_bytes(const std::string& path) {
@@ -175,30 +171,30 @@ static void write_entry(const std::string& stem, const std::string& key, int wid
   write_file_atomic(stem + ".key", text);
 }
 
-const Rendered& reference_for(Device& device, const Scene& scene, FrameSettings s, const Effects& effects) {
-  std::string key = reference_key(device, scene, s, effects);
-  auto it = in_memory.find(key);
-  if (it != in_memory.end()) return it->second;
-  std::string stem = reference_cache_folder.empty() ? ""
-                                                    : fmt::format("{}/{}_{:016x}", reference_cache_folder, scene.name,
-                                                                  fnv1a(key.data(), key.size()));
+const Rendered& reference_for(Device& device, ReferenceCache& cache, const Scene& scene, const ReferenceId& id) {
+  const FrameSettings& s = id.settings;
+  std::string key = reference_key(device, scene, id);
+  auto it = cache.in_memory.find(key);
+  if (it != cache.in_memory.end()) return it->second;
+  std::string stem =
+      cache.folder.empty() ? "" : fmt::format("{}/{}_{:016x}", cache.folder, scene.name, fnv1a(key.data(), key.size()));
   std::string reason;
   std::optional<Rendered> cached = stem.empty() ? std::nullopt : read_entry(stem, key, s.width, s.height, reason);
   if (!reason.empty()) fmt::print(stderr, "  reference cache: {}: rendering it again\n", reason);
-  if (cached) return in_memory.emplace(key, std::move(*cached)).first->second;
+  if (cached) return cache.in_memory.emplace(key, std::move(*cached)).first->second;
   auto start = std::chrono::steady_clock::now();
-  Rendered r = render(device, scene, s, effects, "reference", {}, 1, 0, {}, false);
+  Rendered r = render(device, scene, frame_config(s, id.effects), "reference", {.stats = false});
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  spent.rendered += 1, spent.seconds += seconds;
-  spent.work += double(s.width) * s.height * double(vpl_slots(s, effects)) / (s.interleave * s.interleave);
+  cache.spent.rendered += 1, cache.spent.seconds += seconds;
+  cache.spent.work += id.work();
   fmt::print(stderr, "  reference {} {}x{} rsm {} interleave {}: {:.1f} s\n", scene.name, s.width, s.height, s.rsm,
              s.interleave, seconds);
   if (!stem.empty()) try {
       write_entry(stem, key, s.width, s.height, r);
     } catch (const std::exception& e) {
-      no_disk_cache(e.what());
+      no_disk_cache(cache, e.what());
     }
-  return in_memory.emplace(key, std::move(r)).first->second;
+  return cache.in_memory.emplace(key, std::move(r)).first->second;
 }
 
 }  // namespace slc

@@ -15,18 +15,18 @@ using nlohmann::json;
 // each seed's own mean relative bias against SAME (the reference with the run's interleaving:
 // what the seeds' mean converges to when the estimate is unbiased), in seed order, into PER_SEED
 // (the mean of K seeds has the mean of their biases: the bias is linear in the image).
-static json seed_bias(Device& device, const Scene& scene, FrameSettings s, const Effects& effects,
-                      const std::string& backend, const RunOptions& o, const Rendered& ref, const Rendered& same,
-                      json& per_seed, Progress& progress) {
+static json seed_bias(Device& device, const RunConfig& c, const std::string& backend, const Rendered& ref,
+                      const Rendered& same, json& per_seed, Progress& progress) {
+  const RunOptions& o = c.used;
+  FrameConfig one = c.frame;  // one frame of each seed at the run's instant: images only
+  one.timeline = {.frames = 1, .warmup = 0, .time = o.time};
   json out = json::array();
   per_seed = json::array();
   std::vector<double> sum(ref.indirect.size(), 0.0);
   std::vector<float> mean(ref.indirect.size());
   for (int k = 1; k <= o.seeds; ++k) {
-    s.seed = o.seed + uint32_t(k - 1);
-    Timeline timeline{o.time};
-    timeline.progress = &progress;
-    Rendered r = render(device, scene, s, effects, backend, o.backend, 1, 0, timeline, false);  // images only
+    one.settings.seed = o.seed + uint32_t(k - 1);
+    Rendered r = render(device, *c.scene, one, backend, {.stats = false, .progress = &progress});
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += r.indirect[i];
     per_seed.push_back(error_json(image_error(r.indirect, same.indirect))["mean_rel_bias"]);
     if ((k & (k - 1)) != 0) continue;
@@ -42,69 +42,40 @@ void write_images(const std::vector<PendingImage>& images) {
   for (auto& i : images) write_exr(i.path, i.width, i.height, i.rgba);
 }
 
-uint64_t frames_rendered(const RunOptions& o) {
+uint64_t frames_rendered(const RunConfig& c) {
+  const RunOptions& o = c.used;
   return uint64_t(o.warmup + o.frames) * uint64_t(o.repeats) + 1 + (o.seeds > 1 ? uint64_t(o.seeds) : 0);
 }
 
-// A configuration resolved against its scene as run_all resolves it: the frame settings, those of
-// the exact reference (no interleaving) and the effects.
-struct Resolved {
-  Scene scene;
-  RunOptions o;
-  FrameSettings settings, exact;
-  Effects effects;
-};
+// The run's scene at its instant (--time), as its references are posed.
+static Scene instant_of(const RunConfig& c) { return c.scene->animation ? scene_at(*c.scene, c.used.time) : *c.scene; }
 
-static Resolved resolve(const RunOptions& given, SceneFiles* files) {
-  SceneFiles here;
-  Resolved r;
-  r.scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
-  r.o = resolved_options(r.scene, given);
-  r.settings = r.exact = frame_settings(r.scene, r.o);
-  r.exact.interleave = 1;
-  r.effects = effects_for(r.scene, r.o);
-  return r;
-}
-
-void check_on_device(Device& device, const RunOptions& given, SceneFiles* files, bool backends) {
-  auto [scene, o, settings, exact, effects] = resolve(given, files);
-  check_device_limits(device.info, settings, effects);
-  if (o.errors) check_device_limits(device.info, exact, effects);
+void check_on_device(Device& device, const RunConfig& c, bool backends) {
+  check_device_limits(device.info, c.frame.settings, c.frame.effects);
+  if (c.used.errors) check_device_limits(device.info, c.references[0].settings, c.frame.effects);
   if (!backends) return;
-  std::vector<std::string> names = o.backends;
-  if (names.size() == 1 && names[0] == "all") names = backend_names();
-  for (const std::string& name : names) create_backend(device, name, frame_layout(settings, effects), o.backend);
+  for (const std::string& name : c.backends) create_backend(device, name, c.frame.layout, c.frame.backend);
 }
 
-std::vector<std::string> reference_keys(Device& device, const RunOptions& given, SceneFiles* files) {
-  if (!given.errors) return {};
-  auto [scene, o, settings, exact, effects] = resolve(given, files);
-  Scene instant = scene.animation ? scene_at(scene, o.time) : scene;  // as run_all poses it
-  std::vector<std::string> keys{reference_key(device, instant, exact, effects)};
-  if (settings.interleave > 1) keys.push_back(reference_key(device, instant, settings, effects));
+std::vector<std::string> reference_keys(const Device& device, const RunConfig& c) {
+  if (!c.used.errors) return {};
+  Scene instant = instant_of(c);
+  std::vector<std::string> keys;
+  for (const ReferenceId& id : c.references) keys.push_back(reference_key(device, instant, id));
   return keys;
 }
 
-std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<PendingImage>* pending,
-                          SceneFiles* files) {
-  SceneFiles here;
-  Scene scene = prepare_scene((files ? *files : here).get(given.scene, given.assets), given);
-  RunOptions o = resolved_options(scene, given);
-  FrameSettings settings = frame_settings(scene, o);
-  Effects effects = effects_for(scene, o);
-  std::vector<std::string> backends = o.backends;
-  if (backends.size() == 1 && backends[0] == "all") backends = backend_names();
-
-  double step = *o.time_step;
-  std::optional<Scene> posed;  // the record frame's instant, --time
-  if (scene.animation) posed = scene_at(scene, o.time);
-  const Scene& instant = posed ? *posed : scene;
-  FrameSettings exact = settings;
-  exact.interleave = 1;
-
-  check_on_device(device, given, files);  // before the references: a limit fails at once
+std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& references,
+                          std::vector<PendingImage>* pending) {
+  const Scene& scene = *c.scene;
+  const RunOptions& o = c.used;
+  const FrameSettings& settings = c.frame.settings;
+  const Effects& effects = c.frame.effects;
+  const std::vector<std::string>& backends = c.backends;
+  Scene instant = instant_of(c);
+  check_on_device(device, c);  // before the references: a limit fails at once
   // The cost model's estimate (sweep's shards): pixel-VPL pairs of the frames and of the references.
-  uint64_t total = frames_rendered(o) + (o.per_frame_stats ? uint64_t(o.frames) : 0);
+  uint64_t total = frames_rendered(c) + (o.per_frame_stats ? uint64_t(o.frames) : 0);
   double slots = double(vpl_slots(settings, effects)), pixels = double(settings.width) * settings.height;
   double pairs = pixels * slots / double(settings.interleave * settings.interleave) * double(total);
   double n2 = double(settings.interleave * settings.interleave);
@@ -118,17 +89,16 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
   for (size_t b = 0; b < backends.size(); ++b) {
     const std::string& name = backends[b];
     Progress progress{scene.name + " " + name, total, o.allow_long};
-    const Rendered* ref = o.errors ? &reference_for(device, instant, exact, effects) : nullptr;
-    Timeline timeline{o.time, step, o.per_frame_stats};
-    timeline.progress = &progress;
+    const Rendered* ref = o.errors ? &reference_for(device, references, instant, c.references[0]) : nullptr;
+    RenderHooks hooks{.progress = &progress};
     // Temporal stability of a static scene over frames with their own seeds.
     TemporalStats temporal(ref ? &ref->indirect : nullptr);
     if (!scene.animation && o.frames >= 2)
-      timeline.on_frame = [&](int, const Frontend& f) {
+      hooks.on_frame = [&](int, const Frontend& f) {
         temporal.add(static_cast<const float*>(f.indirect.data), size_t(settings.width) * settings.height * 4);
       };
-    Rendered r = render(device, scene, settings, effects, name, o.backend, o.frames, o.warmup, timeline);
-    json run = run_record(scene, settings, effects, o, name, r);
+    Rendered r = render(device, scene, c.frame, name, hooks);
+    json run = run_record(c, b, r);
     repeats[b].push_back(frame_medians(r));
     if (!temporal.flicker.empty()) {
       auto numbers = [](const std::vector<double>& v) {  // JSON has no NaN: null
@@ -157,12 +127,11 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
       json err = {{"indirect", error_json(image_error(r.indirect, ref->indirect))},
                   {"final", error_json(image_error(r.final_image, ref->final_image))}};
       const Rendered* same = ref;
-      if (settings.interleave > 1) {
-        same = &reference_for(device, instant, settings, effects);
+      if (c.references.size() > 1) {
+        same = &reference_for(device, references, instant, c.references[1]);
         err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, same->indirect));
       }
-      if (o.seeds > 1)
-        err["seeds"] = seed_bias(device, scene, settings, effects, name, o, *ref, *same, err["seed_bias"], progress);
+      if (o.seeds > 1) err["seeds"] = seed_bias(device, c, name, *ref, *same, err["seed_bias"], progress);
       run["error"] = err;
       add("error", error_image(r.indirect, ref->indirect));
       if (!stem.empty()) {
@@ -176,10 +145,11 @@ std::vector<json> run_all(Device& device, const RunOptions& given, std::vector<P
   }
   // Rounds 2..R time every backend again, one after the other, so that a drift of the machine's
   // speed reaches each backend alike; each round warms up again (a new front end and backend).
+  FrameConfig again = c.frame;
+  again.timeline.per_frame_stats = false;
   for (int round = 1; round < o.repeats; ++round)
     for (size_t b = 0; b < backends.size(); ++b)
-      repeats[b].push_back(frame_medians(render(device, scene, settings, effects, backends[b], o.backend, o.frames,
-                                                o.warmup, Timeline{o.time, step}, false)));
+      repeats[b].push_back(frame_medians(render(device, scene, again, backends[b], {.stats = false})));
   for (size_t b = 0; b < backends.size(); ++b) add_repeats(runs[b], repeats[b]);
   if (pending)
     pending->insert(pending->end(), std::make_move_iterator(images.begin()), std::make_move_iterator(images.end()));

@@ -80,6 +80,7 @@ static std::vector<RunOptions> expand_product(const json& plan, const std::strin
       o.scene = scene;
       for (size_t a = 0; a < axes.size(); ++a)
         if (!axes[a].second[at[a]].is_null()) apply(o, *axes[a].first, axes[a].second[at[a]]);
+      o.in_plan = true;
       for (auto& backend : backends) runs.push_back(o), runs.back().backends = {backend};
       size_t a = axes.size();
       while (a > 0 && ++at[a - 1] == axes[a - 1].second.size()) at[--a] = 0;
@@ -125,25 +126,6 @@ std::vector<RunOptions> expand_plan(const json& definition, const std::string& p
   return runs;
 }
 
-// The scene, the backend, and every axis by its tag: "cornell-box|tiled|640x360|rsm128|n8|..."
-// ("default" where the plan leaves it to the scene). Numbers print as their RunOptions fields
-// (floats as floats), so the ids of earlier results stay the same.
-std::string config_id(const RunOptions& o) {
-  std::string id = o.scene + "|" + o.backends[0];
-  for (const Parameter& p : parameters()) {
-    if (!p.axis) continue;
-    json v = value_of(o, p);
-    std::string text = v.is_null()                   ? "default"
-                       : v.is_string()               ? v.get<std::string>()
-                       : v.is_object()               ? fmt::format("{}x{}", int(v["width"]), int(v["height"]))
-                       : p.rule.kind == Rule::Number ? fmt::format("{}", v.get<float>())
-                                                     : v.dump();
-    if (v.is_null() && p.rule.kind == Rule::Resolution) text = "defaultxdefault";
-    id += "|" + std::string(p.axis) + text;
-  }
-  return id;
-}
-
 std::string plan_hash(const json& plan) {
   uint64_t h = 1469598103934665603ull;  // FNV-1a
   for (unsigned char c : plan.dump()) h = (h ^ c) * 1099511628211ull;
@@ -163,8 +145,8 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-// Runs whose exact references are the same (reference_for renders one per scene, resolution, RSM,
-// dmin, effects, alpha and instant) form one group, which renders its reference once. A group's
+// Runs whose exact references are the same (ReferenceId, options.h: one per scene, resolution,
+// RSM, dmin, effects, alpha and instant) form one group, which renders its reference once. A group's
 // cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames /
 // interleave^2 (a pixel sees one subset), and its exact reference once. A group whose runs alone
 // cost more than a chunk (half a shard's share of the total: then chunks pack well) would hold a
@@ -188,23 +170,23 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
   std::set<std::string> unloadable;  // their runs will fail
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunOptions& o = runs[i];
-    const Scene* scene = nullptr;  // an alpha override changes neither the settings nor the lobes
+    bool loaded = false;
     if (!unloadable.count(o.scene)) try {
-        scene = &scenes.get(o.scene, o.assets);
+        scenes.get(o.scene, o.assets);
+        loaded = true;
       } catch (const Error&) {
         unloadable.insert(o.scene);
       }
-    std::string alpha = o.alpha ? fmt::format("{}", *o.alpha) : "scene";
-    std::string key = "unloadable|" + o.scene + "|" + alpha;
+    std::string key = "unloadable|" + o.scene + "|" + (o.alpha ? fmt::format("{}", *o.alpha) : "scene");
     uint64_t cost = 1, reference = 0;
-    if (scene) {
-      FrameSettings s = frame_settings(*scene, o);
-      Effects e = effects_for(*scene, o);
-      key = fmt::format("{}|{}x{}|rsm{}|dmin{}|{}{}{}|alpha{}|t{}", o.scene, s.width, s.height, s.rsm, s.dmin, e.direct,
-                        e.diffuse, e.glossy, alpha, o.time);
+    if (loaded) {
+      RunConfig c = resolve(scenes.prepared(o), o);
+      const FrameSettings& s = c.frame.settings;
+      const Effects& e = c.frame.effects;
+      key = c.references[0].text();
       uint64_t pairs = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.rsm) * uint64_t(s.rsm) *
                        std::max<uint64_t>(1, uint64_t(e.diffuse) + uint64_t(e.glossy));
-      cost = std::max<uint64_t>(1, pairs * frames_rendered(o) / uint64_t(s.interleave * s.interleave));
+      cost = std::max<uint64_t>(1, pairs * frames_rendered(c) / uint64_t(s.interleave * s.interleave));
       reference = o.errors ? pairs : 0;
     }
     auto [it, added] = index.emplace(key, groups.size());
@@ -256,35 +238,6 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
   return shard;
 }
 
-// The exact references a run renders (the exact one, and the interleaved one when N > 1), by a
-// signature of what they depend on in the plan; the key of reference_cache.h needs the device.
-static std::vector<std::string> reference_signatures(const RunOptions& o) {
-  if (!o.errors) return {};
-  auto opt = [](const auto& v) { return v ? fmt::format("{}", *v) : std::string("scene"); };
-  std::string base = fmt::format("{}|{}x{}|rsm{}|dmin{}|alpha{}|{}|t{}", o.scene, opt(o.width), opt(o.height),
-                                 opt(o.rsm), opt(o.dmin), opt(o.alpha), o.effects, o.time);
-  std::vector<std::string> out{base + "|n1"};
-  if (o.interleave.value_or(2) != 1) out.push_back(base + "|n" + opt(o.interleave));
-  return out;
-}
-
-// Pixels x VPL slots (/ N^2 when interleaved) of every reference the runs MINE need.
-static std::map<std::string, double> pending_references(const std::vector<RunOptions>& runs,
-                                                        const std::vector<size_t>& mine, SceneFiles& scenes) {
-  std::map<std::string, double> work;
-  for (size_t i : mine) {
-    const RunOptions& o = runs[i];
-    std::vector<std::string> keys = reference_signatures(o);
-    if (keys.empty()) continue;
-    const Scene& scene = scenes.get(o.scene, o.assets);  // checked before the sweep
-    FrameSettings f = frame_settings(scene, o);
-    double slots = double(vpl_slots(f, effects_for(scene, o))), pixels = double(f.width) * f.height;
-    work[keys[0]] = pixels * slots;
-    if (keys.size() > 1) work[keys[1]] = pixels * slots / (f.interleave * f.interleave);
-  }
-  return work;
-}
-
 json shard_json(const Shard& s) { return {{"index", s.index}, {"count", s.count}}; }
 
 int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
@@ -321,23 +274,41 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       if (done.count(r["config_id"].get<std::string>())) results["runs"].push_back(r);
   }
   // Next to the results file: "r.json" has no parent path, and its cache is ./cache, not /cache.
-  set_reference_cache((std::filesystem::path(s.out).parent_path() / "cache").string());
+  ReferenceCache references = open_reference_cache((std::filesystem::path(s.out).parent_path() / "cache").string());
   int failed = 0;
   auto start = std::chrono::steady_clock::now();
-  size_t ran = 0, todo = 0;
+  size_t ran = 0;
+  // The runs to do, each resolved once (a run that cannot be fails, and says why, when its turn
+  // comes); their images each in a folder of their own.
   std::vector<size_t> mine;
   for (size_t i = 0; i < runs.size(); ++i)
-    if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) mine.push_back(i), ++todo;
-  std::map<std::string, double> pending = pending_references(runs, mine, scenes);  // signature -> pixels x slots
+    if (shard_of[i] == s.shard.index - 1 && !done.count(config_id(runs[i]))) {
+      mine.push_back(i);
+      runs[i].images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
+    }
+  size_t todo = mine.size();
+  std::vector<std::optional<RunConfig>> configs;
+  std::vector<std::string> unresolved(todo);
+  for (size_t n = 0; n < todo; ++n) try {
+      configs.push_back(resolve(runs[mine[n]], &scenes));
+    } catch (const Error& e) {
+      configs.emplace_back();
+      unresolved[n] = e.what();
+    }
+  // The references still to render (by ReferenceId::text) and their cost, for the ETA; and the
+  // keys of every run to do, so that memory keeps only those still to be used.
+  std::map<std::string, double> pending;
+  std::vector<std::vector<std::string>> keys(todo);
+  for (size_t n = 0; n < todo; ++n) {
+    if (!configs[n] || !configs[n]->used.errors) continue;
+    for (const ReferenceId& id : configs[n]->references) pending[id.text()] = id.work();
+    try {
+      keys[n] = reference_keys(device, *configs[n]);
+    } catch (const Error&) {  // the run fails, and says why, when its turn comes
+    }
+  }
   // A fault for tests: the device is lost in the runs whose config_id contains this text.
   const char* lose = getenv("SLC_INJECT_DEVICE_LOST");
-  // The reference keys of every run to do, so that memory keeps only those still to be used.
-  std::vector<std::vector<std::string>> keys;
-  for (size_t i : mine) try {
-      keys.push_back(reference_keys(device, runs[i], &scenes));
-    } catch (const Error&) {  // the run fails, and says why, when its turn comes
-      keys.emplace_back();
-    }
   // With repeats > 1 the backends of one configuration (adjacent in the plan's order) render
   // together in one run_all, so that each round of repeats times them in turn: their images go to
   // the first one's folder. Records of the others wait here for their turn.
@@ -346,29 +317,29 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     return config_id(a) == config_id(b);
   };
   std::map<size_t, json> rendered;
-  for (size_t n = 0; n < mine.size(); ++n) {
+  for (size_t n = 0; n < todo; ++n) {
     size_t i = mine[n];
-    RunOptions o = runs[i];
+    const RunOptions& o = runs[i];
     std::string id = config_id(o);
     // ETA: the runs' own time per run, plus the references still to render at the rate of those
     // rendered so far (none rendered yet: cached, or not known yet).
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ReferenceTime refs = reference_time();
+    const ReferenceTime& refs = references.spent;
     double own = ran ? (elapsed - refs.seconds) / double(ran) * double(todo - ran) : 0, left = 0;
     for (auto& [key, work] : pending) left += work;
     double eta = own + (refs.work > 0 ? left * refs.seconds / refs.work : 0);
     fmt::print(stderr, "[{}/{}] {}  elapsed {:.0f}s  ETA {:.0f}s{}\n", ran + 1, todo, id, elapsed, eta,
                refs.work > 0 || pending.empty() ? "" : " + references");
-    for (auto& key : reference_signatures(o)) pending.erase(key);
-    o.images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
+    if (configs[n] && o.errors)
+      for (const ReferenceId& ref : configs[n]->references) pending.erase(ref.text());
     std::vector<size_t> together{i};
-    while (o.repeats > 1 && n + together.size() < mine.size() && same_but_backend(o, runs[mine[n + together.size()]]))
+    while (o.repeats > 1 && n + together.size() < todo && same_but_backend(o, runs[mine[n + together.size()]]))
       together.push_back(mine[n + together.size()]);
     json record;
     auto fail = [&](const std::string& why) {
       ++failed;
       fmt::print(stderr, "  failed: {}\n", why);
-      record = {{"scene", o.scene}, {"backend", o.backends[0]}, {"status", "failed"}, {"error_message", why}};
+      record = failed_record(o, why);
     };
     if (lose && *lose && id.find(lose) != std::string::npos) device.lost = true;  // until it is created again
     try {
@@ -376,16 +347,16 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
         record = std::move(rendered[i]);
         rendered.erase(i);
       } else {
-        RunOptions all = o;
-        all.backends.clear();
-        for (size_t j : together) all.backends.push_back(runs[j].backends[0]);
+        if (!configs[n]) throw Error(unresolved[n]);
         std::vector<json> records;
-        try {
-          records = run_all(device, all, nullptr, &scenes);
-        } catch (const Error&) {
-          if (together.size() == 1) throw;
-          records = run_all(device, o, nullptr, &scenes);  // alone: the others go on alone too
-        }
+        if (together.size() > 1) try {
+            RunOptions all = o;
+            all.backends.clear();
+            for (size_t j : together) all.backends.push_back(runs[j].backends[0]);
+            records = run_all(device, resolve(all, &scenes), references);
+          } catch (const Error&) {  // alone: the others go on alone too
+          }
+        if (records.empty()) records = run_all(device, *configs[n], references);
         record = records.at(0);
         for (size_t k = 1; k < records.size(); ++k) rendered[together[k]] = std::move(records[k]);
       }
@@ -396,13 +367,12 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       fmt::print(stderr, "  creating the device again\n");
       recreate_device(device);
     }
-    record["config_id"] = id;
     results["runs"].push_back(record);
     write_file_atomic(s.out, results.dump(2) + "\n");
     ++ran;
     std::set<std::string> still_used;
     for (size_t k = ran; k < keys.size(); ++k) still_used.insert(keys[k].begin(), keys[k].end());
-    keep_references(still_used);
+    keep_references(references, still_used);
   }
   if (todo == 0) write_file_atomic(s.out, results.dump(2) + "\n");
   return failed;

@@ -22,8 +22,6 @@ nlohmann::json read_plan(const std::string& path);
 // them. Throws slc::Error naming the file (PATH), the field and the value on a bad plan.
 std::vector<RunOptions> expand_plan(const std::string& path);
 std::vector<RunOptions> expand_plan(const nlohmann::json& plan, const std::string& path);
-// A run's identity in its plan: the results' config_id, what --resume and merge match.
-std::string config_id(const RunOptions& run);
 // FNV-1a (hex) of the plan's compact JSON: results record it, --resume and merge compare it.
 std::string plan_hash(const nlohmann::json& plan);
 

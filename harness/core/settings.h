@@ -12,11 +12,14 @@ struct Effects {
   bool direct = true, diffuse = true, glossy = true;  // glossy: GGX VPLs and their spheroids
 };
 
+// A frame's settings. A scene's defaults are one (Scene::defaults: these values where its file is
+// silent); a run's are its parameters over them (bench/options.h: resolve).
 struct FrameSettings {
   int width = 640, height = 360, rsm = 256, interleave = 8;
-  float delta = 5e-4f, dmin = 0.01f;
+  float delta = 5e-4f;  // the error bound (parameter error_bound), irradiance units (W/m^2 in metre scenes)
+  float dmin = 0.01f;   // distance clamp, scene units
   uint32_t seed = 1;
-  bool fixed_range = false, sphere_bounds = false;
+  bool fixed_range = false, sphere_bounds = false;  // --range fixed, --bounds sphere
 };
 
 // Effect NAMES (direct, diffuse, glossy) as Effects; FIELD names the option or scene field of an

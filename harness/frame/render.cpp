@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <fmt/core.h>
 
 namespace slc {
@@ -51,31 +50,30 @@ uint32_t frame_seed(uint32_t seed, int k) {
   return k == 0 ? seed : pcg_hash(pcg_hash(seed) ^ pcg_hash(uint32_t(k) + 0x9e3779b9u));
 }
 
-void check_frames(int frames, int warmup, double time, double step) {
-  if (frames < 1) throw Error(fmt::format("--frames: {}: must be >= 1", frames));
-  if (warmup < 0) throw Error(fmt::format("--warmup: {}: must be >= 0", warmup));
-  if (!std::isfinite(time)) throw Error(fmt::format("--time: {}: must be finite", time));
-  if (!(step >= 0) || !std::isfinite(step)) throw Error(fmt::format("--time-step: {}: must be >= 0 and finite", step));
+FrameConfig frame_config(const FrameSettings& settings, const Effects& effects, const BackendOptions& given,
+                         const Timeline& timeline) {
+  FrameLayout layout = frame_layout(settings, effects);
+  return {settings, effects, layout, backend_options(given, layout), timeline};
 }
 
-Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                const std::string& backend_name, const BackendOptions& options, int frames, int warmup,
-                const Timeline& timeline, bool stats) {
-  check_frames(frames, warmup, timeline.time, timeline.step);
+Rendered render(Device& device, const Scene& scene, const FrameConfig& config, const std::string& name,
+                const RenderHooks& hooks) {
+  const FrameSettings& settings = config.settings;
+  const Timeline& timeline = config.timeline;
   bool animated = scene.animation.has_value(), moving = animates_meshes(scene);
   auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
-  Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, effects);
+  Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, config.effects);
   Rendered r;
   GpuTimer timer;
   try {
-    std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, options);
+    std::unique_ptr<Backend> backend = create_backend(device, name, f.layout, config.backend);
     timer = create_timer(device, kFrameTimedPasses);
     size_t pixels = size_t(settings.width) * settings.height;
     auto frame = [&](bool stats) {
       auto begin = std::chrono::steady_clock::now();
       render_frame(device, f, *backend, timer, stats);
       std::chrono::duration<double> seconds = std::chrono::steady_clock::now() - begin;
-      if (timeline.progress) timeline.progress->frame_done(seconds.count());
+      if (hooks.progress) hooks.progress->frame_done(seconds.count());
     };
     // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
     auto prepare = [&](int k) {
@@ -90,11 +88,11 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
       return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
                         settings.width, settings.height, f.layout, images);
     };
-    for (int i = 0; i < warmup + frames; ++i) {
-      int k = std::max(i - warmup, 0);
+    for (int i = 0; i < timeline.warmup + timeline.frames; ++i) {
+      int k = std::max(i - timeline.warmup, 0);
       prepare(k);
       frame(false);
-      if (i < warmup) continue;
+      if (i < timeline.warmup) continue;
       std::map<std::string, double> times;
       r.passes.clear();
       for (const TimedPass& p : timer_read(device, timer)) {
@@ -110,7 +108,7 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
         r.final_image = read_rgba(f.final_image, pixels);
         r.vpls = rec.vpls;
       }
-      if (timeline.on_frame) timeline.on_frame(k, f);
+      if (hooks.on_frame) hooks.on_frame(k, f);
       if (timeline.per_frame_stats) {
         frame(true);
         rec.stats = count(nullptr);
@@ -119,7 +117,7 @@ Rendered render(Device& device, const Scene& scene, const FrameSettings& setting
     }
     r.pipelines = f.pipelines;
     r.report = backend->report();
-    if (stats) {  // the stats frame renders frame 0 again: its counts match its image
+    if (hooks.stats) {  // the stats frame renders frame 0 again: its counts match its image
       prepare(0);
       frame(true);
       r.stats = count(&r.counts);

@@ -29,12 +29,32 @@ struct Progress {
   void frame_done(double seconds);  // SECONDS: the frame's own
 };
 
-// The instants a render covers: timed frame k is at time + k * step with seed
-// frame_seed(seed, k); warmup frames render frame 0. Frame 0 is the run's record frame: its
-// images, VPL counts and stats frame are what Rendered (and the results record) hold.
+// The frames a render covers: WARMUP untimed frames of frame 0, then timed frame k at time + k *
+// step with seed frame_seed(seed, k). Frame 0 is the run's record frame: its images, VPL counts
+// and stats frame are what Rendered (and the results record) hold. The values are the parameter
+// table's (--frames, --warmup, --time, --time-step, --per-frame-stats), checked there.
 struct Timeline {
+  int frames = 1, warmup = 0;
   double time = 0, step = 0;
-  bool per_frame_stats = false;
+  bool per_frame_stats = false;  // a stats frame after every timed frame
+};
+
+// One configuration as render() takes it, resolved once (frame_config): a run resolves its own
+// (bench/options.h, RunConfig::frame), a test makes one from the settings it renders.
+struct FrameConfig {
+  FrameSettings settings;
+  Effects effects;
+  FrameLayout layout;      // frame_layout(settings, effects)
+  BackendOptions backend;  // every backend's own parameters, resolved for LAYOUT (backend_options)
+  Timeline timeline;
+};
+// The layout and the backends' options (GIVEN: checked, defaults filled in, resolved) of a frame.
+FrameConfig frame_config(const FrameSettings& settings, const Effects& effects, const BackendOptions& given = {},
+                         const Timeline& timeline = {});
+
+// What one render() call adds to its configuration.
+struct RenderHooks {
+  bool stats = true;  // one stats frame of frame 0 after the timed ones
   // Called after each timed frame k with its images in the front end's host-visible buffers.
   std::function<void(int k, const Frontend& frontend)> on_frame;
   Progress* progress = nullptr;  // told of every frame rendered
@@ -67,13 +87,10 @@ struct Rendered {
 
 // Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.
 void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer& timer, bool stats);
-// Throws slc::Error naming the option of a bad frame count or instant.
-void check_frames(int frames, int warmup, double time, double step);
 
-// Renders WARMUP + FRAMES timed frames along TIMELINE and, with STATS, one stats frame of frame 0. An animated scene is
-// posed anew every frame (scene_at).
-Rendered render(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects,
-                const std::string& backend, const BackendOptions& options, int frames, int warmup,
-                const Timeline& timeline = {}, bool stats = true);
+// Renders CONFIG's timeline of SCENE with backend NAME and, with HOOKS.stats, one stats frame of
+// frame 0. An animated scene is posed anew every frame (scene_at).
+Rendered render(Device& device, const Scene& scene, const FrameConfig& config, const std::string& name,
+                const RenderHooks& hooks = {});
 
 }  // namespace slc

@@ -89,14 +89,14 @@ static Material material(const Node& n, const std::string& name) {
   return m;
 }
 
-static RenderSettings render(const Node& n) {
+static FrameSettings render(const Node& n) {
   n.object({"width", "height", "rsm", "interleave", "error_bound", "dmin"});
-  RenderSettings r;
+  FrameSettings r;
   if (auto v = n.get("width")) r.width = v->integer(1);
   if (auto v = n.get("height")) r.height = v->integer(1);
   if (auto v = n.get("rsm")) r.rsm = v->integer(1);
   if (auto v = n.get("interleave")) r.interleave = v->integer(1);
-  if (auto v = n.get("error_bound")) r.error_bound = v->positive();
+  if (auto v = n.get("error_bound")) r.delta = v->positive();
   if (auto v = n.get("dmin")) r.dmin = v->positive();
   return r;
 }

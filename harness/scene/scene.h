@@ -1,6 +1,7 @@
 // Scenes: JSON files (scenes/README.md) turned into one flat triangle list with materials.
 #pragma once
 #include "config.h"
+#include "settings.h"
 #include <glm/glm.hpp>
 #include <optional>
 #include <string>
@@ -33,14 +34,6 @@ struct Vertex {
   float material;  // index into Scene::materials
   glm::vec3 normal;
   float pad;
-};
-
-struct RenderSettings {  // a scene's defaults; command-line options override them
-  int width = 640, height = 360;
-  int rsm = 256;  // RSM is rsm x rsm texels
-  int interleave = 8;
-  float error_bound = 5e-4f;  // delta, irradiance units (W/m^2 in metre scenes)
-  float dmin = 0.01f;         // distance clamp, scene units
 };
 
 // Animation (scenes/README.md, "animation"): keyframe tracks over a looping time line.
@@ -76,7 +69,9 @@ struct Scene {
   SpotLight light;
   std::vector<Material> materials;
   std::vector<Vertex> vertices;  // triangle list, 3 per triangle
-  RenderSettings defaults;
+  // The file's "render" defaults (size, RSM, interleave, error_bound as delta, dmin) over
+  // FrameSettings' own; a run's parameters override them (bench/options.h: resolve).
+  FrameSettings defaults;
   std::vector<std::string> effects;        // as the file declares them (direct, diffuse, glossy); empty: derived
   glm::vec3 bounds_min{0}, bounds_max{0};  // of every vertex
   std::vector<MeshRange> meshes;           // in file order

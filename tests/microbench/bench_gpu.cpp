@@ -59,7 +59,7 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
   Frontend f = create_frontend(device, setup->scene, setup->settings, setup->effects);
   GpuTimer timer{};
   try {
-    std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, BackendOptions{});
+    std::unique_ptr<Backend> backend = create_backend(device, backend_name, f.layout, backend_options({}, f.layout));
     timer = create_timer(device, kFrameTimedPasses);
     render_frame(device, f, *backend, timer, false);  // warm-up: first-use costs stay out of the numbers
     double frontend_ms = 0;
@@ -109,9 +109,10 @@ int main(int argc, char** argv) {
       RunOptions o;
       o.scene = name;
       o.width = config.width, o.height = config.height, o.rsm = config.rsm;
-      s->scene = prepare_scene(o);
-      s->settings = frame_settings(s->scene, o);
-      s->effects = effects_for(s->scene, o);
+      RunConfig c = resolve(o);
+      s->scene = *c.scene;
+      s->settings = c.frame.settings;
+      s->effects = c.frame.effects;
       for (const std::string& backend : backend_names()) {
         const SceneSetup* setup = s.get();
         benchmark::RegisterBenchmark(("gpu/" + std::string(name) + "/" + backend).c_str(),
