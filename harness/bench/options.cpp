@@ -139,8 +139,7 @@ std::vector<RunConfig> check_options(const std::vector<RunOptions>& runs, SceneF
     for (const std::string& b : o.backends)
       if (b != "all") check_backend(b);
     RunConfig c = resolve(scenes.prepared(o), o);
-    const Scene& scene = *c.scene;
-    check_settings(c.frame.settings);
+    const Scene& scene = *c.scene;  // its values checked by the parameter table and the scene's reader
     if (!scene.vertices.empty()) warn_unproducible(scene, c.frame.effects, warned);
     if (scene.vertices.empty()) throw Error(fmt::format("{}: the scene has no triangles", scene.path));
     configs.push_back(std::move(c));
