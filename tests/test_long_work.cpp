@@ -28,15 +28,15 @@ static int interleave_over_shared_memory() {
 TEST(LongWork, ADeviceLimitFailsBeforeTheReferenceIsRendered) {
   RunOptions o = tiny_run();
   o.interleave = interleave_over_shared_memory();
-  int rendered = reference_time().rendered;
+  int rendered = references().spent.rendered;
   try {
-    run_all(device(), o);
+    run_options(o);
     ADD_FAILURE() << "interleave " << *o.interleave << " accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(fmt::format("--interleave: {}", *o.interleave)), std::string::npos)
         << e.what();
   }
-  EXPECT_EQ(reference_time().rendered, rendered) << "a reference was rendered before the limit was checked";
+  EXPECT_EQ(references().spent.rendered, rendered) << "a reference was rendered before the limit was checked";
 }
 
 TEST(LongWork, RunStatesItsEstimateAndStopsOneOverADay) {
@@ -44,7 +44,7 @@ TEST(LongWork, RunStatesItsEstimateAndStopsOneOverADay) {
   o.frames = 100000000;
   testing::internal::CaptureStderr();
   try {
-    run_all(device(), o);
+    run_options(o);
     ADD_FAILURE() << "1e8 frames started without --allow-long";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--allow-long"), std::string::npos) << e.what();
@@ -54,7 +54,7 @@ TEST(LongWork, RunStatesItsEstimateAndStopsOneOverADay) {
   EXPECT_NE(log.find("100000001 frames: "), std::string::npos) << "no estimate before the first frame:\n" << log;
 
   o.frames = 1, o.seeds = 1000000000;
-  EXPECT_THROW(run_all(device(), o), Error) << "1e9 seeds started without --allow-long";
+  EXPECT_THROW(run_options(o), Error) << "1e9 seeds started without --allow-long";
 }
 
 TEST(LongWork, ProgressStopsOnlyAnEstimateOverADayWithoutAllowLong) {
@@ -78,7 +78,8 @@ TEST(LongWork, ABandedPassPrintsItsProgress) {
     setenv("SLC_SUBMIT_BOUND_MS", "0.0001", 1);
     if (interval) setenv("SLC_PROGRESS_INTERVAL_S", interval, 1);
     testing::internal::CaptureStderr();
-    render(device(), scene, s, scene_effects(scene), "reference", {}, 1, 0, {}, false);
+    render(device(), scene, frame_config(s, scene_effects(scene), {}, Timeline{.frames = 1, .warmup = 0}), "reference",
+           RenderHooks{.stats = false});
     unsetenv("SLC_SUBMIT_BOUND_MS");
     unsetenv("SLC_PROGRESS_INTERVAL_S");
     return testing::internal::GetCapturedStderr();
