@@ -279,27 +279,25 @@ BeckmannOut evaluate(const BeckmannIn& m) {
 std::vector<BeckmannOut> evaluate_gpu(const std::vector<BeckmannIn>& in) {
   Device& d = device();
   uint32_t before = *d.validation_messages;
-  const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  Pipeline pipe = create_compute_pipeline(d, "beckmann_mirror.comp", {kBuf, kBuf}, sizeof(uint32_t));
-  Buffer inputs = create_buffer(d, in.size() * sizeof(BeckmannIn), true);
-  Buffer outputs = create_buffer(d, in.size() * sizeof(BeckmannOut), true);
-  memcpy(inputs.data, in.data(), in.size() * sizeof(BeckmannIn));
-  uint32_t count = uint32_t(in.size());
-  VkCommandBuffer cmd = begin_commands(d);
-  bind(d, cmd, pipe, {inputs, outputs}, &count);
-  vkCmdDispatch(cmd, groups(count, SLC_GROUP_1D), 1, 1);
-  VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, barrier.srcAccessMask = VK_ACCESS_2_SHADER_WRITE_BIT;
-  barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT, barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.memoryBarrierCount = 1, dep.pMemoryBarriers = &barrier;
-  vkCmdPipelineBarrier2(cmd, &dep);
-  submit_and_wait(d);
-  const BeckmannOut* o = static_cast<const BeckmannOut*>(outputs.data);
-  std::vector<BeckmannOut> out(o, o + in.size());
-  destroy_buffer(d, inputs);
-  destroy_buffer(d, outputs);
-  destroy_pipeline(d, pipe);
+  std::vector<BeckmannOut> out(in.size());
+  {
+    Pipeline pipe = create_compute_pipeline(d, "beckmann_mirror.comp", sizeof(uint32_t));
+    Buffer inputs = create_buffer(d, "beckmann.inputs", in.size() * sizeof(BeckmannIn), true);
+    Buffer outputs = create_buffer(d, "beckmann.outputs", in.size() * sizeof(BeckmannOut), true);
+    memcpy(inputs.data, in.data(), in.size() * sizeof(BeckmannIn));
+    uint32_t count = uint32_t(in.size());
+    VkCommandBuffer cmd = begin_commands(d);
+    bind(d, cmd, pipe, {inputs, outputs}, &count);
+    vkCmdDispatch(cmd, groups(count, SLC_GROUP_1D), 1, 1);
+    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, barrier.srcAccessMask = VK_ACCESS_2_SHADER_WRITE_BIT;
+    barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT, barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1, dep.pMemoryBarriers = &barrier;
+    vkCmdPipelineBarrier2(cmd, &dep);
+    submit_and_wait(d);
+    memcpy(out.data(), outputs.data, in.size() * sizeof(BeckmannOut));
+  }  // frees the pipeline and buffers before the validation count
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages around beckmann_mirror.comp";
   return out;
 }

@@ -46,7 +46,7 @@ glm::vec3 volume_point(const gpu::VplBounds& b, glm::vec3 u) {
 }
 
 Buffer host_buffer(Device& d, const void* data, size_t size) {
-  Buffer b = create_buffer(d, std::max<size_t>(size, 16), true);
+  Buffer b = create_buffer(d, "test.host", std::max<size_t>(size, 16), true);
   memset(b.data, 0, b.size);
   if (data) memcpy(b.data, data, size);
   return b;
@@ -199,10 +199,6 @@ void check_assignment(const std::string& conservative) {
   EXPECT_GT(required, 1000u);
   std::printf("[ %s ] %zu required (VPL, cluster) pairs, %llu list entries\n", conservative.c_str(), required,
               (unsigned long long)report["list_entries"]);
-
-  destroy_timer(d, timer);
-  for (Buffer* b : {&frame, &samples, &materials, &vpls, &bounds_buf, &count_buf, &shading, &stats})
-    destroy_buffer(d, *b);
 }
 
 TEST(Clustered, AssignmentIsConservativeEmulated) {

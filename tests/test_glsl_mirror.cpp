@@ -83,27 +83,25 @@ MirrorOut evaluate(const MirrorIn& m) {
 std::vector<MirrorOut> evaluate_gpu(const std::vector<MirrorIn>& in) {
   slc::Device& d = slc::test::device();
   uint32_t before = *d.validation_messages;
-  const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  slc::Pipeline pipe = slc::create_compute_pipeline(d, "math_mirror.comp", {kBuf, kBuf}, sizeof(uint32_t));
-  slc::Buffer inputs = slc::create_buffer(d, in.size() * sizeof(MirrorIn), true);
-  slc::Buffer outputs = slc::create_buffer(d, in.size() * sizeof(MirrorOut), true);
-  memcpy(inputs.data, in.data(), in.size() * sizeof(MirrorIn));
-  uint32_t count = uint32_t(in.size());
-  VkCommandBuffer cmd = slc::begin_commands(d);
-  slc::bind(d, cmd, pipe, {inputs, outputs}, &count);
-  vkCmdDispatch(cmd, slc::groups(count, SLC_GROUP_1D), 1, 1);
-  VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-  barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, barrier.srcAccessMask = VK_ACCESS_2_SHADER_WRITE_BIT;
-  barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT, barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-  dep.memoryBarrierCount = 1, dep.pMemoryBarriers = &barrier;
-  vkCmdPipelineBarrier2(cmd, &dep);
-  slc::submit_and_wait(d);
-  const MirrorOut* o = static_cast<const MirrorOut*>(outputs.data);
-  std::vector<MirrorOut> out(o, o + in.size());
-  slc::destroy_buffer(d, inputs);
-  slc::destroy_buffer(d, outputs);
-  slc::destroy_pipeline(d, pipe);
+  std::vector<MirrorOut> out(in.size());
+  {
+    slc::Pipeline pipe = slc::create_compute_pipeline(d, "math_mirror.comp", sizeof(uint32_t));
+    slc::Buffer inputs = slc::create_buffer(d, "mirror.inputs", in.size() * sizeof(MirrorIn), true);
+    slc::Buffer outputs = slc::create_buffer(d, "mirror.outputs", in.size() * sizeof(MirrorOut), true);
+    memcpy(inputs.data, in.data(), in.size() * sizeof(MirrorIn));
+    uint32_t count = uint32_t(in.size());
+    VkCommandBuffer cmd = slc::begin_commands(d);
+    slc::bind(d, cmd, pipe, {inputs, outputs}, &count);
+    vkCmdDispatch(cmd, slc::groups(count, SLC_GROUP_1D), 1, 1);
+    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, barrier.srcAccessMask = VK_ACCESS_2_SHADER_WRITE_BIT;
+    barrier.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT, barrier.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1, dep.pMemoryBarriers = &barrier;
+    vkCmdPipelineBarrier2(cmd, &dep);
+    slc::submit_and_wait(d);
+    memcpy(out.data(), outputs.data, in.size() * sizeof(MirrorOut));
+  }  // frees the pipeline and buffers before the validation count
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages around math_mirror.comp";
   return out;
 }

@@ -115,7 +115,8 @@ Situation situation(const Scene& scene, const FrameSettings& s) {
   Device& d = device();
   Frontend f = create_frontend(d, scene, s, scene_effects(scene));
   GpuTimer timer = create_timer(d, 16);
-  Buffer vpls = create_buffer(d, f.vpls.size, true), bounds = create_buffer(d, f.bounds.size, true);
+  Buffer vpls = create_buffer(d, "test.vpls", f.vpls.size, true),
+         bounds = create_buffer(d, "test.bounds", f.bounds.size, true);
   VkCommandBuffer cmd = begin_commands(d);
   timer_reset(cmd, timer);
   record_front(cmd, f, timer);
@@ -132,9 +133,6 @@ Situation situation(const Scene& scene, const FrameSettings& s) {
     o.eye_inside += inside_bounds(b, eye);
     o.behind += glm::dot(glm::vec3(v.pos) - eye, forward) < scene.camera.near;
   }
-  destroy_buffer(d, vpls), destroy_buffer(d, bounds);
-  destroy_timer(d, timer);
-  destroy_frontend(f);
   return o;
 }
 

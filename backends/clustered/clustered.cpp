@@ -14,7 +14,6 @@ namespace slc {
 
 namespace {
 
-const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 // Device memory for the two cluster masks; the batch size is the largest that fits.
 constexpr uint64_t kMaskBudget = 12ull << 20;
 
@@ -89,12 +88,12 @@ struct Clustered : Backend {
 
     std::vector<glm::vec4> m = cluster_proxy_mesh();
     triangles = uint32_t(m.size() / 4);
-    mesh = upload_buffer(device, m.data(), m.size() * 16);
-    args = create_buffer(device, uint64_t(batches) * subsets * sizeof(VkDrawIndirectCommand));
-    starts = create_buffer(device, grid.clusters() * (batch / 32) * 4);
-    ends = create_buffer(device, grid.clusters() * (batch / 32) * 4);
-    info = create_buffer(device, 16);
-    readback = create_buffer(device, 16, true);
+    mesh = upload_buffer(device, "clustered.mesh", m.data(), m.size() * 16);
+    args = create_buffer(device, "clustered.args", uint64_t(batches) * subsets * sizeof(VkDrawIndirectCommand));
+    starts = create_buffer(device, "clustered.starts", grid.clusters() * (batch / 32) * 4);
+    ends = create_buffer(device, "clustered.ends", grid.clusters() * (batch / 32) * 4);
+    info = create_buffer(device, "clustered.info", 16);
+    readback = create_buffer(device, "clustered.readback", 16, true);
     memset(readback.data, 0, 16);
 
     GraphicsState state;
@@ -102,18 +101,12 @@ struct Clustered : Backend {
     state.geom = path == "emulated" ? "cluster_raster.geom" : nullptr;
     state.frag = "cluster_raster.frag";
     state.conservative = path == "ext";
-    draw_args = create_compute_pipeline(device, "cluster_args.comp", {kBuf, kBuf}, sizeof(ArgsPush));
-    raster = create_graphics_pipeline(device, state, std::vector(6, kBuf), sizeof(ClusterPush),
+    draw_args = create_compute_pipeline(device, "cluster_args.comp", sizeof(ArgsPush));
+    raster = create_graphics_pipeline(device, state, sizeof(ClusterPush),
                                       {path != "ext"});  // the fragment shader cuts to the dilated box
-    assign = create_compute_pipeline(device, "cluster_assign.comp", std::vector(3, kBuf), sizeof(ClusterPush));
-    std::vector<VkDescriptorType> shade_bindings(8, kBuf);
-    shade = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {0});
-    shade_stats = create_compute_pipeline(device, "cluster_shade.comp", shade_bindings, sizeof(ClusterPush), {1});
-  }
-
-  ~Clustered() override {
-    for (Buffer* b : {&mesh, &args, &starts, &ends, &info, &readback}) destroy_buffer(device, *b);
-    for (Pipeline* p : {&draw_args, &raster, &assign, &shade, &shade_stats}) destroy_pipeline(device, *p);
+    assign = create_compute_pipeline(device, "cluster_assign.comp", sizeof(ClusterPush));
+    shade = create_compute_pipeline(device, "cluster_shade.comp", sizeof(ClusterPush), {0});
+    shade_stats = create_compute_pipeline(device, "cluster_shade.comp", sizeof(ClusterPush), {1});
   }
 
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
@@ -228,7 +221,7 @@ std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& lay
 
 std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& backend) {
   auto& c = dynamic_cast<Clustered&>(backend);
-  Buffer masks = create_buffer(device, c.starts.size, true);
+  Buffer masks = create_buffer(device, "clustered.masks", c.starts.size, true);
   copy_buffer(begin_commands(device), c.starts, masks, c.starts.size);
   submit_and_wait(device);
   const uint32_t* words = static_cast<const uint32_t*>(masks.data);
@@ -238,7 +231,6 @@ std::vector<std::vector<uint32_t>> read_cluster_lists(Device& device, Backend& b
     for (uint32_t w = 0; w < per_cluster; ++w)
       for (uint32_t bit = 0; bit < 32; ++bit)
         if (words[i * per_cluster + w] >> bit & 1u) lists[i].push_back(first + w * 32 + bit);
-  destroy_buffer(device, masks);
   return lists;
 }
 

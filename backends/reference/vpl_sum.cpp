@@ -37,13 +37,8 @@ struct VplSum : Backend {
   uint32_t band_rows = 0;  // rows of the next band: as many as the last one's rate fits in the bound
 
   VplSum(Device& d, const FrameLayout& l, bool e) : device(d), layout(l), exact(e) {
-    std::vector<VkDescriptorType> bindings(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    shade = create_compute_pipeline(device, "vpl_sum.comp", bindings, sizeof(Band), {exact, 0});
-    shade_stats = create_compute_pipeline(device, "vpl_sum.comp", bindings, sizeof(Band), {exact, 1});
-  }
-  ~VplSum() override {
-    destroy_pipeline(device, shade);
-    destroy_pipeline(device, shade_stats);
+    shade = create_compute_pipeline(device, "vpl_sum.comp", sizeof(Band), {exact, 0});
+    shade_stats = create_compute_pipeline(device, "vpl_sum.comp", sizeof(Band), {exact, 1});
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
     uint32_t rows = layout.shading_height, subsets = layout.interleave * layout.interleave;

@@ -27,8 +27,6 @@ SplatProxy splat_proxy_mesh() {
 
 namespace {
 
-const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-
 struct Splatting : Backend {
   Device& device;
   FrameLayout layout;
@@ -52,14 +50,15 @@ struct Splatting : Backend {
     SplatProxy proxy = splat_proxy_mesh();
     proxy_indices = uint32_t(proxy.indices.size());
     VkDeviceSize vertex_bytes = proxy.vertices.size() * sizeof(glm::vec4), index_bytes = proxy_indices * 4;
-    vertices = upload_buffer(device, proxy.vertices.data(), vertex_bytes);
-    indices = upload_buffer(device, proxy.indices.data(), index_bytes);
+    vertices = upload_buffer(device, "splatting.vertices", proxy.vertices.data(), vertex_bytes);
+    indices = upload_buffer(device, "splatting.indices", proxy.indices.data(), index_bytes);
 
     uint32_t subsets = layout.interleave * layout.interleave;
-    args = create_buffer(device, subsets * sizeof(VkDrawIndexedIndirectCommand));
-    target = create_image(device, layout.shading_width, layout.shading_height, VK_FORMAT_R32G32B32A32_SFLOAT,
+    args = create_buffer(device, "splatting.args", subsets * sizeof(VkDrawIndexedIndirectCommand));
+    target = create_image(device, "splatting.target", layout.shading_width, layout.shading_height,
+                          VK_FORMAT_R32G32B32A32_SFLOAT,
                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-    draw_args = create_compute_pipeline(device, "splat_args.comp", {kBuf, kBuf}, 0, {subsets, proxy_indices});
+    draw_args = create_compute_pipeline(device, "splat_args.comp", 0, {subsets, proxy_indices});
     // Back faces only, no depth test: the ray through a pixel centre leaves a convex proxy
     // through exactly one back face, camera inside it or not, so each pixel sees each VPL once.
     GraphicsState state;
@@ -70,14 +69,8 @@ struct Splatting : Backend {
     state.additive_blend = true;
     state.vertex_stride = sizeof(glm::vec4);
     state.vertex_attributes = 1;
-    std::vector<VkDescriptorType> bindings(7, kBuf);
-    splat = create_graphics_pipeline(device, state, bindings, sizeof(uint32_t), {0});
-    splat_stats = create_graphics_pipeline(device, state, bindings, sizeof(uint32_t), {1});
-  }
-  ~Splatting() override {
-    for (Buffer* b : {&vertices, &indices, &args}) destroy_buffer(device, *b);
-    destroy_image(device, target);
-    for (Pipeline* p : {&draw_args, &splat, &splat_stats}) destroy_pipeline(device, *p);
+    splat = create_graphics_pipeline(device, state, sizeof(uint32_t), {0});
+    splat_stats = create_graphics_pipeline(device, state, sizeof(uint32_t), {1});
   }
 
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {

@@ -65,15 +65,8 @@ struct Tiled : Backend {
                       batch, device.info.shared_memory));
     ballot = use_ballot(device, o.at("list_bits"), threads);
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
-    std::vector<VkDescriptorType> bindings(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    cull = create_compute_pipeline(device, shader, bindings, 0, {threads, tile, batch, 0, tests, bins, pixel_test},
-                                   ballot);
-    cull_stats = create_compute_pipeline(device, shader, bindings, 0,
-                                         {threads, tile, batch, 1, tests, bins, pixel_test}, ballot);
-  }
-  ~Tiled() override {
-    destroy_pipeline(device, cull);
-    destroy_pipeline(device, cull_stats);
+    cull = create_compute_pipeline(device, shader, 0, {threads, tile, batch, 0, tests, bins, pixel_test}, ballot);
+    cull_stats = create_compute_pipeline(device, shader, 0, {threads, tile, batch, 1, tests, bins, pixel_test}, ballot);
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
     timer_begin(cmd, timer, "tile_cull");

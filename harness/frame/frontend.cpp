@@ -10,15 +10,12 @@
 
 namespace slc {
 
-static const VkDescriptorType kBuf = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-static const VkDescriptorType kImg = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-
 struct RasterPush {
   glm::mat4 view_proj;
   glm::vec4 eye, forward;
 };
 
-// Every buffer and image of the front end, for teardown and memory accounting alike.
+// Every buffer and image of the front end, for memory accounting.
 template <class F>
 static auto buffers(F& f) {  // F: Frontend or const Frontend
   return std::array{&f.frame,          &f.vertices, &f.materials,   &f.candidates,    &f.vpls,    &f.counts,
@@ -83,89 +80,78 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   uint32_t lobes = uint32_t(effects.diffuse) + uint32_t(effects.glossy);
   f.layout = frame_layout(s, effects);
 
-  try {  // a failed allocation must not leak the ones before it: a sweep goes on
-    VkImageUsageFlags attachment = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
-    f.gbuf_pos = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-    f.gbuf_normal = create_image(device, w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-    f.gbuf_depth = create_image(device, w, h, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
-    f.rsm_pos = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-    f.rsm_normal = create_image(device, rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
-    f.rsm_depth = create_image(device, rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  // A failed allocation frees the ones before it (their owners go with f): a sweep goes on.
+  VkImageUsageFlags attachment = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT;
+  f.gbuf_pos = create_image(device, "gbuf_pos", w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.gbuf_normal = create_image(device, "gbuf_normal", w, h, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.gbuf_depth =
+      create_image(device, "gbuf_depth", w, h, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
+  f.rsm_pos = create_image(device, "rsm_pos", rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.rsm_normal = create_image(device, "rsm_normal", rsm, rsm, VK_FORMAT_R32G32B32A32_SFLOAT, attachment);
+  f.rsm_depth =
+      create_image(device, "rsm_depth", rsm, rsm, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT);
 
-    std::vector<gpu::Material> materials;
-    for (auto& m : scene.materials) materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, float(m.ndf))});
-    f.vertex_count = uint32_t(scene.vertices.size());
-    f.vertices = upload_buffer(device, scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
-    f.materials = upload_buffer(device, materials.data(), materials.size() * sizeof(gpu::Material));
+  std::vector<gpu::Material> materials;
+  for (auto& m : scene.materials) materials.push_back({glm::vec4(m.diffuse, m.alpha), glm::vec4(m.f0, float(m.ndf))});
+  f.vertex_count = uint32_t(scene.vertices.size());
+  f.vertices = upload_buffer(device, "vertices", scene.vertices.data(), scene.vertices.size() * sizeof(Vertex));
+  f.materials = upload_buffer(device, "materials", materials.data(), materials.size() * sizeof(gpu::Material));
 
-    VkDeviceSize slots = f.layout.vpl_slots,
-                 shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
-    f.frame = create_buffer(device, sizeof(gpu::FrameData), true);
-    if (lobes > 0) f.candidates = create_buffer(device, slots * sizeof(gpu::Vpl));
-    f.vpls = create_buffer(device, slots * sizeof(gpu::Vpl));
-    f.bounds = create_buffer(device, slots * sizeof(gpu::VplBounds));
-    f.spheres = create_buffer(device, slots * sizeof(glm::vec4));
-    f.counts = create_buffer(device, (SLC_COUNT_SUBSETS + n * n + 1) * sizeof(uint32_t), true);
-    if (lobes > 0)
-      f.compact_groups = create_buffer(device, groups(uint32_t(slots), SLC_COMPACT_THREADS) * sizeof(uint32_t));
-    f.samples = create_buffer(device, shading_pixels * sizeof(gpu::GSample));
-    f.shading = create_buffer(device, shading_pixels * 16);
-    f.stats = create_buffer(device, shading_pixels * sizeof(glm::uvec4), true);
-    f.direct = create_buffer(device, VkDeviceSize(w) * h * 16, true);
-    f.indirect = create_buffer(device, VkDeviceSize(w) * h * 16, true);
-    f.final_image = create_buffer(device, VkDeviceSize(w) * h * 16, true);
+  VkDeviceSize slots = f.layout.vpl_slots,
+               shading_pixels = VkDeviceSize(f.layout.shading_width) * f.layout.shading_height;
+  f.frame = create_buffer(device, "frame", sizeof(gpu::FrameData), true);
+  if (lobes > 0) f.candidates = create_buffer(device, "candidates", slots * sizeof(gpu::Vpl));
+  f.vpls = create_buffer(device, "vpls", slots * sizeof(gpu::Vpl));
+  f.bounds = create_buffer(device, "bounds", slots * sizeof(gpu::VplBounds));
+  f.spheres = create_buffer(device, "spheres", slots * sizeof(glm::vec4));
+  f.counts = create_buffer(device, "counts", (SLC_COUNT_SUBSETS + n * n + 1) * sizeof(uint32_t), true);
+  if (lobes > 0)
+    f.compact_groups =
+        create_buffer(device, "compact_groups", groups(uint32_t(slots), SLC_COMPACT_THREADS) * sizeof(uint32_t));
+  f.samples = create_buffer(device, "samples", shading_pixels * sizeof(gpu::GSample));
+  f.shading = create_buffer(device, "shading", shading_pixels * 16);
+  f.stats = create_buffer(device, "stats", shading_pixels * sizeof(glm::uvec4), true);
+  f.direct = create_buffer(device, "direct", VkDeviceSize(w) * h * 16, true);
+  f.indirect = create_buffer(device, "indirect", VkDeviceSize(w) * h * 16, true);
+  f.final_image = create_buffer(device, "final_image", VkDeviceSize(w) * h * 16, true);
 
-    GraphicsState raster;
-    raster.vert = "raster.vert";
-    raster.frag = "raster.frag";
-    raster.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
-    raster.depth_format = VK_FORMAT_D32_SFLOAT;
-    raster.depth_test = raster.depth_write = true;
-    raster.vertex_stride = sizeof(Vertex);
-    raster.vertex_attributes = 2;
-    f.raster = create_graphics_pipeline(device, raster, {}, sizeof(RasterPush));
-    f.pipelines.push_back("raster");
-    // Only the passes of the run's effects get pipelines: no VPL passes without a VPL lobe, no
-    // spheroid setup without the glossy lobe (GLOSSY_ON = 0 compiles it out), no direct light.
-    if (lobes > 0) {
-      std::string kinds = std::string(effects.diffuse ? "diffuse" : "") +
-                          (effects.diffuse && effects.glossy ? "+" : "") + (effects.glossy ? "glossy" : "");
-      f.generate = create_compute_pipeline(device, "vpl_generate.comp", {kBuf, kImg, kImg, kBuf, kBuf, kBuf}, 0,
-                                           {effects.diffuse, effects.glossy});
-      f.compact_count = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {0});
-      f.compact_scan = create_compute_pipeline(device, "vpl_compact_scan.comp", {kBuf, kBuf, kBuf}, 0);
-      f.compact_scatter = create_compute_pipeline(device, "vpl_compact.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {1});
-      f.vpl_bounds =
-          create_compute_pipeline(device, "vpl_bounds.comp", {kBuf, kBuf, kBuf, kBuf, kBuf}, 0, {effects.glossy});
-      f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
-                                             effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
-    }
-    f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", {kBuf, kImg, kImg, kBuf}, 0);
-    f.resolve_side = resolve_side;
-    f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", {kBuf, kBuf, kBuf, kBuf, kBuf, kBuf}, 0,
-                                        {resolve_side, uint32_t(s.interleave)});
-    f.pipelines.insert(f.pipelines.end(), {"interleave", "resolve"});
-    if (effects.direct) {
-      f.direct_light = create_compute_pipeline(device, "direct_light.comp", {kBuf, kImg, kImg, kImg, kBuf, kBuf}, 0);
-      f.pipelines.push_back("direct_light");
-    }
-
-    set_frame(f, scene, s.seed);
-  } catch (...) {
-    destroy_frontend(f);
-    throw;
+  GraphicsState raster;
+  raster.vert = "raster.vert";
+  raster.frag = "raster.frag";
+  raster.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
+  raster.depth_format = VK_FORMAT_D32_SFLOAT;
+  raster.depth_test = raster.depth_write = true;
+  raster.vertex_stride = sizeof(Vertex);
+  raster.vertex_attributes = 2;
+  f.raster = create_graphics_pipeline(device, raster, sizeof(RasterPush));
+  f.pipelines.push_back("raster");
+  // Only the passes of the run's effects get pipelines: no VPL passes without a VPL lobe, no
+  // spheroid setup without the glossy lobe (GLOSSY_ON = 0 compiles it out), no direct light.
+  if (lobes > 0) {
+    std::string kinds = std::string(effects.diffuse ? "diffuse" : "") + (effects.diffuse && effects.glossy ? "+" : "") +
+                        (effects.glossy ? "glossy" : "");
+    f.generate = create_compute_pipeline(device, "vpl_generate.comp", 0, {effects.diffuse, effects.glossy});
+    f.compact_count = create_compute_pipeline(device, "vpl_compact.comp", 0, {0});
+    f.compact_scan = create_compute_pipeline(device, "vpl_compact_scan.comp", 0);
+    f.compact_scatter = create_compute_pipeline(device, "vpl_compact.comp", 0, {1});
+    f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", 0, {effects.glossy});
+    f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
+                                           effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
   }
+  f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", 0);
+  f.resolve_side = resolve_side;
+  f.resolve = create_compute_pipeline(device, "indirect_resolve.comp", 0, {resolve_side, uint32_t(s.interleave)});
+  f.pipelines.insert(f.pipelines.end(), {"interleave", "resolve"});
+  if (effects.direct) {
+    f.direct_light = create_compute_pipeline(device, "direct_light.comp", 0);
+    f.pipelines.push_back("direct_light");
+  }
+
+  set_frame(f, scene, s.seed);
   return f;
 }
 
-void destroy_frontend(Frontend& f) {
-  Device& d = *f.device;
-  for (Image* i : images(f)) destroy_image(d, *i);
-  for (Buffer* b : buffers(f)) destroy_buffer(d, *b);
-  for (Pipeline* p : {&f.raster, &f.generate, &f.compact_count, &f.compact_scan, &f.compact_scatter, &f.vpl_bounds,
-                      &f.interleave, &f.resolve, &f.direct_light})
-    destroy_pipeline(d, *p);
-}
+void destroy_frontend(Frontend& f) { f = Frontend{}; }
 
 // Vulkan clip space: y down, depth in [0, 1] (GLM_FORCE_DEPTH_ZERO_TO_ONE).
 static glm::mat4 projection(float fovy, float aspect, float near, float far) {
@@ -227,7 +213,8 @@ void set_vertices(Frontend& f, const std::vector<Vertex>& vertices) {
   if (vertices.size() != f.vertex_count)
     throw Error(fmt::format("internal: {} posed vertices for {} uploaded ones", vertices.size(), f.vertex_count));
   VkDeviceSize size = vertices.size() * sizeof(Vertex);
-  if (!f.vertex_staging.buffer) f.vertex_staging = create_buffer(*f.device, size, true);  // once, then reused
+  if (!f.vertex_staging.buffer)
+    f.vertex_staging = create_buffer(*f.device, "vertex_staging", size, true);  // once, then reused
   memcpy(f.vertex_staging.data, vertices.data(), size);
   f.vertices_pending = true;
 }
@@ -372,14 +359,12 @@ uint32_t subset_generator(uint32_t subsets) {
 template <class T>
 static std::vector<T> read_back(const Frontend& f, const Buffer& b, size_t count) {
   Device& d = *f.device;
-  Buffer staging = create_buffer(d, std::max<VkDeviceSize>(count * sizeof(T), 16), true);
+  Buffer staging = create_buffer(d, "read_back", std::max<VkDeviceSize>(count * sizeof(T), 16), true);
   VkCommandBuffer cmd = begin_commands(d);
   if (count) copy_buffer(cmd, b, staging, count * sizeof(T));
   submit_and_wait(d);
   const T* p = static_cast<const T*>(staging.data);
-  std::vector<T> out(p, p + count);
-  destroy_buffer(d, staging);
-  return out;
+  return std::vector<T>(p, p + count);
 }
 
 std::vector<gpu::Vpl> read_vpls(const Frontend& f) { return read_back<gpu::Vpl>(f, f.vpls, read_counts(f).vpls); }

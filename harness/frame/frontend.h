@@ -35,7 +35,9 @@ void check_settings(const FrameSettings& settings);
 // of the resolve filter, image side, storage buffer range): create_frontend's checks, for a caller
 // to make before its first GPU pass.
 void check_device_limits(const DeviceInfo& limits, const FrameSettings& settings, const Effects& effects);
+// What it creates is freed with it (its members own them).
 Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects);
+// Frees what FRONTEND holds now, before it goes out of scope.
 void destroy_frontend(Frontend& frontend);
 // Sizes of the shading layout and the VPL slots of a configuration.
 FrameLayout frame_layout(const FrameSettings& settings, const Effects& effects);

@@ -34,11 +34,12 @@ static VkDeviceMemory allocate(Device& device, VkMemoryRequirements req, VkMemor
   return memory;
 }
 
-Buffer create_buffer(Device& device, VkDeviceSize size, bool host) {
+Buffer create_buffer(Device& device, const std::string& name, VkDeviceSize size, bool host) {
   if (size > device.info.max_storage_buffer_range)
-    throw Error(fmt::format("a buffer of {:.1f} MiB exceeds the device's maxStorageBufferRange ({:.1f} MiB)",
+    throw Error(fmt::format("{}: a buffer of {:.1f} MiB exceeds the device's maxStorageBufferRange ({:.1f} MiB)", name,
                             double(size) / (1 << 20), double(device.info.max_storage_buffer_range) / (1 << 20)));
   Buffer buffer;
+  buffer.device = &device, ++device.objects;
   buffer.size = size;
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size;
@@ -46,37 +47,38 @@ Buffer create_buffer(Device& device, VkDeviceSize size, bool host) {
                VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
                VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
   VK_CHECK(vkCreateBuffer(device.device, &info, nullptr, &buffer.buffer));
+  set_name(device, VK_OBJECT_TYPE_BUFFER, uint64_t(buffer.buffer), name);
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(device.device, buffer.buffer, &req);
-  try {
-    buffer.memory = allocate(device, req,
-                             host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                  : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
-                             buffer.heap);
-  } catch (...) {
-    vkDestroyBuffer(device.device, buffer.buffer, nullptr);
-    throw;
-  }
+  buffer.memory = allocate(device, req,
+                           host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                           buffer.heap);
   buffer.allocated = req.size;
   VK_CHECK(vkBindBufferMemory(device.device, buffer.buffer, buffer.memory, 0));
   if (host) VK_CHECK(vkMapMemory(device.device, buffer.memory, 0, size, 0, &buffer.data));
   return buffer;
 }
 
-void destroy_buffer(Device& device, Buffer& buffer) {
+void free_buffer(BufferObjects& buffer) {
+  if (!buffer.device) return;
+  Device& device = *buffer.device;
   if (buffer.buffer) vkDestroyBuffer(device.device, buffer.buffer, nullptr);
   if (buffer.memory) vkFreeMemory(device.device, buffer.memory, nullptr);
   device.heap_used[buffer.heap] -= buffer.allocated;
-  buffer = Buffer{};
+  --device.objects;
+  buffer = BufferObjects{};
 }
 
 static bool is_depth(VkFormat format) { return format == VK_FORMAT_D32_SFLOAT; }
 
-Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage) {
+Image create_image(Device& device, const std::string& name, uint32_t width, uint32_t height, VkFormat format,
+                   VkImageUsageFlags usage) {
   if (width == 0 || height == 0 || width > device.info.max_image_dimension || height > device.info.max_image_dimension)
-    throw Error(fmt::format("an image of {}x{} is outside the device's limit of 1..{} per side", width, height,
-                            device.info.max_image_dimension));
+    throw Error(fmt::format("{}: an image of {}x{} is outside the device's limit of 1..{} per side", name, width,
+                            height, device.info.max_image_dimension));
   Image image;
+  image.device = &device, ++device.objects;
   image.format = format, image.width = width, image.height = height;
   VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   info.imageType = VK_IMAGE_TYPE_2D;
@@ -87,14 +89,10 @@ Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat for
   info.tiling = VK_IMAGE_TILING_OPTIMAL;
   info.usage = usage;
   VK_CHECK(vkCreateImage(device.device, &info, nullptr, &image.image));
+  set_name(device, VK_OBJECT_TYPE_IMAGE, uint64_t(image.image), name);
   VkMemoryRequirements req;
   vkGetImageMemoryRequirements(device.device, image.image, &req);
-  try {
-    image.memory = allocate(device, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, image.heap);
-  } catch (...) {
-    vkDestroyImage(device.device, image.image, nullptr);
-    throw;
-  }
+  image.memory = allocate(device, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, image.heap);
   image.allocated = req.size;
   VK_CHECK(vkBindImageMemory(device.device, image.image, image.memory, 0));
   VkImageAspectFlags aspect = is_depth(format) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
@@ -104,6 +102,7 @@ Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat for
   view.format = format;
   view.subresourceRange = {aspect, 0, 1, 0, 1};
   VK_CHECK(vkCreateImageView(device.device, &view, nullptr, &image.view));
+  set_name(device, VK_OBJECT_TYPE_IMAGE_VIEW, uint64_t(image.view), name);
 
   // Move it to GENERAL once; it stays there.
   VkCommandBuffer cmd = begin_commands(device);
@@ -124,33 +123,28 @@ Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat for
   return image;
 }
 
-void destroy_image(Device& device, Image& image) {
+void free_image(ImageObjects& image) {
+  if (!image.device) return;
+  Device& device = *image.device;
   if (image.view) vkDestroyImageView(device.device, image.view, nullptr);
   if (image.image) vkDestroyImage(device.device, image.image, nullptr);
   if (image.memory) vkFreeMemory(device.device, image.memory, nullptr);
   device.heap_used[image.heap] -= image.allocated;
-  image = Image{};
+  --device.objects;
+  image = ImageObjects{};
 }
 
 void fill_buffer(VkCommandBuffer cmd, const Buffer& buffer, uint32_t value) {
   vkCmdFillBuffer(cmd, buffer.buffer, 0, VK_WHOLE_SIZE, value);
 }
 
-Buffer upload_buffer(Device& device, const void* data, VkDeviceSize size) {
-  Buffer staging = create_buffer(device, size, true);
+Buffer upload_buffer(Device& device, const std::string& name, const void* data, VkDeviceSize size) {
+  Buffer staging = create_buffer(device, name + ".staging", size, true);
   memcpy(staging.data, data, size);
-  Buffer buffer{};
-  try {
-    buffer = create_buffer(device, size);
-    VkCommandBuffer cmd = begin_commands(device);
-    copy_buffer(cmd, staging, buffer, size);
-    submit_and_wait(device);
-  } catch (...) {
-    destroy_buffer(device, buffer);
-    destroy_buffer(device, staging);
-    throw;
-  }
-  destroy_buffer(device, staging);
+  Buffer buffer = create_buffer(device, name, size);
+  VkCommandBuffer cmd = begin_commands(device);
+  copy_buffer(cmd, staging, buffer, size);
+  submit_and_wait(device);
   return buffer;
 }
 

@@ -4,7 +4,6 @@
 
 #include <fmt/core.h>
 #include <cstdlib>
-#include <fstream>
 
 namespace slc {
 
@@ -13,32 +12,81 @@ std::string spirv_dir() {
   return dir && *dir ? dir : SLC_SPIRV_DIR;
 }
 
-static VkShaderModule load_shader(Device& device, const char* name) {
-  std::string path = spirv_dir() + "/" + name + ".spv";
-  std::ifstream file(path, std::ios::binary | std::ios::ate);
-  if (!file) throw Error(fmt::format("{}: SPIR-V not found (was the project built?)", path));
-  std::vector<char> code(size_t(file.tellg()));
-  file.seekg(0);
-  file.read(code.data(), std::streamsize(code.size()));
-  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  info.codeSize = code.size();
-  info.pCode = reinterpret_cast<const uint32_t*>(code.data());
-  VkShaderModule module;
-  VK_CHECK(vkCreateShaderModule(device.device, &info, nullptr, &module));
-  return module;
+namespace {
+const char* descriptor_name(VkDescriptorType type) {
+  return type == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE ? "storage image" : "storage buffer";
 }
 
-static void create_layout(Device& device, Pipeline& pipeline, VkShaderStageFlags stages) {
-  pipeline.stages = stages;
+// The shader stages of one pipeline: their modules (destroyed with this) and what each declares.
+struct Stages {
+  Device& device;
+  const VkSpecializationInfo* spec;
+  std::vector<VkPipelineShaderStageCreateInfo> infos;
+  std::vector<ShaderLayout> layouts;
+  std::string names;  // "raster.vert raster.frag": the pipeline's name
+  Stages(Device& d, const VkSpecializationInfo* s) : device(d), spec(s) {}
+  Stages(const Stages&) = delete;
+  ~Stages() {
+    for (auto& s : infos) vkDestroyShaderModule(device.device, s.module, nullptr);
+  }
+  void add(const char* name, VkPipelineShaderStageCreateFlags flags = 0) {
+    std::vector<uint32_t> code = read_spirv(name);
+    layouts.push_back(reflect_spirv(code, name));
+    if (!names.empty()) names += ' ';
+    names += name;
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = code.size() * 4;
+    info.pCode = code.data();
+    VkPipelineShaderStageCreateInfo stage{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    stage.flags = flags;
+    stage.stage = layouts.back().stage;
+    stage.pName = "main";
+    stage.pSpecializationInfo = spec;
+    VK_CHECK(vkCreateShaderModule(device.device, &info, nullptr, &stage.module));
+    infos.push_back(stage);
+  }
+};
+
+// Set 0 holds every binding that a stage declares (bindings 0 to n-1, one type each), for all
+// stages, as does the one push constant range.
+void create_layout(Device& device, Pipeline& pipeline, const Stages& stages, uint32_t push_size) {
+  pipeline.device = &device, ++device.objects;
+  pipeline.name = stages.names;
+  pipeline.push_size = push_size;
+  bool pushed = false;
+  for (const ShaderLayout& l : stages.layouts) {
+    pipeline.stages |= l.stage;
+    for (uint32_t i = 0; i < l.bindings.size(); ++i) {
+      if (l.bindings[i] == VK_DESCRIPTOR_TYPE_MAX_ENUM) continue;
+      if (pipeline.bindings.size() <= i) pipeline.bindings.resize(i + 1, VK_DESCRIPTOR_TYPE_MAX_ENUM);
+      if (pipeline.bindings[i] != VK_DESCRIPTOR_TYPE_MAX_ENUM && pipeline.bindings[i] != l.bindings[i])
+        throw Error(fmt::format("pipeline {}: binding {} is a {} in one stage and a {} in another", pipeline.name, i,
+                                descriptor_name(pipeline.bindings[i]), descriptor_name(l.bindings[i])));
+      pipeline.bindings[i] = l.bindings[i];
+    }
+    if (l.push_size && l.push_size != push_size)
+      throw Error(fmt::format("pipeline {}: its push constant block has {} bytes, the C++ struct {}", pipeline.name,
+                              l.push_size, push_size));
+    pushed |= l.push_size > 0;
+  }
+  if (push_size && !pushed)
+    throw Error(
+        fmt::format("pipeline {}: {} bytes of push constants for shaders that declare none", pipeline.name, push_size));
   std::vector<VkDescriptorSetLayoutBinding> bindings;
-  for (uint32_t i = 0; i < pipeline.bindings.size(); ++i)
-    bindings.push_back({i, pipeline.bindings[i], 1, stages, nullptr});
+  for (uint32_t i = 0; i < pipeline.bindings.size(); ++i) {
+    if (pipeline.bindings[i] == VK_DESCRIPTOR_TYPE_MAX_ENUM)
+      throw Error(
+          fmt::format("pipeline {}: binding {} is declared by none of its shaders (bind() gives bindings "
+                      "0, 1, ... in order)",
+                      pipeline.name, i));
+    bindings.push_back({i, pipeline.bindings[i], 1, pipeline.stages, nullptr});
+  }
   VkDescriptorSetLayoutCreateInfo set{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   if (device.push_descriptor_set) set.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
   set.bindingCount = uint32_t(bindings.size());
   set.pBindings = bindings.data();
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &set, nullptr, &pipeline.set_layout));
-  VkPushConstantRange range{stages, 0, pipeline.push_size};
+  VkPushConstantRange range{pipeline.stages, 0, pipeline.push_size};
   VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   layout.setLayoutCount = 1;
   layout.pSetLayouts = &pipeline.set_layout;
@@ -58,52 +106,32 @@ struct Specialization {
     info.pData = spec.data();
   }
 };
+}  // namespace
 
-Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector<VkDescriptorType> bindings,
-                                 uint32_t push_size, const SpecConstants& spec, bool full_subgroups) {
-  Pipeline pipeline;
-  pipeline.bindings = std::move(bindings);
-  pipeline.push_size = push_size;
-  create_layout(device, pipeline, VK_SHADER_STAGE_COMPUTE_BIT);
+Pipeline create_compute_pipeline(Device& device, const char* shader, uint32_t push_size, const SpecConstants& spec,
+                                 bool full_subgroups) {
   Specialization specialization(spec);
+  Stages stages(device, &specialization.info);
+  stages.add(shader, full_subgroups ? VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT : 0);
+  Pipeline pipeline;
+  create_layout(device, pipeline, stages, push_size);
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  if (full_subgroups) info.stage.flags = VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT;
-  info.stage.module = load_shader(device, shader);
-  info.stage.pName = "main";
-  info.stage.pSpecializationInfo = &specialization.info;
+  info.stage = stages.infos[0];
   info.layout = pipeline.layout;
   VK_CHECK(vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline.pipeline));
-  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), shader);
-  vkDestroyShaderModule(device.device, info.stage.module, nullptr);
+  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
   return pipeline;
 }
 
-Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, std::vector<VkDescriptorType> bindings,
-                                  uint32_t push_size, const SpecConstants& spec) {
+Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, uint32_t push_size,
+                                  const SpecConstants& spec) {
+  Specialization specialization(spec);
+  Stages stages(device, &specialization.info);
+  for (const char* shader : {state.vert, state.geom, state.frag})
+    if (shader) stages.add(shader);
   Pipeline pipeline;
   pipeline.bind_point = VK_PIPELINE_BIND_POINT_GRAPHICS;
-  pipeline.bindings = std::move(bindings);
-  pipeline.push_size = push_size;
-  VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-  if (state.geom) stages |= VK_SHADER_STAGE_GEOMETRY_BIT;
-  create_layout(device, pipeline, stages);
-  Specialization specialization(spec);
-
-  std::vector<VkPipelineShaderStageCreateInfo> shader_stages;
-  auto add_stage = [&](VkShaderStageFlagBits stage, const char* name) {
-    if (!name) return;
-    VkPipelineShaderStageCreateInfo s{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    s.stage = stage;
-    s.module = load_shader(device, name);
-    s.pName = "main";
-    s.pSpecializationInfo = &specialization.info;
-    shader_stages.push_back(s);
-  };
-  add_stage(VK_SHADER_STAGE_VERTEX_BIT, state.vert);
-  add_stage(VK_SHADER_STAGE_GEOMETRY_BIT, state.geom);
-  add_stage(VK_SHADER_STAGE_FRAGMENT_BIT, state.frag);
+  create_layout(device, pipeline, stages, push_size);
 
   VkVertexInputBindingDescription vertex_binding{0, state.vertex_stride, VK_VERTEX_INPUT_RATE_VERTEX};
   std::vector<VkVertexInputAttributeDescription> attributes;
@@ -158,8 +186,8 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, st
   rendering.depthAttachmentFormat = state.depth_format;
 
   VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-  info.stageCount = uint32_t(shader_stages.size());
-  info.pStages = shader_stages.data();
+  info.stageCount = uint32_t(stages.infos.size());
+  info.pStages = stages.infos.data();
   info.pVertexInputState = &vertex_input;
   info.pInputAssemblyState = &assembly;
   info.pViewportState = &viewport;
@@ -170,18 +198,18 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, st
   info.pDynamicState = &dynamic;
   info.layout = pipeline.layout;
   VK_CHECK(vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline.pipeline));
-  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline),
-           fmt::format("{}{}{}", state.vert, state.geom ? std::string(" ") + state.geom : "",
-                       " " + std::string(state.frag)));
-  for (auto& s : shader_stages) vkDestroyShaderModule(device.device, s.module, nullptr);
+  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
   return pipeline;
 }
 
-void destroy_pipeline(Device& device, Pipeline& pipeline) {
+void free_pipeline(PipelineObjects& pipeline) {
+  if (!pipeline.device) return;
+  Device& device = *pipeline.device;
   if (pipeline.pipeline) vkDestroyPipeline(device.device, pipeline.pipeline, nullptr);
   if (pipeline.layout) vkDestroyPipelineLayout(device.device, pipeline.layout, nullptr);
   if (pipeline.set_layout) vkDestroyDescriptorSetLayout(device.device, pipeline.set_layout, nullptr);
-  pipeline = Pipeline{};
+  --device.objects;
+  pipeline = PipelineObjects{};
 }
 
 // A descriptor set for the command buffer being recorded (begin_commands frees them all): from the
@@ -214,8 +242,8 @@ static VkDescriptorSet allocate_set(Device& device, VkDescriptorSetLayout layout
 void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::initializer_list<Resource> resources,
           const void* push) {
   if (resources.size() != pipeline.bindings.size())
-    throw Error(
-        fmt::format("internal: pipeline takes {} resources, {} given", pipeline.bindings.size(), resources.size()));
+    throw Error(fmt::format("pipeline {}: its shaders declare {} bindings, {} resources given", pipeline.name,
+                            pipeline.bindings.size(), resources.size()));
   std::vector<VkDescriptorBufferInfo> buffers(resources.size());
   std::vector<VkDescriptorImageInfo> images(resources.size());
   std::vector<VkWriteDescriptorSet> writes;
@@ -225,6 +253,9 @@ void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::in
     w.dstBinding = i;
     w.descriptorCount = 1;
     w.descriptorType = pipeline.bindings[i];
+    if ((w.descriptorType == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE) != (r.image != nullptr))
+      throw Error(fmt::format("pipeline {}: binding {} is a {}, {} given", pipeline.name, i,
+                              descriptor_name(w.descriptorType), r.image ? "an image" : "a buffer"));
     if (r.buffer) {
       buffers[i] = {r.buffer->buffer, 0, VK_WHOLE_SIZE};
       w.pBufferInfo = &buffers[i];
@@ -248,4 +279,5 @@ void bind(Device& device, VkCommandBuffer cmd, const Pipeline& pipeline, std::in
     vkCmdPushConstants(cmd, pipeline.layout, pipeline.stages, 0, pipeline.push_size, push);
   }
 }
+
 }  // namespace slc

@@ -10,15 +10,19 @@ GpuTimer create_timer(Device& device, uint32_t max_passes) {
   VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
   info.queryType = VK_QUERY_TYPE_TIMESTAMP;
   info.queryCount = timer.capacity;
+  timer.device = &device, ++device.objects;
   VK_CHECK(vkCreateQueryPool(device.device, &info, nullptr, &timer.pool));
-  timer.device = &device;
   return timer;
 }
 
-void destroy_timer(Device& device, GpuTimer& timer) {
-  if (timer.pool) vkDestroyQueryPool(device.device, timer.pool, nullptr);
-  timer = GpuTimer{};
+void free_timer(TimerObjects& timer) {
+  if (!timer.device) return;
+  if (timer.pool) vkDestroyQueryPool(timer.device->device, timer.pool, nullptr);
+  --timer.device->objects;
+  timer = TimerObjects{};
 }
+
+void destroy_timer(Device&, GpuTimer& timer) { timer = GpuTimer{}; }
 
 void timer_reset(VkCommandBuffer cmd, GpuTimer& timer) {
   vkCmdResetQueryPool(cmd, timer.pool, 0, timer.capacity);

@@ -1,9 +1,12 @@
-// Thin helpers over raw Vulkan: one device, one queue, plain structs with create/destroy pairs.
+// Thin helpers over raw Vulkan: one device, one queue; buffers, images, pipelines and timers are
+// plain structs held by move-only owners that free them (device.cpp, memory.cpp, pipeline.cpp,
+// spirv.cpp, timer.cpp).
 #pragma once
 #include <vulkan/vulkan.h>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #define VK_CHECK(call)                                                           \
@@ -55,6 +58,7 @@ struct Device {
   // Bytes allocated per memory heap, so a request beyond a heap fails with a clear message
   // before the driver is asked.
   uint64_t heap_used[VK_MAX_MEMORY_HEAPS] = {};
+  uint32_t objects = 0;     // live buffers, images, pipelines and timers: none once their owners are gone
   uint64_t submits = 0;     // by submit_and_wait
   bool lost = false;        // a fault for tests: every submit reports VK_ERROR_DEVICE_LOST
   bool validation = false;  // as created, to create it again (recreate_device)
@@ -74,21 +78,42 @@ struct DeviceLost : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct Buffer {
+// The owner of T's Vulkan objects, move-only: FREE releases them (nothing for a T that holds
+// none) when the owner is destroyed or another value is moved into it, so an object whose
+// construction throws midway frees what its members took. Their device must outlive them.
+template <class T, void (*Free)(T&)>
+struct Unique : T {
+  Unique() = default;
+  Unique(Unique&& other) noexcept : T(std::move(other)) { other.T::operator=(T{}); }
+  Unique& operator=(Unique&& other) noexcept {
+    if (this != &other) {
+      Free(*this);
+      T::operator=(std::move(other));
+      other.T::operator=(T{});
+    }
+    return *this;
+  }
+  ~Unique() { Free(*this); }
+};
+
+struct BufferObjects {
   VkBuffer buffer = VK_NULL_HANDLE;
   VkDeviceMemory memory = VK_NULL_HANDLE;
   void* data = nullptr;  // mapped when host visible
   VkDeviceSize size = 0;
   VkDeviceSize allocated = 0;  // of memory, in heap
   uint32_t heap = 0;
+  Device* device = nullptr;  // that frees them
 };
+void free_buffer(BufferObjects& buffer);
+using Buffer = Unique<BufferObjects, free_buffer>;
 // Storage buffer (plus transfer, indirect, vertex and index use); HOST makes it mapped and coherent.
-Buffer create_buffer(Device& device, VkDeviceSize size, bool host = false);
+// NAME: its debug name in captures and validation messages ("gbuf_pos", "clustered.starts").
+Buffer create_buffer(Device& device, const std::string& name, VkDeviceSize size, bool host = false);
 // A device-local buffer holding SIZE bytes of DATA, copied through a staging buffer (waits).
-Buffer upload_buffer(Device& device, const void* data, VkDeviceSize size);
-void destroy_buffer(Device& device, Buffer& buffer);
+Buffer upload_buffer(Device& device, const std::string& name, const void* data, VkDeviceSize size);
 
-struct Image {
+struct ImageObjects {
   VkImage image = VK_NULL_HANDLE;
   VkImageView view = VK_NULL_HANDLE;
   VkDeviceMemory memory = VK_NULL_HANDLE;
@@ -96,20 +121,27 @@ struct Image {
   uint32_t width = 0, height = 0;
   VkDeviceSize allocated = 0;  // of memory, in heap
   uint32_t heap = 0;
+  Device* device = nullptr;
 };
+void free_image(ImageObjects& image);
+using Image = Unique<ImageObjects, free_image>;
 // Every image lives in VK_IMAGE_LAYOUT_GENERAL: attachments are also read as storage images.
-Image create_image(Device& device, uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage);
-void destroy_image(Device& device, Image& image);
+Image create_image(Device& device, const std::string& name, uint32_t width, uint32_t height, VkFormat format,
+                   VkImageUsageFlags usage);
 
-struct Pipeline {
+struct PipelineObjects {
   VkPipeline pipeline = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   VkPipelineBindPoint bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
-  std::vector<VkDescriptorType> bindings;  // set 0, binding i
+  std::string name;                        // its shaders', as in captures
+  std::vector<VkDescriptorType> bindings;  // set 0, binding i: as its shaders declare them
   uint32_t push_size = 0;
   VkShaderStageFlags stages = 0;  // of the layout's descriptors and push constants
+  Device* device = nullptr;
 };
+void free_pipeline(PipelineObjects& pipeline);
+using Pipeline = Unique<PipelineObjects, free_pipeline>;
 
 // The folder of the shaders' SPIR-V: $SLC_SPIRV_DIR (a relocated copy, scripts/device-bundle), else the build's.
 std::string spirv_dir();
@@ -117,9 +149,24 @@ std::string spirv_dir();
 // Specialization constants: constant_id i takes values[i].
 using SpecConstants = std::vector<uint32_t>;
 
+// What a shader module declares, read from its SPIR-V (spirv.cpp): its stage, the descriptor type
+// of each binding of set 0 (VK_DESCRIPTOR_TYPE_MAX_ENUM where it declares none) and the size of its
+// push constant block (0: none). Throws slc::Error naming NAME on what the helpers do not bind
+// (sets other than 0, descriptor arrays, uniform buffers, samplers).
+struct ShaderLayout {
+  VkShaderStageFlagBits stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  std::vector<VkDescriptorType> bindings;
+  uint32_t push_size = 0;
+};
+ShaderLayout reflect_spirv(const std::vector<uint32_t>& code, const std::string& name);
+// The SPIR-V of shader NAME (as create_compute_pipeline takes it) from spirv_dir().
+std::vector<uint32_t> read_spirv(const std::string& name);
+
+// Pipelines take their descriptor layout from their shaders' SPIR-V, the bindings of all stages
+// merged; PUSH_SIZE, the C++ struct's size, must be the shaders' push constant block's.
 // FULL_SUBGROUPS: every subgroup of a group is full (the device needs info.subgroup_ballot).
-Pipeline create_compute_pipeline(Device& device, const char* shader, std::vector<VkDescriptorType> bindings,
-                                 uint32_t push_size, const SpecConstants& spec = {}, bool full_subgroups = false);
+Pipeline create_compute_pipeline(Device& device, const char* shader, uint32_t push_size, const SpecConstants& spec = {},
+                                 bool full_subgroups = false);
 
 struct GraphicsState {
   const char* vert = nullptr;
@@ -134,11 +181,11 @@ struct GraphicsState {
   uint32_t vertex_stride = 0;  // 0: no vertex input; else vec4 attributes at 0, 16, ...
   uint32_t vertex_attributes = 0;
 };
-Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, std::vector<VkDescriptorType> bindings,
-                                  uint32_t push_size, const SpecConstants& spec = {});
-void destroy_pipeline(Device& device, Pipeline& pipeline);
+Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, uint32_t push_size,
+                                  const SpecConstants& spec = {});
 
-// A descriptor: a buffer or a storage image, in binding order.
+// A descriptor: a buffer or a storage image, in binding order. bind() throws slc::Error naming the
+// pipeline and binding where the resources given are not what its shaders declare.
 struct Resource {
   const Buffer* buffer = nullptr;
   const Image* image = nullptr;
@@ -169,16 +216,19 @@ struct TimedPass {
   PassOwner owner = PassOwner::Frontend;
   double ms = 0;
 };
-struct GpuTimer {
+struct TimerObjects {
   VkQueryPool pool = VK_NULL_HANDLE;
   std::vector<TimedPass> passes;          // begun since the reset
   PassOwner owner = PassOwner::Frontend;  // of the passes begun now: render_frame hands the timer over
   uint32_t capacity = 0;
-  Device* device = nullptr;  // for its debug labels
+  Device* device = nullptr;  // that frees it; for its debug labels
 };
+void free_timer(TimerObjects& timer);
+using GpuTimer = Unique<TimerObjects, free_timer>;
 // Enough for a frame whose backend works in many batches (clustered at interleave 1).
 constexpr uint32_t kFrameTimedPasses = 4096;
 GpuTimer create_timer(Device& device, uint32_t max_passes);
+// Frees TIMER now, before its owner goes (what its destructor would do).
 void destroy_timer(Device& device, GpuTimer& timer);
 void timer_reset(VkCommandBuffer cmd, GpuTimer& timer);
 // A pass of timer.owner; COPY: the backend's copy of its result (PassOwner::Copy).

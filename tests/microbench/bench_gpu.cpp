@@ -91,8 +91,6 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
   }
-  if (timer.pool) destroy_timer(device, timer);
-  destroy_frontend(f);
 }
 
 }  // namespace
