@@ -51,7 +51,8 @@ struct Device {
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_set = nullptr;
   std::vector<VkDescriptorPool> descriptor_pools;
   size_t descriptor_pool = 0;  // the pool bind() allocates from now
-  // VK_EXT_debug_utils: passes labelled by the timer's names, pipelines named by their shaders.
+  // VK_EXT_debug_utils: passes labelled by the timer's names, pipelines named by their shaders,
+  // buffers and images by the names create_buffer / create_image take.
   PFN_vkCmdBeginDebugUtilsLabelEXT begin_label = nullptr;
   PFN_vkCmdEndDebugUtilsLabelEXT end_label = nullptr;
   PFN_vkSetDebugUtilsObjectNameEXT set_object_name = nullptr;
