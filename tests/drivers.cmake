@@ -19,7 +19,8 @@ set(SLC_SWIFTSHADER_FILTERS
   "test_splatting=*-Splatting.EqualsUnculled"
   "test_core=Core.SameSeedSameImage:Core.DifferentSeedsDifferentImages:Core.GpuBoundsEqualCpp:Core.HardAlphasStayFinite"
   "test_determinism=*"
-  "test_glsl_mirror=*")
+  "test_glsl_mirror=*"
+  "test_vk=*")  # reflection, bind() checks and owners on the descriptor-set path (7 s)
 function(slc_swiftshader_test name)
   foreach(entry ${SLC_SWIFTSHADER_FILTERS})
     string(REPLACE "=" ";" pair "${entry}")
