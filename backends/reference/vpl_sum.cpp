@@ -17,13 +17,8 @@ struct VplSum : Backend {
   SubmitBands bands{exact ? "reference" : "unculled", "rows"};  // bounded submits (submit_bands.h)
 
   VplSum(Device& d, const FrameLayout& l, bool e) : device(d), layout(l), exact(e) {
-    std::vector<VkDescriptorType> bindings(7, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    shade = create_compute_pipeline(device, "vpl_sum.comp", bindings, sizeof(Band), {exact, 0});
-    shade_stats = create_compute_pipeline(device, "vpl_sum.comp", bindings, sizeof(Band), {exact, 1});
-  }
-  ~VplSum() override {
-    destroy_pipeline(device, shade);
-    destroy_pipeline(device, shade_stats);
+    shade = create_compute_pipeline(device, "vpl_sum.comp", sizeof(Band), {exact, 0});
+    shade_stats = create_compute_pipeline(device, "vpl_sum.comp", sizeof(Band), {exact, 1});
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
     // Bands of rows: every pixel sums its subset's VPLs in subset order whatever its band.

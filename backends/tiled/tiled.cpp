@@ -67,15 +67,10 @@ struct Tiled : Backend {
                       batch, device.info.shared_memory));
     ballot = use_ballot(device, o.at("list_bits"), threads);
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
-    std::vector<VkDescriptorType> bindings(9, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
-    cull = create_compute_pipeline(device, shader, bindings, sizeof(uint32_t),
-                                   {threads, tile, batch, 0, tests, bins, pixel_test}, ballot);
-    cull_stats = create_compute_pipeline(device, shader, bindings, sizeof(uint32_t),
+    cull = create_compute_pipeline(device, shader, sizeof(uint32_t), {threads, tile, batch, 0, tests, bins, pixel_test},
+                                   ballot);
+    cull_stats = create_compute_pipeline(device, shader, sizeof(uint32_t),
                                          {threads, tile, batch, 1, tests, bins, pixel_test}, ballot);
-  }
-  ~Tiled() override {
-    destroy_pipeline(device, cull);
-    destroy_pipeline(device, cull_stats);
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
     // Bands of rows of tiles (a group each): a tile culls and shades its pixels alone, so a
