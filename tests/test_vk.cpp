@@ -61,11 +61,11 @@ TEST(Reflection, KnownLayouts) {
   EXPECT_EQ(reflect("direct_light.comp").bindings, (Types{kBuf, kImg, kImg, kImg, kBuf, kBuf}));
   EXPECT_EQ(reflect("vpl_sum.comp").push_size, 8u);         // Band: first_row, end_row
   EXPECT_EQ(reflect("cluster_args.comp").push_size, 16u);   // four uints
-  EXPECT_EQ(reflect("cluster_shade.comp").push_size, 64u);  // ClusterPush: four uvec4/vec4
+  EXPECT_EQ(reflect("cluster_shade.comp").push_size, 80u);  // ClusterPush: five uvec4/vec4 (rows: its band)
   ShaderLayout raster = reflect("raster.vert");
   EXPECT_TRUE(raster.bindings.empty());
-  EXPECT_EQ(raster.push_size, 96u);  // mat4 view_proj, vec4 eye, vec4 forward
-  EXPECT_EQ(reflect("tile_cull.comp").push_size, 0u);
+  EXPECT_EQ(raster.push_size, 96u);                    // mat4 view_proj, vec4 eye, vec4 forward
+  EXPECT_EQ(reflect("tile_cull.comp").push_size, 4u);  // the first tile row of its band
 }
 
 TEST(Reflection, GraphicsStagesMerge) {
@@ -73,7 +73,7 @@ TEST(Reflection, GraphicsStagesMerge) {
   GraphicsState state;
   state.vert = "cluster_raster_pull.vert";
   state.frag = "cluster_raster.frag";
-  Pipeline p = create_graphics_pipeline(d, state, 64, {1});
+  Pipeline p = create_graphics_pipeline(d, state, 80, {1});
   EXPECT_EQ(p.bindings, std::vector<VkDescriptorType>(6, kBuf));  // frame, bounds, counts, mesh, starts, ends
   EXPECT_EQ(p.name, "cluster_raster_pull.vert cluster_raster.frag");
 }
@@ -135,9 +135,9 @@ TEST(Owners, FailedConstructionFreesWhatItTook) {
   EXPECT_EQ(frontend_objects, before + 30);  // the count sees what it holds: 6 images, 15 buffers, 9 pipelines
   // The last pipeline of each, after their buffers, images and other pipelines.
   fails_cleanly("direct_light.comp", [&] { create_frontend(d, scene, s, all); });
-  fails_cleanly("cluster_shade.comp", [&] { create_backend(d, "clustered", f.layout, {}); });
-  fails_cleanly("splat.frag", [&] { create_backend(d, "splatting", f.layout, {}); });
-  { auto b = create_backend(d, "clustered", f.layout, {}); }
+  fails_cleanly("cluster_shade.comp", [&] { create_backend(d, "clustered", f.layout, backend_options({}, f.layout)); });
+  fails_cleanly("splat.frag", [&] { create_backend(d, "splatting", f.layout, backend_options({}, f.layout)); });
+  { auto b = create_backend(d, "clustered", f.layout, backend_options({}, f.layout)); }
   EXPECT_EQ(d.objects, frontend_objects);  // a backend that goes frees all it took
   f = Frontend{};
   EXPECT_EQ(d.objects, before);
