@@ -72,7 +72,7 @@ set_tests_properties(results_schema results_report parameters_schema PROPERTIES 
 # scripts/sweep-slurm on a single-node Slurm cluster that the test starts and stops (root;
 # skipped only where slurm-wlm or munge is not installed).
 add_test(NAME slurm_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:slcbench>
-  ${CMAKE_SOURCE_DIR}/scripts/plans/quick.json ${SLC_PYTHON})
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/plans/slurm.json ${SLC_PYTHON})
 set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
 # Every C++ file is as clang-format (.clang-format: lines up to 120 characters) writes it.
 file(GLOB_RECURSE SLC_CXX_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/harness/*.cpp ${CMAKE_SOURCE_DIR}/harness/*.h
