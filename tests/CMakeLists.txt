@@ -9,6 +9,9 @@ foreach(src ${TEST_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE slc_bench GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # -O1: a test file is mostly gtest and JSON set-up, and at -O3 their code generation is most of the build
+  # (475 of 790 s of CPU); the libraries under test stay at the build type's level.
+  target_compile_options(${name} PRIVATE -O1)
   target_compile_definitions(${name} PRIVATE SLC_BIN="$<TARGET_FILE:slcbench>" SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   set(label gpu)
   if(name IN_LIST SLC_UNIT_TESTS)

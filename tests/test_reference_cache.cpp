@@ -184,9 +184,10 @@ TEST(ReferenceCache, TwoSweepsRacingOnOneFolderAgree) {
   std::string plan = tiny_plan(dir);
   for (int round = 0; round < 20; ++round) {
     fs::remove_all(dir / "cache");
+    // Without the validation layer, whose start-up would be half of each round: the race is in the files.
     auto sweep_cmd = [&](const char* name) {
-      return fmt::format("\"{}\" sweep {} --out {}/{}.json 2> {}/{}.log", SLC_BIN, plan, dir.string(), name,
-                         dir.string(), name);
+      return fmt::format("env -u SLC_VALIDATION \"{}\" sweep {} --out {}/{}.json 2> {}/{}.log", SLC_BIN, plan,
+                         dir.string(), name, dir.string(), name);
     };
     std::string cmd = fmt::format("{} & a=$!; {}; b=$?; wait $a && exit $b", sweep_cmd("a"), sweep_cmd("b"));
     ASSERT_EQ(run_command(cmd), 0) << "round " << round << "\n" << read_file(dir / "a.log") << read_file(dir / "b.log");
@@ -239,9 +240,9 @@ TEST(ReferenceCache, AnEntryBeingWrittenIsNotSeen) {
   fs::remove_all(dir);
 }
 
-// A sweep keeps in memory only the references its remaining runs use: its peak memory over 48
+// A sweep keeps in memory only the references its remaining runs use: its peak memory over 16
 // configurations, each with references of its own (a resolution each), stays within a constant of
-// that over 4. Kept for the whole sweep, the 44 more would hold about 1.7 MB each.
+// that over 4. Kept for the whole sweep, the 12 more would hold about 5 MB each.
 TEST(ReferenceCache, MemoryDoesNotGrowWithTheSweep) {
   fs::path dir = fresh_dir("slc_cache_memory");
   auto peak_kb = [&](int configurations) {
@@ -251,7 +252,7 @@ TEST(ReferenceCache, MemoryDoesNotGrowWithTheSweep) {
                            {"interleave", {2}},
                            {"frames", 1},
                            {"warmup", 0}};
-    for (int i = 0; i < configurations; ++i) plan["resolutions"].push_back(fmt::format("{}x120", 160 + 2 * i));
+    for (int i = 0; i < configurations; ++i) plan["resolutions"].push_back(fmt::format("{}x180", 320 + 2 * i));
     std::string path = (dir / fmt::format("plan{}.json", configurations)).string();
     std::ofstream(path) << plan.dump();
     long kb = 0;
@@ -261,7 +262,7 @@ TEST(ReferenceCache, MemoryDoesNotGrowWithTheSweep) {
     EXPECT_EQ(run_command(cmd, &kb), 0) << cmd;
     return kb;
   };
-  long few = peak_kb(4), many = peak_kb(48);
-  EXPECT_LT(many - few, 24 * 1024) << "peak RSS " << few << " kB over 4 configurations, " << many << " kB over 48";
+  long few = peak_kb(4), many = peak_kb(16);
+  EXPECT_LT(many - few, 24 * 1024) << "peak RSS " << few << " kB over 4 configurations, " << many << " kB over 16";
   fs::remove_all(dir);
 }
