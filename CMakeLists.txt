@@ -6,6 +6,12 @@ project(slcbench VERSION 0.1.0 LANGUAGES CXX
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# A library's files compiled in batches (CMake's unity build): the headers they share (nlohmann/json,
+# fmt, GLM, Vulkan) are parsed once a batch, not once a file, which takes a clean build of slcbench from
+# 304 to 117 s of CPU. -DCMAKE_UNITY_BUILD=OFF rebuilds file by file, for small incremental changes.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
@@ -62,7 +68,7 @@ add_custom_target(shaders ALL DEPENDS ${SPIRV_FILES})
 #   backends  the culling backends behind backends/backend.h: gpu and core only
 #   frame     front end, render, metrics, images
 #   bench     parameters through merge: what the slcbench CLI runs
-add_library(slc_core STATIC harness/core/parameter.cpp harness/core/settings.cpp)
+add_library(slc_core STATIC harness/core/parameter.cpp harness/core/progress.cpp harness/core/settings.cpp)
 target_include_directories(slc_core PUBLIC harness/core shaders)
 target_compile_definitions(slc_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(slc_core PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt)

@@ -1,9 +1,10 @@
 #include "submit_bands.h"
 
+#include "progress.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <fmt/core.h>
 
 namespace slc {
@@ -11,29 +12,19 @@ namespace slc {
 namespace {
 constexpr double kFirstRate = 1e6;  // pairs/s: the first band's guess, below any device's
 
-double env_seconds(const char* name, double scale, double fallback) {
-  const char* text = getenv(name);
-  double value = text ? std::atof(text) * scale : fallback;
-  return value >= 0 ? value : fallback;
-}
-
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
 
 SubmitBands::SubmitBands(std::string p, std::string u)
-    : pass(std::move(p)),
-      unit(std::move(u)),
-      bound(env_seconds("SLC_SUBMIT_BOUND_MS", 1e-3, 0.1)),
-      rate(kFirstRate),
-      progress_interval(env_seconds("SLC_PROGRESS_INTERVAL_S", 1, 10)) {
+    : pass(std::move(p)), unit(std::move(u)), bound(env_seconds("SLC_SUBMIT_BOUND_MS", 1e-3, 0.1)), rate(kFirstRate) {
   if (!(bound > 0)) bound = 0.1;
 }
 
 void SubmitBands::record(Device& device, VkCommandBuffer cmd, GpuTimer& timer, uint32_t count, double item_pairs,
                          const std::function<void(uint32_t, uint32_t)>& band) {
   auto start = Clock::now();
-  double printed = 0;
+  ProgressLine progress(pass);
   uint32_t bands = 0;
   // Each band is a timed pass: at most a quarter of the timer's free slots go to this call, so a
   // backend that calls once per batch (clustered) leaves room for its other passes.
@@ -52,12 +43,7 @@ void SubmitBands::record(Device& device, VkCommandBuffer cmd, GpuTimer& timer, u
     double took = seconds_since(submitted);
     if (took > 0) rate = double(end - first) * item_pairs / took;
     first = end;
-    double elapsed = seconds_since(start);
-    if (elapsed - printed >= progress_interval) {
-      printed = elapsed;
-      fmt::print(stderr, "  {}: {}/{} {} in {} bands, {:.0f} s, about {:.0f} s left\n", pass, first, count, unit, bands,
-                 elapsed, elapsed / first * (count - first));
-    }
+    progress.update(first, count, fmt::format("{} in {} bands", unit, bands), seconds_since(start));
   }
 }
 

@@ -14,7 +14,7 @@
 // bands, so banded images and counts equal one dispatch's bit for bit (tests/test_batching.cpp).
 //
 // A pass that runs long says so: every SLC_PROGRESS_INTERVAL_S seconds (default 10) a line on
-// stderr with the items done, the bands and the time left at the rate so far.
+// stderr with the items done, the bands and the time left at the rate so far (core/progress.h).
 #pragma once
 #include "vk.h"
 
@@ -24,11 +24,10 @@
 namespace slc {
 
 struct SubmitBands {
-  std::string pass;              // the timed pass, named in progress lines: "reference"
-  std::string unit;              // what an item is: "rows"
-  double bound = 0;              // seconds a submit should take
-  double rate = 0;               // pixel-VPL pairs a second: measured on the last band, 1e6 before the first
-  double progress_interval = 0;  // seconds between progress lines
+  std::string pass;  // the timed pass, named in progress lines: "reference"
+  std::string unit;  // what an item is: "rows"
+  double bound = 0;  // seconds a submit should take
+  double rate = 0;   // pixel-VPL pairs a second: measured on the last band, 1e6 before the first
 
   SubmitBands(std::string pass, std::string unit);
   // Whether PAIRS fit in one band at the rate known now.

@@ -80,7 +80,6 @@ inline Frontend front_only(const Scene& scene, const FrameSettings& s) {
   timer_reset(cmd, timer);
   record_front(cmd, f, timer);
   submit_and_wait(d);
-  destroy_timer(d, timer);
   return f;
 }
 

@@ -252,7 +252,6 @@ TEST(Beckmann, OneBounceMatchesQuadrature) {
     FrameSettings s = small_frame(scene, 32, 18, 256, 1);
     Frontend f = front_only(scene, s);
     std::vector<gpu::Vpl> vpls = read_vpls(f);
-    destroy_frontend(f);
     ASSERT_GT(vpls.size(), 40000u) << name;
     dvec3 eye(scene.camera.origin), nz(0, 0, 1), kd(scene.materials.at(1).diffuse);
     // On the wall: the spot's mirror image (y ~ 1), around it, and out in the tails.
@@ -361,8 +360,6 @@ Convergence converge(const Scene& scene, const FrameSettings& settings, uint32_t
     const float* p = static_cast<const float*>(f.indirect.data);
     ref.assign(p, p + size_t(settings.width) * settings.height * 4);
     reference.reset();
-    destroy_timer(d, timer);
-    destroy_frontend(f);
   }
   Frontend f = create_frontend(d, scene, settings, scene_effects(scene));
   auto backend =
@@ -392,9 +389,7 @@ Convergence converge(const Scene& scene, const FrameSettings& settings, uint32_t
   b1 /= k_max, b2 /= k_max;
   c.frame_bias_std = std::sqrt(std::max(0.0, b2 - b1 * b1) * k_max / (k_max - 1.0));
   c.frame_rel_mse = m1 / k_max, c.frame_mse = mse1 / k_max;
-  backend.reset();
-  destroy_timer(d, timer);
-  destroy_frontend(f);
+  backend.reset(), timer = GpuTimer{}, f = Frontend{};  // their destruction is checked too
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages";
   return c;
 }

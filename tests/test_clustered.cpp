@@ -312,13 +312,12 @@ StatsFrame stats_frame(const Scene& scene, const FrameSettings& s, const std::st
                                     : create_backend(d, backend, f.layout, resolved);
     GpuTimer timer = create_timer(d, kFrameTimedPasses);
     render_frame(d, f, *b, timer, true);
-    destroy_timer(d, timer);
     out.report = b->report();
   }
   out.shading = read_shading(f);
   const glm::uvec4* stats = static_cast<const glm::uvec4*>(f.stats.data);
   out.stats.assign(stats, stats + out.shading.size());
-  destroy_frontend(f);
+  f = Frontend{};  // its destruction is checked too
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
   return out;
 }

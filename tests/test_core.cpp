@@ -33,8 +33,6 @@ struct Session {
   ~Session() {
     EXPECT_EQ(*d.validation_messages, messages) << "validation layer messages";
     backend.reset();
-    slc::destroy_timer(d, timer);
-    slc::destroy_frontend(f);
   }
   // Indirect image (screen layout, RGBA) of the frame with SEED.
   std::vector<float> frame(uint32_t seed, bool stats = false) {

@@ -148,8 +148,6 @@ TEST(Effects, ImagesAndBoundsFollowTheEffects) {
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *backend, timer, false);
     std::vector<gpu::VplBounds> out = read_bounds(f);
-    destroy_timer(d, timer);
-    destroy_frontend(f);
     return out;
   };
   std::vector<gpu::VplBounds> plain = bounds({true, true, false}), general = bounds({true, true, true});
@@ -254,7 +252,6 @@ TEST(Radiometry, VplSumMatchesQuadratureOfOneBounce) {
   std::vector<gpu::GSample> samples = read_samples(f);
   VplCounts counts = read_counts(f);
   glm::dvec3 eye(glm::vec3(f.data.eye));
-  destroy_frontend(f);
   ASSERT_GT(vpls.size(), 35000u);  // the cone in the square RSM, less what leaves by the open front
   EXPECT_EQ(counts.glossy, 0u);
   std::vector<Probe> ps = probes(samples, s.width, 0.25);
@@ -293,7 +290,6 @@ TEST(Radiometry, GpuReferenceAtLowRsmIsSmooth) {
   std::vector<gpu::GSample> samples = read_samples(f);
   std::vector<gpu::Vpl> vpls = read_vpls(f);
   glm::dvec3 eye(glm::vec3(f.data.eye));
-  destroy_frontend(f);
   ASSERT_TRUE(all_finite(r.indirect));
   double worst = 0;
   int checked = 0;

@@ -26,7 +26,6 @@ static Frontend frame_with(const Scene& scene, const FrameSettings& s, const cha
   auto b = create_backend(d, backend, f.layout, backend_options({}, f.layout));
   GpuTimer timer = create_timer(d, 64);
   render_frame(d, f, *b, timer, false);
-  destroy_timer(d, timer);
   return f;
 }
 
@@ -46,7 +45,6 @@ TEST(Frontend, VplFluxSumsToTheSpotFlux) {
   Frontend f = frame_with(scene, small_frame(scene, 64, 36, 256, 1), "reference");
   std::vector<gpu::Vpl> vpls = read_vpls(f);
   VplCounts counts = read_counts(f);
-  destroy_frontend(f);
   ASSERT_GT(vpls.size(), 40000u);
   EXPECT_EQ(counts.vpls + counts.texels_dropped, 256u * 256u) << "every texel is a VPL or counted as dropped";
   glm::dvec3 sum(0);
@@ -69,7 +67,6 @@ TEST(Frontend, ReferenceMatchesCpuOracle) {
   std::vector<gpu::GSample> samples = read_samples(f);
   std::vector<glm::vec4> shading = read_shading(f);
   glm::dvec3 eye(glm::vec3(f.data.eye));
-  destroy_frontend(f);
   ASSERT_GT(vpls.size(), 800u);
   double num = 0, den = 0;
   for (size_t i = 0; i < samples.size(); ++i) {
@@ -240,7 +237,6 @@ TEST(Frontend, SubsetsHoldBothLobesInEqualShares) {
   std::vector<gpu::Vpl> vpls = read_vpls(f);
   std::vector<uint32_t> firsts = read_subset_firsts(f);
   VplCounts counts = read_counts(f);
-  destroy_frontend(f);
   const uint32_t subsets = 64;
   ASSERT_EQ(firsts.size(), subsets + 1);
   EXPECT_EQ(firsts.front(), 0u);
@@ -319,7 +315,6 @@ TEST(Frontend, ResolveFilterEqualsPerPixelFilter) {
         num += glm::dot(e, e), den += glm::dot(glm::dvec4(expected[i]), glm::dvec4(expected[i]));
         differ += got[i] != expected[i];
       }
-      destroy_frontend(f);
       double error = std::sqrt(num / den);
       EXPECT_LE(error, 1e-6) << name << " N " << n;
       std::printf("  %-12s N %d: relative RMSE against the per-pixel filter %.2g, %zu of %zu pixels differ\n", name, n,

@@ -26,7 +26,6 @@ static Frontend frame_with(const Scene& scene, const FrameSettings& s, const cha
   auto b = create_backend(d, backend, f.layout, backend_options({}, f.layout));
   GpuTimer timer = create_timer(d, 64);
   render_frame(d, f, *b, timer, false);
-  destroy_timer(d, timer);
   return f;
 }
 
@@ -90,7 +89,6 @@ TEST_P(GlossyOracle, ReferenceMatchesCpuOracle) {
   std::vector<gpu::Vpl> vpls = read_vpls(f);
   std::vector<gpu::GSample> samples = read_samples(f);
   std::vector<glm::vec4> shading = read_shading(f);
-  destroy_frontend(f);
 
   glm::dvec3 eye(scene.camera.origin), light(scene.light.position);
   std::vector<VplT<double>> cpu_vpls;
@@ -204,7 +202,6 @@ TEST(Oracle, DirectLightMatchesCpuOracle) {
     std::vector<size_t> index;
     for (int y = 0; y < s.height; ++y)
       for (int x = 0; x < s.width; ++x) index.push_back(shading_index(f, x, y));
-    destroy_frontend(f);
 
     // shadow-square: the occluder is horizontal at height H, [-half, half]^2.
     const double h = 0.5, half = 0.3;

@@ -98,9 +98,7 @@ TEST(Metrics, StatsFrameEqualsCpuRecountPerLobe) {
         near_boundary += std::abs(xi * s.delta * c.d2 - c.ibar) <= 1e-4f * c.ibar;
       }
     }
-  destroy_timer(d, timer);
   backend.reset();
-  destroy_frontend(f);
   for (int lobe = 0; lobe < 2; ++lobe) {
     SCOPED_TRACE(lobe ? "glossy" : "diffuse");
     EXPECT_EQ(gpu_tested[lobe], cpu_tested[lobe]);

@@ -144,7 +144,6 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
     auto b = create_backend(d, backend, f.layout, backend_options(o, f.layout));
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *b, timer, true);
-    destroy_timer(d, timer);
   }
   out.layout = f.layout;
   out.data = f.data;
@@ -156,7 +155,6 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   out.bounds = read_bounds(f);
   out.spheres = read_spheres(f);
   out.vpls = read_vpls(f);
-  destroy_frontend(f);
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
   return out;
 }

@@ -44,7 +44,6 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
     auto b = batch ? create_tiled(d, f.layout, resolved, batch) : create_backend(d, backend, f.layout, resolved);
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *b, timer, true);
-    destroy_timer(d, timer);
     out.report = b->report();
   }
   out.layout = f.layout;
@@ -60,7 +59,6 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   out.bounds = read_bounds(f);
   out.spheres = read_spheres(f);
   out.vpls = read_vpls(f);
-  destroy_frontend(f);
   EXPECT_EQ(*d.validation_messages, before) << "validation layer messages while rendering with " << backend;
   return out;
 }
@@ -169,7 +167,6 @@ TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--list-bits ballot: device " + d.info.name), std::string::npos) << e.what();
   }
-  destroy_frontend(f);
 }
 
 // Pixels without geometry shade 0 and test nothing; whole empty tiles exist here.

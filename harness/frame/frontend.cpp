@@ -151,8 +151,6 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   return f;
 }
 
-void destroy_frontend(Frontend& f) { f = Frontend{}; }
-
 // Vulkan clip space: y down, depth in [0, 1] (GLM_FORCE_DEPTH_ZERO_TO_ONE).
 static glm::mat4 projection(float fovy, float aspect, float near, float far) {
   glm::mat4 p = glm::perspective(fovy, aspect, near, far);

@@ -38,7 +38,6 @@ void check_device_limits(const DeviceInfo& limits, const FrameSettings& settings
 // What it creates is freed with it (its members own them).
 Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings& settings, const Effects& effects);
 // Frees what FRONTEND holds now, before it goes out of scope.
-void destroy_frontend(Frontend& frontend);
 // Sizes of the shading layout and the VPL slots of a configuration.
 FrameLayout frame_layout(const FrameSettings& settings, const Effects& effects);
 // The frame constants every pass reads: camera, light, culling parameters, sizes and seed.

@@ -43,10 +43,7 @@ void Progress::frame_done(double seconds) {
                       "--allow-long to run them anyway",
                       what, total, estimate / 86400, first));
   }
-  if (elapsed - printed < 10 || done == total) return;
-  printed = elapsed;
-  double eta = elapsed / double(done) * double(total - done);
-  fmt::print(stderr, "  {}: frame {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", what, done, total, elapsed, eta);
+  if (done < total) line.update(done, total, "frames", elapsed);
 }
 
 uint32_t frame_seed(uint32_t seed, int k) {
@@ -67,74 +64,65 @@ Rendered render(Device& device, const Scene& scene, const FrameConfig& config, c
   auto instant = [&](int k) { return timeline.time + double(k) * timeline.step; };
   Frontend f = create_frontend(device, animated ? scene_at(scene, instant(0)) : scene, settings, config.effects);
   Rendered r;
-  GpuTimer timer;
-  try {
-    std::unique_ptr<Backend> backend = create_backend(device, name, f.layout, config.backend);
-    timer = create_timer(device, kFrameTimedPasses);
-    size_t pixels = size_t(settings.width) * settings.height;
-    auto frame = [&](bool stats) {
-      auto begin = std::chrono::steady_clock::now();
-      render_frame(device, f, *backend, timer, stats);
-      std::chrono::duration<double> seconds = std::chrono::steady_clock::now() - begin;
-      if (hooks.progress) hooks.progress->frame_done(seconds.count());
-    };
-    // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
-    auto prepare = [&](int k) {
-      uint32_t seed = frame_seed(settings.seed, k);
-      if (!animated) return set_frame(f, scene, seed);
-      Scene posed = scene_at(scene, instant(k));
-      set_frame(f, posed, seed);
-      if (moving) set_vertices(f, posed.vertices);
-    };
-    // Per-pixel counts of the stats frame just rendered; IMAGES: the count images too.
-    auto count = [&](CountImages* images) {
-      return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
-                        settings.width, settings.height, f.layout, images);
-    };
-    for (int i = 0; i < timeline.warmup + timeline.frames; ++i) {
-      int k = std::max(i - timeline.warmup, 0);
-      prepare(k);
-      frame(false);
-      if (i < timeline.warmup) continue;
-      std::map<std::string, double> times;
-      r.passes.clear();
-      for (const TimedPass& p : timer_read(device, timer)) {
-        if (!times.count(p.name)) r.passes.push_back(p.name);
-        times[p.name] += p.ms;
-        r.owners[p.name] = p.owner;
-      }
-      r.frame_times.push_back(times);
-      FrameRecord rec{instant(k), frame_seed(settings.seed, k), read_counts(f)};
-      if (k == 0) {
-        r.direct = read_rgba(f.direct, pixels);
-        r.indirect = read_rgba(f.indirect, pixels);
-        r.final_image = read_rgba(f.final_image, pixels);
-        r.vpls = rec.vpls;
-      }
-      if (hooks.on_frame) hooks.on_frame(k, f);
-      if (timeline.per_frame_stats) {
-        frame(true);
-        rec.stats = count(nullptr);
-      }
-      r.frames.push_back(rec);
+  std::unique_ptr<Backend> backend = create_backend(device, name, f.layout, config.backend);
+  GpuTimer timer = create_timer(device, kFrameTimedPasses);
+  size_t pixels = size_t(settings.width) * settings.height;
+  auto frame = [&](bool stats) {
+    auto begin = std::chrono::steady_clock::now();
+    render_frame(device, f, *backend, timer, stats);
+    std::chrono::duration<double> seconds = std::chrono::steady_clock::now() - begin;
+    if (hooks.progress) hooks.progress->frame_done(seconds.count());
+  };
+  // Everything of frame K that changes: camera, light, seed, and posed vertices if meshes move.
+  auto prepare = [&](int k) {
+    uint32_t seed = frame_seed(settings.seed, k);
+    if (!animated) return set_frame(f, scene, seed);
+    Scene posed = scene_at(scene, instant(k));
+    set_frame(f, posed, seed);
+    if (moving) set_vertices(f, posed.vertices);
+  };
+  // Per-pixel counts of the stats frame just rendered; IMAGES: the count images too.
+  auto count = [&](CountImages* images) {
+    return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
+                      settings.width, settings.height, f.layout, images);
+  };
+  for (int i = 0; i < timeline.warmup + timeline.frames; ++i) {
+    int k = std::max(i - timeline.warmup, 0);
+    prepare(k);
+    frame(false);
+    if (i < timeline.warmup) continue;
+    std::map<std::string, double> times;
+    r.passes.clear();
+    for (const TimedPass& p : timer_read(device, timer)) {
+      if (!times.count(p.name)) r.passes.push_back(p.name);
+      times[p.name] += p.ms;
+      r.owners[p.name] = p.owner;
     }
-    r.pipelines = f.pipelines;
-    r.report = backend->report();
-    if (hooks.stats) {  // the stats frame renders frame 0 again: its counts match its image
-      prepare(0);
+    r.frame_times.push_back(times);
+    FrameRecord rec{instant(k), frame_seed(settings.seed, k), read_counts(f)};
+    if (k == 0) {
+      r.direct = read_rgba(f.direct, pixels);
+      r.indirect = read_rgba(f.indirect, pixels);
+      r.final_image = read_rgba(f.final_image, pixels);
+      r.vpls = rec.vpls;
+    }
+    if (hooks.on_frame) hooks.on_frame(k, f);
+    if (timeline.per_frame_stats) {
       frame(true);
-      r.stats = count(&r.counts);
-      r.report = backend->report();
+      rec.stats = count(nullptr);
     }
-    r.backend_memory = backend->memory_bytes();
-    r.frontend_memory = frontend_memory_bytes(f);
-    destroy_timer(device, timer);
-  } catch (...) {
-    destroy_timer(device, timer);
-    destroy_frontend(f);
-    throw;
+    r.frames.push_back(rec);
   }
-  destroy_frontend(f);
+  r.pipelines = f.pipelines;
+  r.report = backend->report();
+  if (hooks.stats) {  // the stats frame renders frame 0 again: its counts match its image
+    prepare(0);
+    frame(true);
+    r.stats = count(&r.counts);
+    r.report = backend->report();
+  }
+  r.backend_memory = backend->memory_bytes();
+  r.frontend_memory = frontend_memory_bytes(f);
   return r;
 }
 

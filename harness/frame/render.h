@@ -4,6 +4,7 @@
 #include "backend.h"
 #include "frontend.h"
 #include "metrics.h"
+#include "progress.h"
 #include "scene.h"
 #include "vk.h"
 
@@ -17,14 +18,16 @@
 
 namespace slc {
 
-// Long work made visible: the estimate of the whole from the first frame, a line every 10 s, and
-// a stop (slc::Error) when the estimate is over a day unless ALLOW_LONG (--allow-long).
+// Long work made visible: the estimate of the whole from the first frame, progress lines
+// (core/progress.h), and a stop (slc::Error) when the estimate is over a day unless ALLOW_LONG
+// (--allow-long).
 struct Progress {
   std::string what;    // "cornell-box unculled"
   uint64_t total = 0;  // frames the work renders
   bool allow_long = false;
   uint64_t done = 0;
-  double first = 0, printed = 0;  // seconds: the first frame took; elapsed at the last line
+  double first = 0;  // seconds the first frame took
+  ProgressLine line{what};
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   void frame_done(double seconds);  // SECONDS: the frame's own
 };

@@ -22,8 +22,6 @@ void free_timer(TimerObjects& timer) {
   timer = TimerObjects{};
 }
 
-void destroy_timer(Device&, GpuTimer& timer) { timer = GpuTimer{}; }
-
 void timer_reset(VkCommandBuffer cmd, GpuTimer& timer) {
   vkCmdResetQueryPool(cmd, timer.pool, 0, timer.capacity);
   timer.passes.clear();

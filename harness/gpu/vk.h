@@ -230,7 +230,6 @@ using GpuTimer = Unique<TimerObjects, free_timer>;
 constexpr uint32_t kFrameTimedPasses = 4096;
 GpuTimer create_timer(Device& device, uint32_t max_passes);
 // Frees TIMER now, before its owner goes (what its destructor would do).
-void destroy_timer(Device& device, GpuTimer& timer);
 void timer_reset(VkCommandBuffer cmd, GpuTimer& timer);
 // A pass of timer.owner; COPY: the backend's copy of its result (PassOwner::Copy).
 void timer_begin(VkCommandBuffer cmd, GpuTimer& timer, const std::string& name, bool copy = false);

@@ -18,6 +18,16 @@ def figure_png(fig):
     return buf.getvalue()
 
 
+def log_axes(ax, xlabel, ylabel, xbase=10, **legend):
+    """Log-log axes, labelled, with a light grid and the legend (LEGEND: its options)."""
+    ax.set_xscale("log", base=xbase)
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=.3)
+    ax.legend(**legend)
+
+
 def method_style(m, bk):
     """Colour: backend; line: solid = stochastic, dashed = fixed range, thin dotted = interleave 1;
     marker: o = ellipsoid, s = sphere, ^ = bounds that do not matter."""
@@ -41,12 +51,7 @@ def equal_error(ee, bk):
                 ax.plot([p["error"]] * 2, p["time_interval"], "-", color=colour, lw=.8)
     for t in ee["targets"]:
         ax.axvline(t, color="k", ls=":", lw=.7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("RMSE of the indirect image")
-    ax.set_ylabel("backend ms")
-    ax.grid(alpha=.3)
-    ax.legend(fontsize=6, ncol=2)
+    log_axes(ax, "RMSE of the indirect image", "backend ms", fontsize=6, ncol=2)
     return figure_png(fig)
 
 
@@ -117,12 +122,7 @@ def backends(f, others, paper_ratios):
         if b in paper_ratios:
             lo, hi = paper_ratios[b]
             ax.axhspan(lo, hi, alpha=.12, color=line.get_color(), label=f"paper {b} / tiled")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("error bound delta")
-    ax.set_ylabel("time over tiled's (the same image)")
-    ax.grid(alpha=.3)
-    ax.legend(fontsize=7)
+    log_axes(ax, "error bound delta", "time over tiled's (the same image)", fontsize=7)
     return figure_png(fig)
 
 
@@ -134,12 +134,7 @@ def seeds(found):
     k = max((f["k"] for f in found), key=len)
     e0 = max(f["rmse"][0] for f in found)
     ax.plot(k, [e0 * x ** -0.5 for x in k], "k:", label="slope -0.5")
-    ax.set_xscale("log", base=2)
-    ax.set_yscale("log")
-    ax.set_xlabel("K seeds averaged")
-    ax.set_ylabel("RMSE")
-    ax.grid(alpha=.3)
-    ax.legend(fontsize=7)
+    log_axes(ax, "K seeds averaged", "RMSE", xbase=2, fontsize=7)
     return figure_png(fig)
 
 

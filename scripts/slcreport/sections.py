@@ -64,6 +64,15 @@ def h2(doc, anchor):
     doc.h2(TITLES[anchor], anchor)
 
 
+def paper_findings(doc, c, kind, anchor):
+    """The (analysis, finding) pairs of KIND over the analyses, under the heading ANCHOR; none, and no
+    heading, where no analysis has one."""
+    found = [(a, f) for _, a, _ in c.analyses for f in a["findings"][kind]]
+    if found:
+        h2(doc, anchor)
+    return found
+
+
 def varying(runs, drop=()):
     """Parameters (minus DROP) whose values differ among RUNS."""
     keys = sorted({k for r in runs for k in r.params if k not in drop})
@@ -184,10 +193,9 @@ def section_equal_error(doc, c):
 
 
 def section_paper_bounds(doc, c):
-    found = [(a, f) for _, a, _ in c.analyses for f in a["findings"]["bounds"]]
+    found = paper_findings(doc, c, "bounds", "bounds")
     if not found:
         return False
-    h2(doc, "bounds")
     for a, f in found:
         doc.h3(f"{describe(f['problem'])}, {f['problem']['backend']}")
         doc.p("Glossy VPLs only (stats.glossy), as the paper's table counts them; ms with [min-max over repeats].")
@@ -211,10 +219,9 @@ def section_paper_bounds(doc, c):
 
 
 def section_paper_vpl_count(doc, c):
-    found = [f for _, a, _ in c.analyses for f in a["findings"]["vpl_count"]]
+    found = [f for _, f in paper_findings(doc, c, "vpl_count", "vplcount")]
     if not found:
         return False
-    h2(doc, "vplcount")
     for f in found:
         prob = f["problem"]
         doc.h3(f"{prob['scene']} ({prob.get('width')}x{prob.get('height')}), {prob['backend']}, "
@@ -239,10 +246,9 @@ def section_paper_vpl_count(doc, c):
 
 
 def section_paper_backends(doc, c):
-    found = [(a, f) for _, a, _ in c.analyses for f in a["findings"]["backends"]]
+    found = paper_findings(doc, c, "backends", "backends")
     if not found:
         return False
-    h2(doc, "backends")
     for a, f in found:
         pb = a["paper"]["backends"]
         quoted = quoted_ratios(pb)
@@ -266,10 +272,9 @@ def section_paper_backends(doc, c):
 
 
 def section_paper_seeds(doc, c):
-    found = [f for _, a, _ in c.analyses for f in a["findings"]["seeds"]]
+    found = [f for _, f in paper_findings(doc, c, "seeds", "seeds")]
     if not found:
         return False
-    h2(doc, "seeds")
 
     def slope(f):
         if f["fixed_range"]:
