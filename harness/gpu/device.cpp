@@ -100,7 +100,10 @@ static DeviceInfo describe(VkPhysicalDevice physical, uint32_t index) {
   info.subgroup_ballot = (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
                          (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_BALLOT_BIT) &&
                          features13.computeFullSubgroups;
-  info.max_image_dimension = limits.maxImageDimension2D;
+  // Every image here is a render target, so the framebuffer's limits bound it too (SwiftShader:
+  // images to 16384, framebuffers to 8192).
+  info.max_image_dimension =
+      std::min({limits.maxImageDimension2D, limits.maxFramebufferWidth, limits.maxFramebufferHeight});
   info.max_storage_buffer_range = limits.maxStorageBufferRange;
   for (uint32_t i = 0; i < memory.memoryHeapCount; ++i)
     if (memory.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
@@ -298,6 +301,8 @@ Device create_device(const std::string& selector, bool validation) {
   VK_CHECK(vkAllocateCommandBuffers(device.device, &alloc, &device.cmd));
   VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VK_CHECK(vkCreateFence(device.device, &fence, nullptr, &device.fence));
+  VkPipelineCacheCreateInfo cache{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+  VK_CHECK(vkCreatePipelineCache(device.device, &cache, nullptr, &device.pipeline_cache));
   return device;
 }
 
@@ -314,6 +319,7 @@ void destroy_device(Device& device) {
   if (device.device) {
     vkDeviceWaitIdle(device.device);
     vkDestroyFence(device.device, device.fence, nullptr);
+    vkDestroyPipelineCache(device.device, device.pipeline_cache, nullptr);
     for (VkDescriptorPool p : device.descriptor_pools) vkDestroyDescriptorPool(device.device, p, nullptr);
     vkDestroyCommandPool(device.device, device.pool, nullptr);
     vkDestroyDevice(device.device, nullptr);

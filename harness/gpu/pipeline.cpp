@@ -118,7 +118,7 @@ Pipeline create_compute_pipeline(Device& device, const char* shader, uint32_t pu
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = stages.infos[0];
   info.layout = pipeline.layout;
-  VK_CHECK(vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline.pipeline));
+  VK_CHECK(vkCreateComputePipelines(device.device, device.pipeline_cache, 1, &info, nullptr, &pipeline.pipeline));
   set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
   return pipeline;
 }
@@ -197,7 +197,7 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, ui
   info.pColorBlendState = &blend;
   info.pDynamicState = &dynamic;
   info.layout = pipeline.layout;
-  VK_CHECK(vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline.pipeline));
+  VK_CHECK(vkCreateGraphicsPipelines(device.device, device.pipeline_cache, 1, &info, nullptr, &pipeline.pipeline));
   set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
   return pipeline;
 }

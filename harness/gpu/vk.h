@@ -42,6 +42,9 @@ struct Device {
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
+  // One pipeline cache for the device's life, in memory only: a sweep or a test makes the same
+  // pipelines for every run, and a driver that caches (SwiftShader) compiles each once.
+  VkPipelineCache pipeline_cache = VK_NULL_HANDLE;
   VkPhysicalDeviceMemoryProperties memory{};
   DeviceInfo info;
   bool conservative_raster = false;         // VK_EXT_conservative_rasterization enabled
