@@ -342,6 +342,8 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       record = failed_record(o, why);
     };
     if (lose && *lose && id.find(lose) != std::string::npos) device.lost = true;  // until it is created again
+    // The pipeline cache keeps what a configuration compiled: kept over a sweep, it would grow with it.
+    if (n > 0 && !same_but_backend(o, runs[mine[n - 1]])) reset_pipeline_cache(device);
     try {
       if (rendered.count(i)) {
         record = std::move(rendered[i]);

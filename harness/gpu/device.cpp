@@ -301,9 +301,14 @@ Device create_device(const std::string& selector, bool validation) {
   VK_CHECK(vkAllocateCommandBuffers(device.device, &alloc, &device.cmd));
   VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VK_CHECK(vkCreateFence(device.device, &fence, nullptr, &device.fence));
+  reset_pipeline_cache(device);
+  return device;
+}
+
+void reset_pipeline_cache(Device& device) {
+  if (device.pipeline_cache) vkDestroyPipelineCache(device.device, device.pipeline_cache, nullptr);
   VkPipelineCacheCreateInfo cache{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   VK_CHECK(vkCreatePipelineCache(device.device, &cache, nullptr, &device.pipeline_cache));
-  return device;
 }
 
 void recreate_device(Device& device) {

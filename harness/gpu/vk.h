@@ -73,6 +73,8 @@ std::vector<DeviceInfo> list_devices();
 // VALIDATION: enable the Khronos validation layer (also on when SLC_VALIDATION=1).
 Device create_device(const std::string& selector, bool validation);
 void destroy_device(Device& device);
+// Empties the pipeline cache: a sweep does so between configurations, whose pipelines differ.
+void reset_pipeline_cache(Device& device);
 // Names HANDLE (of TYPE) NAME in captures and validation messages, where VK_EXT_debug_utils is on.
 void set_name(Device& device, VkObjectType type, uint64_t handle, const std::string& name);
 // A lost device (VK_ERROR_DEVICE_LOST) can only be destroyed: this makes the same device anew.
