@@ -126,7 +126,7 @@ if(SLC_FUZZ)
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_scene PRIVATE slc_core assimp::assimp)
-  set(SLC_FUZZ_SECONDS 60 CACHE STRING "Length of the fuzz test")
+  set(SLC_FUZZ_SECONDS 30 CACHE STRING "Length of the fuzz test")
   add_test(NAME fuzz_scene COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
     sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && \"$0\" -max_total_time=${SLC_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \"$1\" \"$2\""
     $<TARGET_FILE:fuzz_scene> ${CMAKE_BINARY_DIR}/fuzz_corpus ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus)

@@ -10,14 +10,16 @@ if(NOT SLC_SWIFTSHADER_ICD)
   set(SLC_SWIFTSHADER_ICD "")
 endif()
 # The cases that run there: every GPU test binary but test_drivers (which compares the two drivers
-# itself) and test_ellipsoid (one case), each whole or without its costliest cases. All 20 binaries whole took 1195 s on
-# SwiftShader (measured with both cores busy), 20 minutes of a 2-core machine's suite on its own; this
-# set took about 380 s. What is left out (seconds there) is there on lavapipe, and each left-out
-# property has a cheaper case here on the same path: statistical convergence (Core.StochasticMean 40,
-# Core.FixedRangeBias 39, the two Beckmann convergences 24 + 29, ToolRecord.Seeds 28), the widest
-# parameter grids (TiledGpu.MatchesUnculled 67, Splatting.EqualsUnculled 48, Batching 48,
-# TileCullingGpu.OptionsMatchUnculled 37, Ellipsoid 74, Dynamic's animations 22-25), file logic that no
-# driver touches (ReferenceCache's race 78 and memory 43) and VPL flux sums (36, 19, 19).
+# itself), test_ellipsoid (one case, 74 s there) and test_reference_cache (file logic that no driver
+# touches, and sweeps that the other binaries run there too), each whole or without its costliest
+# cases. The 19 binaries but test_drivers, whole, took 1195 s on SwiftShader (measured with both cores busy), as long as
+# the rest of the suite; this set takes about 290 s. What is left out (seconds there) runs on
+# lavapipe, and each left-out property has a cheaper case here on the same path: statistical
+# convergence (Core.StochasticMean 40, Core.FixedRangeBias 39, the two Beckmann convergences 24 + 29,
+# ToolRecord.Seeds 28), the widest parameter grids (TiledGpu.MatchesUnculled 67 and BatchesAndTileShapes
+# 19, Splatting.EqualsUnculled 48, Batching 48, TileCullingGpu.OptionsMatchUnculled 37, Dynamic's
+# animations 22-25), sweeps over many runs (Sweep.ShardsMerged 22, Interrupted 11, AnEditedScene 8)
+# and VPL flux sums (36, 19, 19).
 # Beckmann.CullingBackendsEqualUnculled fails there: splatting misses one pixel's VPL at alpha 0.001
 # (a needle proxy under SwiftShader's raster precision; the splatting proxy is not dilated), an open
 # finding, not hidden: see docs/device-check.md.
@@ -34,11 +36,10 @@ set(SLC_SWIFTSHADER_FILTERS
   "test_long_work=*"
   "test_oracle=*"
   "test_record=ToolRecord.FinalIsDirectPlusIndirectAndErrorsAreItsImages"
-  "test_reference_cache=*-ReferenceCache.TwoSweepsRacingOnOneFolderAgree:ReferenceCache.MemoryDoesNotGrowWithTheSweep"
-  "test_runner=*-Sweep.ShardsMergedEqualTheWholeSweepAndResumeOnlyTheirOwnFile"
+  "test_runner=Metrics.*:Record.*:Sweep.AFailedConfigurationIsRecordedAndTheSweepGoesOn:Sweep.BadPlanNamesFileFieldAndValue"
   "test_splatting=*-Splatting.EqualsUnculled"
   "test_tile_culling=TileCulling.*:TileCullingGpu.GlslMatchesCpuRecount"
-  "test_tiled=*-TiledGpu.MatchesUnculled:TileCull.*"
+  "test_tiled=*-TiledGpu.MatchesUnculled:TiledGpu.BatchesAndTileShapes:TileCull.*"
   "test_vk=*")
 function(slc_swiftshader_test name)
   foreach(entry ${SLC_SWIFTSHADER_FILTERS})

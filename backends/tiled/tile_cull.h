@@ -4,12 +4,12 @@
 //
 // A tile's sub-frustum: the screen rectangle of its pixels, as view-space slopes x/depth and
 // y/depth (view space looks down -z, depth = -z), between two view depths. What depends on the
-// VPL and the camera only is computed once per VPL and frame (vpl_bounds.comp): the view-space
-// bounding sphere and, for a spheroid, the eye and camera axes in its test space, so a tile's
-// corner there costs one multiply-add per axis and term.
+// VPL and the camera only is computed once per VPL and frame (core/vpl_records.h, stored by the
+// front end's vpl_bounds.comp), so a tile's corner there costs one multiply-add per axis and term.
 #pragma once
 #include "config.h"
 #include "slc_math.h"
+#include "vpl_records.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,16 +30,6 @@ inline glm::vec4 tile_slopes(glm::uvec2 lo, glm::uvec2 hi, glm::uvec2 screen, gl
 
 // The depth range of a tile's pixels, widened by the margin.
 inline glm::vec2 tile_depth_range(float lo, float hi) { return {lo * (1.0f - kTileMargin), hi * (1.0f + kTileMargin)}; }
-
-// Row I of the view rotation is world-space camera axis I (x right, y up, z backwards).
-inline glm::vec3 view_axis(const glm::mat4& view, int i) { return {view[0][i], view[1][i], view[2][i]}; }
-
-// The per-VPL hot record: the bounding sphere in view space, radius negated for a spheroid
-// (whose own test follows a hit), 0 if the VPL reaches nothing.
-inline glm::vec4 view_sphere(const gpu::VplBounds& b, const glm::mat4& view) {
-  glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(b.sphere), 1.0f));
-  return glm::vec4(c, b.axis.w > 0.0f ? -b.sphere.w : b.sphere.w);
-}
 
 // A tile's sub-frustum sides: the slopes and the lengths sqrt(1 + s^2) of the side planes'
 // normals (1, 0, s), once per tile.
@@ -71,64 +61,6 @@ inline bool sphere_vs_frustum(glm::vec3 c, float radius, const TileFrustum& t, g
   glm::vec3 hi(std::max(s.y * depth.x, s.y * depth.y), std::max(s.w * depth.x, s.w * depth.y), -depth.x);
   glm::vec3 e = glm::max(lo - c, 0.0f) + glm::max(c - hi, 0.0f);
   return glm::dot(e, e) <= r * r;
-}
-
-// The far-plane rotation Q of a spheroid's test space (applied as v * Q), taking the stretched
-// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T,
-// so a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every
-// tile's far plane has the normal FORWARD, so Q depends on the VPL and the camera only. Any
-// rotation keeps the test conservative (the unit sphere is invariant), so a degenerate normal
-// falls back to Q = I.
-inline glm::mat3 far_plane_rotation(const gpu::VplBounds& b, glm::vec3 forward) {
-  glm::vec3 n(b.shape.x * b.shape.x * glm::dot(glm::vec3(b.m0), forward),
-              b.shape.y * b.shape.y * glm::dot(glm::vec3(b.m1), forward),
-              b.shape.y * b.shape.y * glm::dot(glm::vec3(b.m2), forward));
-  float len = glm::length(n);
-  if (!(len > 0.0f) || std::isinf(len)) return glm::mat3(1.0f);
-  n /= len;
-  glm::vec3 t, s;
-  orthonormal_basis(n, t, s);
-  return glm::mat3(t, s, n);
-}
-
-// The eye and camera axes in test space p'' = T (p - centre), T = Q^T M (one matrix for the
-// stretch and the rotation): the sub-frustum's edges there are eye'' + depth (s x'' + t y'' - z'').
-struct TestSpace {
-  glm::vec3 eye, x, y, z;
-};
-
-inline TestSpace test_space(const gpu::VplBounds& b, const glm::mat4& view, glm::vec3 eye, const glm::mat3& q) {
-  glm::mat3 t = glm::transpose(q) * glm::transpose(glm::mat3(glm::vec3(b.m0), glm::vec3(b.m1), glm::vec3(b.m2)));
-  TestSpace o;
-  o.eye = t * (eye - glm::vec3(b.sphere));
-  o.x = t * view_axis(view, 0);
-  o.y = t * view_axis(view, 1);
-  o.z = t * view_axis(view, 2);
-  return o;
-}
-
-// B with its test space for the camera (VIEW, EYE), as vpl_bounds.comp stores it.
-inline gpu::VplBounds with_test_space(gpu::VplBounds b, const glm::mat4& view, glm::vec3 eye) {
-  TestSpace s = test_space(b, view, eye, far_plane_rotation(b, -view_axis(view, 2)));
-  b.test_eye = glm::vec4(s.eye, 0), b.test_x = glm::vec4(s.x, 0), b.test_y = glm::vec4(s.y, 0);
-  b.test_z = glm::vec4(s.z, 0);
-  return b;
-}
-
-inline TestSpace stored_test_space(const gpu::VplBounds& b) {
-  return {glm::vec3(b.test_eye), glm::vec3(b.test_x), glm::vec3(b.test_y), glm::vec3(b.test_z)};
-}
-
-// B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
-// the VPL's position POS and normal NORMAL: the spheroid's scaled major axis and b^2, and the
-// tangent plane (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
-inline gpu::VplBounds with_view_planes(gpu::VplBounds b, const glm::mat4& view, glm::vec3 pos, glm::vec3 normal) {
-  glm::mat3 r(view);
-  float k = b.axis.w > 0.0f ? std::sqrt(std::max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0f)) : 0.0f;
-  b.view_axis = glm::vec4(r * glm::vec3(b.axis) * k, b.shape.y * b.shape.y);
-  glm::vec3 n = r * normal, q = glm::vec3(view * glm::vec4(pos, 1.0f));
-  b.view_plane = glm::vec4(n, -glm::dot(n, q));
-  return b;
 }
 
 // The spheroid (view-space centre C, VIEW_AXIS as stored) against the sub-frustum's six planes.

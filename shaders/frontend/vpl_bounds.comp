@@ -3,7 +3,7 @@
 // Per-VPL culling volume and xi, once per frame, before any backend culls; xi also goes with the
 // VPL (flux.w), and the tiled backend's per-frame records: the view-space sphere, and a
 // spheroid's test space.
-#include "tiled/tile_cull.glsl"  // the tiled test records: view sphere, test space, planes
+#include "vpl_records.glsl"  // the culling tests' per-VPL records: view sphere, test space, planes
 layout(local_size_x = SLC_GROUP_1D) in;
 // 0: the run has no glossy VPLs; every VPL takes the diffuse path and the spheroid code folds away.
 layout(constant_id = 0) const uint GLOSSY_ON = 1;
