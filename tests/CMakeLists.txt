@@ -4,15 +4,27 @@ include(GoogleTest)
 set(SLC_UNIT_TESTS test_bounds test_estimator test_beckmann test_scene test_plans test_shard test_parameters)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 include(drivers.cmake)
+# What every test target is built with: the libraries, -O1 (a test file is mostly gtest and JSON
+# set-up, and at -O3 their code generation was most of the build: 475 of 790 s of CPU; the
+# libraries under test stay at the build type's level), the paths it is told.
+function(slc_test_flags name)
+  target_link_libraries(${name} PRIVATE slc_bench GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -O1)
+  target_compile_definitions(${name} PRIVATE SLC_BIN="$<TARGET_FILE:slcbench>" SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endfunction()
+# The headers every test file parses (gtest, nlohmann/json, fmt, GLM, Vulkan), precompiled once
+# with those flags and reused by every test.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp "")
+add_library(slc_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+slc_test_flags(slc_test_pch)
+target_precompile_headers(slc_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <fmt/core.h> <glm/glm.hpp>
+  <vulkan/vulkan.h> <algorithm> <filesystem> <fstream> <map> <string> <vector>)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE slc_bench GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  # -O1: a test file is mostly gtest and JSON set-up, and at -O3 their code generation is most of the build
-  # (475 of 790 s of CPU); the libraries under test stay at the build type's level.
-  target_compile_options(${name} PRIVATE -O1)
-  target_compile_definitions(${name} PRIVATE SLC_BIN="$<TARGET_FILE:slcbench>" SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  slc_test_flags(${name})
+  target_precompile_headers(${name} REUSE_FROM slc_test_pch)
   set(label gpu)
   if(name IN_LIST SLC_UNIT_TESTS)
     set(label unit)
