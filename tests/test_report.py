@@ -176,7 +176,7 @@ def test_report():
         r = report(write(tmp, "empty.json", d), "--out", Path(tmp) / "empty")
         assert r.returncode == 0, r.stderr
 
-        # Bad input: one message naming file and field, exit 1, the old report left in place.
+        # Bad input: one message naming file and field, exit 2, the old report left in place.
         before = (out / "report.html").read_bytes()
         bad = fixture()
         bad["runs"][3]["times_ms"]["backend"]["median"] = "fast"
@@ -189,7 +189,7 @@ def test_report():
         try:
             for path, words in cases:
                 r = report(FIXTURE, path, "--out", out)
-                assert r.returncode != 0, f"{path.name}: exit 0"
+                assert r.returncode == 2, f"{path.name}: exit {r.returncode}, not 2"
                 msg = r.stderr.strip()
                 assert len(msg.splitlines()) == 1, f"{path.name}: not one message: {msg}"
                 for w in words:
@@ -205,7 +205,7 @@ def test_report():
         other = Path(tmp) / "other"
         other.mkdir()
         (other / "keep.txt").write_text("x")
-        assert report(FIXTURE, "--out", other).returncode != 0 and (other / "keep.txt").exists()
+        assert report(FIXTURE, "--out", other).returncode == 2 and (other / "keep.txt").exists()
 
 
 def pt(error, time_ms, delta=None, interval=None):
