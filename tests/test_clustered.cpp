@@ -337,7 +337,9 @@ TEST(Clustered, BatchesEqualUnculled) {
     StatsFrame c = stats_frame(scene, s, "clustered", k.batch, options);
     StatsFrame u = stats_frame(scene, s, "unculled", 0, options);
     std::string what = fmt::format("N {} batch {} ({})", k.n, k.batch, c.report.dump());
-    if (k.batch) EXPECT_GT(c.report["batches"].get<uint32_t>(), 1u) << what;
+    if (k.batch) {
+      EXPECT_GT(c.report["batches"].get<uint32_t>(), 1u) << what;
+    }
     ASSERT_EQ(c.shading.size(), u.shading.size());
     EXPECT_EQ(memcmp(c.shading.data(), u.shading.data(), c.shading.size() * sizeof(glm::vec4)), 0) << what;
     size_t lost = 0, more_tested = 0;

@@ -127,8 +127,12 @@ TEST(Parameters, EveryRowReachesTheResolvedRunItsRecordAndItsId) {
       EXPECT_NE(recorded.value(key, json()), plain.value(key, json())) << p.key << ": the record did not change";
     }
     EXPECT_EQ(recorded.size(), plain.size()) << p.key << ": a record has every row, given or not";
-    if (p.axis) EXPECT_NE(config_id(o), config_id(base)) << p.key << ": an axis must tell runs apart";
-    if (!p.set) EXPECT_EQ(c.frame.backend.value(p.key, json()), used) << p.key << ": not what the backends get";
+    if (p.axis) {
+      EXPECT_NE(config_id(o), config_id(base)) << p.key << ": an axis must tell runs apart";
+    }
+    if (!p.set) {
+      EXPECT_EQ(c.frame.backend.value(p.key, json()), used) << p.key << ": not what the backends get";
+    }
   }
 }
 

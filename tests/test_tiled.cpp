@@ -231,7 +231,9 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
                        !near(gpu_space.y, cpu_space.y, scale) || !near(gpu_space.z, cpu_space.z, scale);
       }
       EXPECT_EQ(records_off, 0u) << name << " N " << n;
-      if (name == "glossy-ring") EXPECT_GT(spheroids, 0u);
+      if (name == "glossy-ring") {
+        EXPECT_GT(spheroids, 0u);
+      }
       size_t pixels = 0, mismatched = 0;
       for (const FrameTile& tt : frame_tiles(l, t.samples, tile, uint32_t(n))) {
         float half_z = 0.5f * (tt.z_min + tt.z_max), max2 = 0, min2 = INFINITY;
