@@ -374,9 +374,7 @@ Convergence converge(const Scene& scene, const FrameSettings& settings, uint32_t
     render_frame(d, f, *backend, timer, k == 1);
     const float* p = static_cast<const float*>(f.indirect.data);
     std::vector<float> img(p, p + ref.size());
-    if (k == 1)
-      c.stats =
-          count_vpls(static_cast<const uint32_t*>(f.stats.data), img.data(), settings.width, settings.height, f.layout);
+    if (k == 1) c.stats = read_vpl_stats(f);
     EXPECT_TRUE(all_finite(img)) << "seed " << k;
     ImageError e1 = image_error(img, ref);
     b1 += e1.mean_rel_bias, b2 += e1.mean_rel_bias * e1.mean_rel_bias, m1 += e1.rel_mse, mse1 += e1.rmse * e1.rmse;

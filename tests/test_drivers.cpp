@@ -18,7 +18,7 @@ namespace {
 // than 1 %), the indirect image by a relative RMSE of 0.9 % (edge texels of the RSM make slightly
 // different VPLs). Glossy-ring, whose ring is mostly silhouette at this size, differs by 0.35 % in
 // VPLs/pixel; roughness-plane by 0.06 %.
-constexpr double kCountTolerance = 1e-3;     // relative, VPLs/pixel of each lobe
+constexpr double kCountTolerance = 1e-3;     // relative, VPLs/pixel of each lobe and the floor
 constexpr double kSilhouettePixels = 0.05;   // share of direct-image pixels that may differ by > 1 %
 constexpr double kIndirectTolerance = 2e-2;  // relative RMSE of the indirect image
 
@@ -90,7 +90,8 @@ TEST(Drivers, SameFrameOnLavapipeAndSwiftShader) {
            b.c_str(), l.stats.all.vpls_per_pixel, w.stats.all.vpls_per_pixel, 100 * silhouettes, indirect);
     for (auto [lobe, lv, wv] : {std::tuple{"both lobes", l.stats.all.vpls_per_pixel, w.stats.all.vpls_per_pixel},
                                 {"diffuse", l.stats.diffuse.vpls_per_pixel, w.stats.diffuse.vpls_per_pixel},
-                                {"glossy", l.stats.glossy.vpls_per_pixel, w.stats.glossy.vpls_per_pixel}})
+                                {"glossy", l.stats.glossy.vpls_per_pixel, w.stats.glossy.vpls_per_pixel},
+                                {"floor", l.stats.all.floor_vpls_per_pixel, w.stats.all.floor_vpls_per_pixel}})
       EXPECT_NEAR(wv, lv, kCountTolerance * lv) << b << ", " << lobe << ": VPLs/pixel differ by more than 0.1 %";
     EXPECT_LT(silhouettes, kSilhouettePixels) << b << ": direct images differ beyond the silhouettes";
     EXPECT_LT(indirect, kIndirectTolerance) << b << ": indirect images differ";

@@ -57,8 +57,8 @@ TEST(Effects, DiffuseSceneBuildsNoGlossyPasses) {
     SCOPED_TRACE(scene);
     json r = run_record(scene);
     EXPECT_EQ(r["parameters"]["effects"], json({"direct", "diffuse"}));
-    EXPECT_EQ(r["pipelines"], json({"raster", "vpl_generate:diffuse", "vpl_compact", "vpl_bounds:sphere", "interleave",
-                                    "resolve", "direct_light"}));
+    EXPECT_EQ(r["pipelines"], json({"raster", "vpl_generate:diffuse", "vpl_compact", "vpl_bounds:sphere", "vpl_floor",
+                                    "interleave", "resolve", "direct_light"}));
     EXPECT_FALSE(any_contains(r["pipelines"], "glossy"));
     EXPECT_FALSE(any_contains(r["pipelines"], "spheroid"));
     for (const char* pass : {"gbuffer", "rsm", "vpl_generate", "vpl_bounds", "interleave", "direct", "resolve"})
@@ -99,8 +99,8 @@ TEST(Effects, ForcingAddsAndRemovesPasses) {
 
   r = run_record("glossy-ring", "diffuse");
   EXPECT_EQ(r["parameters"]["effects"], json({"diffuse"}));
-  EXPECT_EQ(r["pipelines"],
-            json({"raster", "vpl_generate:diffuse", "vpl_compact", "vpl_bounds:sphere", "interleave", "resolve"}));
+  EXPECT_EQ(r["pipelines"], json({"raster", "vpl_generate:diffuse", "vpl_compact", "vpl_bounds:sphere", "vpl_floor",
+                                  "interleave", "resolve"}));
   EXPECT_FALSE(has(r["passes"], "direct"));
   EXPECT_FALSE(r["times_ms"].contains("direct"));
   EXPECT_EQ(r["vpls"]["glossy"], 0);
@@ -118,7 +118,7 @@ TEST(Effects, ForcingAddsAndRemovesPasses) {
   // Indirect only: no direct-light pipeline; a scene's declared effects yield to --effects.
   r = run_record("roughness-plane", "glossy");
   EXPECT_EQ(r["pipelines"], json({"raster", "vpl_generate:glossy", "vpl_compact", "vpl_bounds:sphere+spheroid",
-                                  "interleave", "resolve"}));
+                                  "vpl_floor", "interleave", "resolve"}));
   EXPECT_THROW(run_record("cornell-box", "direct,shiny"), Error);
 }
 

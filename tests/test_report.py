@@ -145,7 +145,7 @@ def test_report():
         assert report(write(tmp, "ideal.json", d), "--out", Path(tmp) / "ideal").returncode == 0
         rows = {line.split("|")[3].strip(): line.split("|")[7].strip()
                 for line in (Path(tmp) / "ideal" / "report.md").read_text().splitlines()
-                if line.startswith("| ") and line.count("|") == 13}
+                if line.startswith("| ") and line.count("|") == 14}
         assert rows.get("tiled") == "50 %" and rows.get("unculled") == "-" and rows.get("splatting") == "-", rows
 
         # Degrades: one run of one frame, no images, stats, errors or times in most sections. The
@@ -647,6 +647,19 @@ def test_perfcheck():
         assert r.returncode == 0 and "missing" not in r.stdout, r.stdout
         r = perf_check(older_path, base_path)
         assert r.returncode == 2 and "list_bits" in r.stderr, "a new file lacking a parameter passed: " + r.stderr
+        # A baseline that predates a stats count (the floor) is read without it, and the count is not compared;
+        # the new file's floor is still checked where the baseline has one.
+        def before_floor(d):
+            for x in d["runs"]:
+                for st in [x.get("stats") or {}] + [f.get("stats") or {} for f in x.get("frames", [])]:
+                    for lobe in (st, st.get("diffuse") or {}, st.get("glossy") or {}):
+                        lobe.pop("floor_vpls_per_pixel", None)
+        no_floor = copy.deepcopy(d0)
+        before_floor(no_floor)
+        r = perf_check(base_path, write(tmp, "no_floor.json", no_floor))
+        assert r.returncode == 0 and "predate stats.floor_vpls_per_pixel" in r.stdout, r.stdout + r.stderr
+        r = variant(lambda d: tiled(d)["stats"].update(floor_vpls_per_pixel=tiled(d)["stats"]["floor_vpls_per_pixel"] + 1))
+        assert r.returncode == 1 and "stats.floor_vpls_per_pixel" in r.stdout and "FAIL" in r.stdout, r.stdout
         older["runs"][0].pop("vpls" if "vpls" in older["runs"][0] else "scene")
         r = perf_check(base_path, write(tmp, "older.json", older))
         assert r.returncode == 2 and "older.json" in r.stderr, r.stderr

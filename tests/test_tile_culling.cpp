@@ -128,6 +128,7 @@ struct Frame {
   gpu::FrameData data;
   std::vector<glm::vec4> shading;
   std::vector<glm::uvec4> stats;
+  std::vector<glm::uvec2> floor;  // vpl_floor.comp: diffuse, glossy VPLs whose volume holds the pixel's point
   std::vector<uint32_t> firsts;
   std::vector<gpu::GSample> samples;
   std::vector<gpu::VplBounds> bounds;
@@ -150,6 +151,8 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
   out.shading = read_shading(f);
   const glm::uvec4* stats = static_cast<const glm::uvec4*>(f.stats.data);
   out.stats.assign(stats, stats + out.shading.size());
+  const glm::uvec2* floor = static_cast<const glm::uvec2*>(f.floor_counts.data);
+  out.floor.assign(floor, floor + out.shading.size());
   out.firsts = read_subset_firsts(f);
   out.samples = read_samples(f);
   out.bounds = read_bounds(f);
@@ -196,6 +199,59 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
       printf("  %-55s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f)\n", what.c_str(),
              double(tested(t)) / t.stats.size(), double(tested(paper)) / t.stats.size(),
              double(tested(u)) / t.stats.size());
+    }
+  }
+}
+
+// The floor, per pixel and lobe: a CPU recount of inside_bounds over the pixel's subset gives it;
+// the exact test accepts at most it (the volumes hold every accepted point) and every backend
+// tests at least it (each culls with those volumes); tiled's per-pixel volume test tests exactly
+// it; and it is the same whatever the backend.
+TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
+  for (std::string name : {"cornell-box", "glossy-ring"}) {
+    Scene scene = load_scene(name);
+    FrameSettings s = small_frame(scene, 96, 64, 32, 4);
+    Frame u = render_stats(scene, s, "unculled", {});
+    const FrameLayout& l = u.layout;
+    size_t recount_off = 0, pairs = 0, inside = 0, accepted = 0;
+    for (uint32_t y = 0; y < l.shading_height; ++y)
+      for (uint32_t x = 0; x < l.shading_width; ++x) {
+        size_t i = size_t(y) * l.shading_width + x;
+        glm::uvec2 cpu(0);
+        uint32_t subset = x / l.sub_width + l.interleave * (y / l.sub_height);
+        if (u.samples[i].pos_depth.w > 0)
+          for (size_t j = u.firsts[subset]; j < u.firsts[subset + 1]; ++j, ++pairs)
+            if (inside_bounds(u.bounds[j], glm::vec3(u.samples[i].pos_depth)))
+              ++cpu[u.vpls[j].pos.w == SLC_KIND_GLOSSY];
+        recount_off += cpu != u.floor[i];
+        inside += u.floor[i].x + u.floor[i].y, accepted += u.stats[i].y + u.stats[i].w;
+      }
+    EXPECT_EQ(recount_off, 0u) << name << ": pixels whose floor differs from a CPU recount (" << pairs << " pairs)";
+    EXPECT_GT(inside, accepted) << name << ": the volumes are loose, so the floor is above the accepted count";
+    struct Case {
+      const char* backend;
+      BackendOptions options;
+      bool exact;  // tests exactly the floor
+    };
+    for (const Case& k : {Case{"unculled", {}, false}, Case{"tiled", {{"pixel_test", "none"}}, false},
+                          Case{"tiled", {{"pixel_test", "volume"}}, true}, Case{"splatting", {}, false},
+                          Case{"clustered", {}, false}}) {
+      std::string what = fmt::format("{} {} {}", name, k.backend, k.options.is_null() ? "" : k.options.dump());
+      Frame t = k.backend == std::string("unculled") ? u : render_stats(scene, s, k.backend, k.options);
+      size_t other_floor = 0, above_floor = 0, below_floor = 0, not_exact = 0;
+      for (size_t i = 0; i < t.stats.size(); ++i) {
+        glm::uvec2 tested(t.stats[i].x, t.stats[i].z), ok(u.stats[i].y, u.stats[i].w), floor = t.floor[i];
+        other_floor += floor != u.floor[i];
+        above_floor += glm::any(glm::greaterThan(ok, floor));
+        below_floor += glm::any(glm::lessThan(tested, floor));
+        not_exact += tested != floor;
+      }
+      EXPECT_EQ(other_floor, 0u) << what << ": pixels whose floor differs from unculled's";
+      EXPECT_EQ(above_floor, 0u) << what << ": pixels accepting more VPLs of a lobe than their floor";
+      EXPECT_EQ(below_floor, 0u) << what << ": pixels testing fewer VPLs of a lobe than their floor";
+      if (k.exact) EXPECT_EQ(not_exact, 0u) << what << ": pixels whose tested counts are not the floor";
+      printf("  %-60s tested/pixel %6.2f, floor %6.2f, accepted %6.2f\n", what.c_str(),
+             double(tested(t)) / t.stats.size(), double(inside) / t.stats.size(), double(accepted) / t.stats.size());
     }
   }
 }

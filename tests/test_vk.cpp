@@ -132,7 +132,7 @@ TEST(Owners, FailedConstructionFreesWhatItTook) {
   uint32_t before = d.objects;
   Frontend f = create_frontend(d, scene, s, all);
   uint32_t frontend_objects = d.objects;
-  EXPECT_EQ(frontend_objects, before + 30);  // the count sees what it holds: 6 images, 15 buffers, 9 pipelines
+  EXPECT_EQ(frontend_objects, before + 32);  // the count sees what it holds: 6 images, 16 buffers, 10 pipelines
   // The last pipeline of each, after their buffers, images and other pipelines.
   fails_cleanly("direct_light.comp", [&] { create_frontend(d, scene, s, all); });
   fails_cleanly("cluster_shade.comp", [&] { create_backend(d, "clustered", f.layout, backend_options({}, f.layout)); });

@@ -37,17 +37,20 @@ static void print_devices() {
   }
 }
 
+// x floor: VPLs/px over the floor (stats.floor_vpls_per_pixel), the backend's culling slack.
 static void print_table(const std::vector<nlohmann::json>& runs) {
-  fmt::print("{:<10} {:>12} {:>12} {:>10} {:>10} {:>12}\n", "backend", "backend ms", "frame ms", "VPLs/px", "FP/px",
-             "RMSE");
+  fmt::print("{:<10} {:>12} {:>12} {:>10} {:>10} {:>8} {:>12}\n", "backend", "backend ms", "frame ms", "VPLs/px",
+             "FP/px", "x floor", "RMSE");
   for (auto& r : runs) {
     auto stat = [&](const char* k) {
       return r.contains("stats") ? fmt::format("{:.2f}", r["stats"][k].get<double>()) : std::string("-");
     };
+    double floor = r.contains("stats") ? r["stats"]["floor_vpls_per_pixel"].get<double>() : 0;
+    std::string slack = floor > 0 ? fmt::format("{:.2f}", r["stats"]["vpls_per_pixel"].get<double>() / floor) : "-";
     std::string rmse = r.contains("error") ? fmt::format("{:.4g}", r["error"]["indirect"]["rmse"].get<double>()) : "-";
-    fmt::print("{:<10} {:>12.3f} {:>12.3f} {:>10} {:>10} {:>12}\n", r["backend"].get<std::string>(),
+    fmt::print("{:<10} {:>12.3f} {:>12.3f} {:>10} {:>10} {:>8} {:>12}\n", r["backend"].get<std::string>(),
                r["times_ms"]["backend"]["median"].get<double>(), r["times_ms"]["frame"]["median"].get<double>(),
-               stat("vpls_per_pixel"), stat("fp_vpls_per_pixel"), rmse);
+               stat("vpls_per_pixel"), stat("fp_vpls_per_pixel"), slack, rmse);
   }
 }
 

@@ -52,7 +52,9 @@ json error_json(const ImageError& e) {
 // VPLs per pixel of both lobes together, and of each lobe (0 where the run has none).
 static json stats_json(const VplStats& s) {
   auto lobe = [](const LobeStats& l) {
-    return json{{"vpls_per_pixel", l.vpls_per_pixel}, {"fp_vpls_per_pixel", l.fp_vpls_per_pixel}};
+    return json{{"vpls_per_pixel", l.vpls_per_pixel},
+                {"fp_vpls_per_pixel", l.fp_vpls_per_pixel},
+                {"floor_vpls_per_pixel", l.floor_vpls_per_pixel}};
   };
   json out = lobe(s.all);
   out["covered_pixels"] = s.covered_pixels;

@@ -18,9 +18,9 @@ struct RasterPush {
 // Every buffer and image of the front end, for memory accounting.
 template <class F>
 static auto buffers(F& f) {  // F: Frontend or const Frontend
-  return std::array{&f.frame,          &f.vertices, &f.materials,   &f.candidates,    &f.vpls,    &f.counts,
-                    &f.compact_groups, &f.bounds,   &f.spheres,     &f.samples,       &f.shading, &f.stats,
-                    &f.direct,         &f.indirect, &f.final_image, &f.vertex_staging};
+  return std::array{&f.frame,          &f.vertices, &f.materials, &f.candidates,  &f.vpls,          &f.counts,
+                    &f.compact_groups, &f.bounds,   &f.spheres,   &f.samples,     &f.shading,       &f.stats,
+                    &f.floor_counts,   &f.direct,   &f.indirect,  &f.final_image, &f.vertex_staging};
 }
 template <class F>
 static auto images(F& f) {
@@ -111,6 +111,7 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
   f.samples = create_buffer(device, "samples", shading_pixels * sizeof(gpu::GSample));
   f.shading = create_buffer(device, "shading", shading_pixels * 16);
   f.stats = create_buffer(device, "stats", shading_pixels * sizeof(glm::uvec4), true);
+  f.floor_counts = create_buffer(device, "floor_counts", shading_pixels * sizeof(glm::uvec2), true);
   f.direct = create_buffer(device, "direct", VkDeviceSize(w) * h * 16, true);
   f.indirect = create_buffer(device, "indirect", VkDeviceSize(w) * h * 16, true);
   f.final_image = create_buffer(device, "final_image", VkDeviceSize(w) * h * 16, true);
@@ -135,8 +136,10 @@ Frontend create_frontend(Device& device, const Scene& scene, const FrameSettings
     f.compact_scan = create_compute_pipeline(device, "vpl_compact_scan.comp", 0);
     f.compact_scatter = create_compute_pipeline(device, "vpl_compact.comp", 0, {1});
     f.vpl_bounds = create_compute_pipeline(device, "vpl_bounds.comp", 0, {effects.glossy});
-    f.pipelines.insert(f.pipelines.end(), {"vpl_generate:" + kinds, "vpl_compact",
-                                           effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere"});
+    f.vpl_floor = create_compute_pipeline(device, "vpl_floor.comp", 0);
+    f.pipelines.insert(f.pipelines.end(),
+                       {"vpl_generate:" + kinds, "vpl_compact",
+                        effects.glossy ? "vpl_bounds:sphere+spheroid" : "vpl_bounds:sphere", "vpl_floor"});
   }
   f.interleave = create_compute_pipeline(device, "gbuffer_interleave.comp", 0);
   f.resolve_side = resolve_side;
@@ -314,6 +317,14 @@ void record_front(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
     fill_buffer(cmd, f.direct, 0);
   }
   pass_barrier(cmd);
+}
+
+void record_floor(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
+  if (!f.vpl_floor.pipeline) return fill_buffer(cmd, f.floor_counts, 0);  // no VPLs
+  timer_begin(cmd, timer, "vpl_floor");
+  bind(*f.device, cmd, f.vpl_floor, {f.frame, f.samples, f.vpls, f.bounds, f.counts, f.floor_counts});
+  vkCmdDispatch(cmd, groups(f.layout.shading_width, SLC_GROUP_2D), groups(f.layout.shading_height, SLC_GROUP_2D), 1);
+  timer_end(cmd, timer);
 }
 
 void record_resolve(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {

@@ -19,10 +19,11 @@ struct Frontend {
   uint32_t vertex_count = 0;
   Image gbuf_pos, gbuf_normal, gbuf_depth, rsm_pos, rsm_normal, rsm_depth;
   Buffer frame, vertices, materials, candidates, vpls, counts, compact_groups, bounds, spheres, samples, shading, stats;
+  Buffer floor_counts;                   // stats frames: uvec2 per shading pixel (record_floor)
   Buffer direct, indirect, final_image;  // screen layout, host visible
   Buffer vertex_staging;                 // animated meshes only: the next frame's vertices
   bool vertices_pending = false;         // record_front copies vertex_staging into vertices
-  Pipeline raster, generate, compact_count, compact_scan, compact_scatter, vpl_bounds, interleave, resolve,
+  Pipeline raster, generate, compact_count, compact_scan, compact_scatter, vpl_bounds, vpl_floor, interleave, resolve,
       direct_light;
   uint32_t resolve_side = 8;  // the resolve filter's groups: side x side pixels
   // Names of the pipelines created, with their variant: passes of a disabled effect get none.
@@ -50,6 +51,9 @@ void set_vertices(Frontend& frontend, const std::vector<Vertex>& vertices);
 
 // G-buffer, RSM, VPL generation and compaction, bounds, G-buffer interleaving.
 void record_front(VkCommandBuffer cmd, Frontend& frontend, GpuTimer& timer);
+// Stats frames: the floor of culling with the frame's volumes, per shading pixel and lobe the VPLs of
+// its subset whose volume holds its point (shaders/frontend/vpl_floor.comp), into floor_counts.
+void record_floor(VkCommandBuffer cmd, Frontend& frontend, GpuTimer& timer);
 // De-interleave and filter the backend's output, direct light, composite.
 void record_resolve(VkCommandBuffer cmd, Frontend& frontend, GpuTimer& timer);
 FrameInputs frame_inputs(const Frontend& frontend);

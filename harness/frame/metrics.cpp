@@ -6,13 +6,13 @@
 
 namespace slc {
 
-VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int height, const FrameLayout& l,
-                    CountImages* images) {
+VplStats count_vpls(const uint32_t* stats, const uint32_t* floor, const float* indirect, int width, int height,
+                    const FrameLayout& l, CountImages* images) {
   size_t pixels = size_t(width) * height;
   if (images) {
     for (auto* image : {&images->all, &images->diffuse, &images->glossy}) image->assign(pixels * 4, 0.0f);
   }
-  uint64_t tested[2] = {}, accepted[2] = {};
+  uint64_t tested[2] = {}, accepted[2] = {}, inside[2] = {};
   VplStats out;
   uint32_t n = l.interleave;
   for (uint32_t y = 0; y < uint32_t(height); ++y)
@@ -21,7 +21,8 @@ VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int
       if (!(indirect[p * 4 + 3] > 0)) continue;
       size_t s = size_t((y % n) * l.sub_height + y / n) * l.shading_width + (x % n) * l.sub_width + x / n;
       const uint32_t* c = stats + 4 * s;  // diffuse tested, accepted, glossy tested, accepted
-      for (int lobe = 0; lobe < 2; ++lobe) tested[lobe] += c[2 * lobe], accepted[lobe] += c[2 * lobe + 1];
+      for (int lobe = 0; lobe < 2; ++lobe)
+        tested[lobe] += c[2 * lobe], accepted[lobe] += c[2 * lobe + 1], inside[lobe] += floor[2 * s + lobe];
       if (images) {
         auto put = [&](std::vector<float>& image, uint32_t t, uint32_t a) {
           float* q = image.data() + p * 4;
@@ -35,10 +36,12 @@ VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int
     }
   if (out.covered_pixels) {
     double covered = double(out.covered_pixels);
-    auto lobe = [&](uint64_t t, uint64_t a) { return LobeStats{double(t) / covered, double(t - a) / covered}; };
-    out.diffuse = lobe(tested[0], accepted[0]);
-    out.glossy = lobe(tested[1], accepted[1]);
-    out.all = lobe(tested[0] + tested[1], accepted[0] + accepted[1]);
+    auto lobe = [&](uint64_t t, uint64_t a, uint64_t f) {
+      return LobeStats{double(t) / covered, double(t - a) / covered, double(f) / covered};
+    };
+    out.diffuse = lobe(tested[0], accepted[0], inside[0]);
+    out.glossy = lobe(tested[1], accepted[1], inside[1]);
+    out.all = lobe(tested[0] + tested[1], accepted[0] + accepted[1], inside[0] + inside[1]);
   }
   return out;
 }

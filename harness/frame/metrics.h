@@ -40,8 +40,10 @@ class TemporalStats {
 // VPLs per covered pixel of one stats frame. Tested: VPLs whose exact contribution a backend
 // evaluated at the pixel after all of its culling; FP (false positives): tested and rejected by
 // the exact test. The same definition for every backend, per lobe and for both lobes together.
+// Floor: VPLs whose bounding volume holds the pixel's point (vpl_floor.comp), what culling with
+// these volumes cannot go below; the same for every backend of a configuration.
 struct LobeStats {
-  double vpls_per_pixel = 0, fp_vpls_per_pixel = 0;
+  double vpls_per_pixel = 0, fp_vpls_per_pixel = 0, floor_vpls_per_pixel = 0;
 };
 struct VplStats {
   size_t covered_pixels = 0;
@@ -51,9 +53,10 @@ struct VplStats {
 struct CountImages {
   std::vector<float> all, diffuse, glossy;
 };
-// STATS: the stats buffer (uvec4 per shading pixel, backend.h); INDIRECT: the screen-layout
-// indirect image, whose A marks the covered pixels. IMAGES: also the count images.
-VplStats count_vpls(const uint32_t* stats, const float* indirect, int width, int height, const FrameLayout& layout,
-                    CountImages* images = nullptr);
+// STATS: the stats buffer (uvec4 per shading pixel, backend.h); FLOOR: the floor counts (uvec2 per
+// shading pixel: diffuse, glossy); INDIRECT: the screen-layout indirect image, whose A marks the
+// covered pixels. IMAGES: also the count images.
+VplStats count_vpls(const uint32_t* stats, const uint32_t* floor, const float* indirect, int width, int height,
+                    const FrameLayout& layout, CountImages* images = nullptr);
 
 }  // namespace slc

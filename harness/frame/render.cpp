@@ -20,13 +20,18 @@ void render_frame(Device& device, Frontend& f, Backend& backend, GpuTimer& timer
   timer_reset(cmd, timer);
   timer.owner = PassOwner::Frontend;
   record_front(cmd, f, timer);
-  if (stats) fill_buffer(cmd, f.stats, 0), pass_barrier(cmd);
+  if (stats) fill_buffer(cmd, f.stats, 0), record_floor(cmd, f, timer), pass_barrier(cmd);
   timer.owner = PassOwner::Backend;  // every pass the backend times is its own, but for a copy
   backend.record(cmd, frame_inputs(f), timer, stats);
   timer.owner = PassOwner::Frontend;
   record_resolve(cmd, f, timer);
   submit_and_wait(device);
   if (captured) capture_end(device.instance);
+}
+
+VplStats read_vpl_stats(const Frontend& f, CountImages* images) {
+  return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const uint32_t*>(f.floor_counts.data),
+                    static_cast<const float*>(f.indirect.data), f.settings.width, f.settings.height, f.layout, images);
 }
 
 void Progress::frame_done(double seconds) {
@@ -81,11 +86,6 @@ Rendered render(Device& device, const Scene& scene, const FrameConfig& config, c
     set_frame(f, posed, seed);
     if (moving) set_vertices(f, posed.vertices);
   };
-  // Per-pixel counts of the stats frame just rendered; IMAGES: the count images too.
-  auto count = [&](CountImages* images) {
-    return count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
-                      settings.width, settings.height, f.layout, images);
-  };
   for (int i = 0; i < timeline.warmup + timeline.frames; ++i) {
     int k = std::max(i - timeline.warmup, 0);
     prepare(k);
@@ -109,7 +109,7 @@ Rendered render(Device& device, const Scene& scene, const FrameConfig& config, c
     if (hooks.on_frame) hooks.on_frame(k, f);
     if (timeline.per_frame_stats) {
       frame(true);
-      rec.stats = count(nullptr);
+      rec.stats = read_vpl_stats(f);
     }
     r.frames.push_back(rec);
   }
@@ -118,7 +118,7 @@ Rendered render(Device& device, const Scene& scene, const FrameConfig& config, c
   if (hooks.stats) {  // the stats frame renders frame 0 again: its counts match its image
     prepare(0);
     frame(true);
-    r.stats = count(&r.counts);
+    r.stats = read_vpl_stats(f, &r.counts);
     r.report = backend->report();
   }
   r.backend_memory = backend->memory_bytes();

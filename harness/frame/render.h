@@ -88,6 +88,9 @@ struct Rendered {
   nlohmann::json report;
 };
 
+// The counts of the stats frame FRONTEND just rendered (count_vpls); IMAGES: the count images too.
+VplStats read_vpl_stats(const Frontend& frontend, CountImages* images = nullptr);
+
 // Records and runs one whole frame: front end, BACKEND, resolve. STATS: fill frontend.stats.
 void render_frame(Device& device, Frontend& frontend, Backend& backend, GpuTimer& timer, bool stats);
 

@@ -27,16 +27,18 @@ def make_validator():
     return jsonschema.Draft202012Validator(schema)
 
 
-def is_added_parameter(error):
-    """Is ERROR a run parameter that results/schema.json requires and the file lacks: one that a later
-    version started recording (every run records every parameter, so each addition is required)."""
+def is_added_field(error):
+    """Is ERROR a field that results/schema.json requires and the file lacks, of the kinds a later
+    version adds: a run parameter (every run records every parameter) or a stats count (runs[].stats,
+    frames[].stats, their lobes)."""
     path = list(error.absolute_path)
-    return error.validator == "required" and len(path) == 3 and path[0] == "runs" and path[2] == "parameters"
+    return (error.validator == "required" and len(path) >= 3 and path[0] == "runs"
+            and (path[2:] == ["parameters"] or "stats" in path[2:]))
 
 
 def load_results(path, validator=None, older=False):
     """The results file at PATH, validated against results/schema.json. OLDER: a file written before
-    some run parameters were recorded (a baseline) is accepted without them."""
+    some run parameters or stats counts were recorded (a baseline) is accepted without them."""
     import jsonschema
     p = Path(path)
     if not p.is_file():
@@ -48,7 +50,7 @@ def load_results(path, validator=None, older=False):
     except json.JSONDecodeError as e:
         raise ResultsError(f"{path}: invalid JSON: {e.msg} at line {e.lineno}, column {e.colno}")
     errors = (validator or make_validator()).iter_errors(doc)
-    error = jsonschema.exceptions.best_match(e for e in errors if not (older and is_added_parameter(e)))
+    error = jsonschema.exceptions.best_match(e for e in errors if not (older and is_added_field(e)))
     if error is not None:
         raise ResultsError(f"{path}: {field_path(error.absolute_path)}: {error.message} (results/schema.json)")
     return doc

@@ -302,7 +302,9 @@ def section_times(doc, c):
           f"repeat's median over its timed frames, with [min-max over the repeats]; frame: the whole frame's median; "
           f"x {base}: backend time over the {base} backend's in the same configuration, with its interval; "
           f"of ideal: a culling backend's speed-up over unculled as a share of the VPLs/px it saves "
-          f"(unculled's VPLs/px over its own), 100 % when culling costs nothing beyond the VPLs it removes. "
+          f"(unculled's VPLs/px over its own), 100 % when culling costs nothing beyond the VPLs it removes; "
+          f"x floor: VPLs/px over the floor, the VPLs/px whose bounding volume holds the pixel's point (stats "
+          f"floor_vpls_per_pixel), which no culling with these volumes goes below: the backend's culling slack. "
           f"Backends in the order of slcbench backends: culling ones, then unculled, then the exact reference.")
     rows = []
     for scene, sruns in sorted(c.by_scene(timed).items()):
@@ -314,6 +316,8 @@ def section_times(doc, c):
             spans = {b: [min(v[0] for v in iv), max(v[1] for v in iv)] if all(iv) else None
                      for b, iv in spans.items()}
             vpls = {b: analysis.median([r.get("stats", "vpls_per_pixel") for r in rs]) for b, rs in per_backend.items()}
+            floors = {b: analysis.median([r.get("stats", "floor_vpls_per_pixel") for r in rs])
+                      for b, rs in per_backend.items()}
             for b in c.bk.sort(per_backend):
                 rs = per_backend[b]
                 r0 = rs[0]
@@ -325,11 +329,12 @@ def section_times(doc, c):
                 rows.append([scene, label(r0, keys, c.multi_file), short_backend(b, r0.status),
                              f"{fmt(med[b])} {interval_text(spans[b], fmt)}", fmt(frame), ratio_text(ratio),
                              f"{100 * ideal:.0f} %" if ideal is not None else "-", fmt(vpls[b], 2),
+                             f"{fmt(vpls[b] / floors[b], 2)}x" if vpls[b] is not None and floors[b] else "-",
                              fmt(analysis.median([r.get("stats", "fp_vpls_per_pixel") for r in rs]), 2),
                              fmt(analysis.median([r.get("error", "indirect", "rmse") for r in rs]), 4),
                              fmt(mem / 2**20, 2) if mem is not None else "-", str(len(rs))])
     doc.table(["scene", "config", "backend", "backend ms [min-max over repeats]", "frame ms", f"x {base}", "of ideal",
-               "VPLs/px", "FP VPLs/px", "RMSE indirect", "backend MiB", "runs"], rows, text_cols=(0, 1, 2))
+               "VPLs/px", "x floor", "FP VPLs/px", "RMSE indirect", "backend MiB", "runs"], rows, text_cols=(0, 1, 2))
     if not any(r.backend == base for r in timed):
         doc.absent(f"x {base}: no run of the {base} backend in these results, so no time ratios.")
     bad = [r for r in c.runs if r.status != "ok"]

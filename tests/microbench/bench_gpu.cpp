@@ -81,8 +81,7 @@ void bench_backend(benchmark::State& state, const SceneSetup* setup, const std::
     VplCounts counts = read_counts(f);
     state.counters["vpls"] = double(counts.vpls);
     render_frame(device, f, *backend, timer, true);
-    VplStats stats = count_vpls(static_cast<const uint32_t*>(f.stats.data), static_cast<const float*>(f.indirect.data),
-                                f.settings.width, f.settings.height, f.layout);
+    VplStats stats = read_vpl_stats(f);
     state.counters["vpls_per_pixel"] = stats.all.vpls_per_pixel;
     state.counters["glossy_vpls_per_pixel"] = stats.glossy.vpls_per_pixel;
     state.counters["backend_mib"] = double(backend->memory_bytes()) / double(1 << 20);

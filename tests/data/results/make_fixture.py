@@ -77,8 +77,10 @@ def run(scene, backend, *, rsm=32, error_bound=5e-4, alpha=None, bounds="ellipso
         vpp = (40.0 * (0.4 / a) ** 0.5 if bounds == "sphere" else 14.0) * rsm / 32 if culled else float(vpls) * 0.016
         fp = 0.0 if backend == "reference" else 0.6
         share = 0.7 if glossy else 0.0  # of the VPLs per pixel, the glossy lobe's
-        lobe = lambda f: {"vpls_per_pixel": vpp * f, "fp_vpls_per_pixel": vpp * f * fp}
-        r["stats"] = {"vpls_per_pixel": vpp, "fp_vpls_per_pixel": vpp * fp, "covered_pixels": 180,
+        floor = 8.0 * rsm / 32  # of the configuration: the same for every backend
+        lobe = lambda f: {"vpls_per_pixel": vpp * f, "fp_vpls_per_pixel": vpp * f * fp, "floor_vpls_per_pixel": floor * f}
+        r["stats"] = {"vpls_per_pixel": vpp, "fp_vpls_per_pixel": vpp * fp, "floor_vpls_per_pixel": floor,
+                      "covered_pixels": 180,
                       "diffuse": lobe(1 - share), "glossy": lobe(share)}
     if plan:
         r["plan"] = plan
@@ -130,7 +132,8 @@ def main():
             st = r["stats"]  # per-lobe stats: the glossy VPLs are 3/4 of the tested ones
             for lobe, share in (("glossy", 0.75), ("diffuse", 0.25)):
                 st[lobe] = {"vpls_per_pixel": st["vpls_per_pixel"] * share,
-                            "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * share}
+                            "fp_vpls_per_pixel": st["fp_vpls_per_pixel"] * share,
+                            "floor_vpls_per_pixel": st["floor_vpls_per_pixel"] * share}
             runs.append(r)
     # glossy-ring: time against error across error bounds.
     for b in ["tiled", "splatting", "clustered"]:
