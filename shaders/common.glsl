@@ -18,6 +18,14 @@ Surface make_surface(GSample g, Material m, vec3 eye) {
   return s;
 }
 
+// Float bits as a uint that orders like the float, negative ones included: shared-memory bounds of
+// signed values by uint atomics (tile_cull.comp's slab, vpl_floor.comp's box).
+uint ordered_bits(float f) {
+  uint u = floatBitsToUint(f);
+  return (u & 0x80000000u) != 0u ? ~u : u | 0x80000000u;
+}
+float from_ordered_bits(uint u) { return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7fffffffu : ~u); }
+
 // The xi of VPL V, stored with it by vpl_bounds.comp (config.h: Vpl.flux.w).
 float xi_of(Vpl v) { return v.flux.w; }
 

@@ -145,7 +145,7 @@ def test_report():
         assert report(write(tmp, "ideal.json", d), "--out", Path(tmp) / "ideal").returncode == 0
         rows = {line.split("|")[3].strip(): line.split("|")[7].strip()
                 for line in (Path(tmp) / "ideal" / "report.md").read_text().splitlines()
-                if line.startswith("| ") and line.count("|") == 14}
+                if line.startswith("| ") and line.count("|") == 15}
         assert rows.get("tiled") == "50 %" and rows.get("unculled") == "-" and rows.get("splatting") == "-", rows
 
         # Degrades: one run of one frame, no images, stats, errors or times in most sections. The

@@ -6,6 +6,7 @@
 #include "tiles.h"
 
 #include <cstdio>
+#include <map>
 #include <fmt/core.h>
 
 using namespace slc;
@@ -134,6 +135,7 @@ struct Frame {
   std::vector<gpu::VplBounds> bounds;
   std::vector<glm::vec4> spheres;
   std::vector<gpu::Vpl> vpls;
+  nlohmann::json report;  // the backend's, after the frame
 };
 
 Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string& backend, const BackendOptions& o) {
@@ -145,6 +147,7 @@ Frame render_stats(const Scene& scene, const FrameSettings& s, const std::string
     auto b = create_backend(d, backend, f.layout, backend_options(o, f.layout));
     GpuTimer timer = create_timer(d, 64);
     render_frame(d, f, *b, timer, true);
+    out.report = b->report();
   }
   out.layout = f.layout;
   out.data = f.data;
@@ -171,7 +174,8 @@ uint64_t tested(const Frame& f) {
 }  // namespace
 
 // Every option of the tiled tests gives the unculled image and per-pixel accepted counts bit for
-// bit, and never tests more than the paper's test; the pixel test tests at most as many.
+// bit, and never tests more than the paper's test; the pixel test tests at most as many. Groups of
+// tiles (two-level culling) with the paper's tile test test at most its VPLs at every pixel.
 TEST(TileCullingGpu, OptionsMatchUnculled) {
   for (std::string name : {"cornell-box", "glossy-ring"}) {
     Scene scene = load_scene(name);
@@ -182,23 +186,32 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
       const char* test;
       uint32_t bins;
       const char* pixel;
+      uint32_t groups = 0;
     };
     for (Case k : {Case{"planes", 0, "none"}, Case{"all", 0, "none"}, Case{"all", 32, "none"}, Case{"all", 8, "none"},
-                   Case{"aabb", 0, "volume"}, Case{"all", 32, "volume"}}) {
-      std::string what = fmt::format("{} tile_test {} depth_bins {} pixel_test {}", name, k.test, k.bins, k.pixel);
-      Frame t =
-          render_stats(scene, s, "tiled", {{"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", k.pixel}});
-      size_t differ = 0, lost = 0;
+                   Case{"aabb", 0, "volume"}, Case{"all", 32, "volume"}, Case{"aabb", 0, "none", 4},
+                   Case{"aabb", 0, "none", 1}, Case{"all", 8, "none", 2}, Case{"planes", 0, "volume", 3}}) {
+      std::string what = fmt::format("{} tile_test {} depth_bins {} pixel_test {} tile_groups {}", name, k.test, k.bins,
+                                     k.pixel, k.groups);
+      Frame t = render_stats(
+          scene, s, "tiled",
+          {{"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", k.pixel}, {"tile_groups", k.groups}});
+      size_t differ = 0, lost = 0, more = 0;
       for (size_t i = 0; i < t.stats.size(); ++i) {
         differ += t.shading[i] != u.shading[i];
         lost += t.stats[i].y != u.stats[i].y || t.stats[i].w != u.stats[i].w;
+        more += t.stats[i].x + t.stats[i].z > paper.stats[i].x + paper.stats[i].z;
       }
       EXPECT_EQ(differ, 0u) << what << ": pixels whose shading differs from the unculled one's (bit for bit)";
       EXPECT_EQ(lost, 0u) << what << ": pixels whose accepted counts differ from the unculled ones";
       EXPECT_LE(tested(t), tested(paper)) << what;
-      printf("  %-55s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f)\n", what.c_str(),
-             double(tested(t)) / t.stats.size(), double(tested(paper)) / t.stats.size(),
-             double(tested(u)) / t.stats.size());
+      double candidates = t.report.at("candidate_tests_per_pixel");
+      double paper_candidates = paper.report.at("candidate_tests_per_pixel");
+      if (k.groups > 0 && k.test == std::string("aabb") && k.bins == 0 && k.pixel == std::string("none"))
+        EXPECT_EQ(more, 0u) << what << ": pixels testing more VPLs than the paper's one level";
+      printf("  %-70s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f), candidate tests/pixel %6.2f (%6.2f)\n",
+             what.c_str(), double(tested(t)) / t.stats.size(), double(tested(paper)) / t.stats.size(),
+             double(tested(u)) / t.stats.size(), candidates, paper_candidates);
     }
   }
 }
@@ -258,7 +271,10 @@ TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
 
 // The GLSL tests agree with tile_cull.h: vpl_bounds.comp's view-space records equal the C++
 // ones to float precision, and a CPU recount of every pixel's list length through
-// candidate_test, with the tile's depth bins, equals the GPU's, for each test and bin count.
+// candidate_test, with the tile's depth bins, equals the GPU's, for each test and bin count; with
+// groups of tiles, the tiles cull the lists a CPU recount of tile_group_cull.comp gives (the
+// group's depth range, the tests but the slab's), and the candidate tests per pixel that the
+// backend reports equal the recount's.
 TEST(TileCullingGpu, GlslMatchesCpuRecount) {
   for (std::string name : {"cornell-box", "glossy-ring"}) {
     Scene scene = load_scene(name);
@@ -266,11 +282,16 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
     const uint32_t tile = 8, n = 4;
     struct Case {
       const char* test;
-      uint32_t tests, bins;
+      uint32_t tests, bins, groups;
     };
-    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0}, Case{"all", kAllTests, 16}}) {
+    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 0}, Case{"all", kAllTests, 16, 0},
+                   Case{"all", kAllTests, 16, 2}, Case{"aabb", SLC_TILE_TEST_AABB, 0, 3}}) {
       Frame t = render_stats(scene, s, "tiled",
-                             {{"tile", tile}, {"tile_test", k.test}, {"depth_bins", k.bins}, {"pixel_test", "none"}});
+                             {{"tile", tile},
+                              {"tile_test", k.test},
+                              {"depth_bins", k.bins},
+                              {"pixel_test", "none"},
+                              {"tile_groups", k.groups}});
       const FrameLayout& l = t.layout;
       const gpu::FrameData& f = t.data;
       size_t records_off = 0;
@@ -281,6 +302,25 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
         records_off += !near(b.view_axis, cpu.view_axis) || !near(b.view_plane, cpu.view_plane);
       }
       EXPECT_EQ(records_off, 0u) << name << " " << k.test;
+      // The groups' lists, by sub-image and group origin: each VPL of the subset its group keeps.
+      uint64_t candidate_tests = 0;
+      std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> lists;
+      auto key = [&](glm::uvec2 sub, glm::uvec2 origin) {
+        glm::uvec2 g = origin / (tile * k.groups);
+        return std::pair(sub.x + n * sub.y, g.x + 1000 * g.y);
+      };
+      if (k.groups)
+        for (const FrameTile& g : frame_tiles(l, t.samples, tile * k.groups, n)) {
+          TileCulling c{};
+          c.frustum = tile_frustum(
+              tile_slopes(g.origin * n + g.sub, g.last * n + g.sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
+          c.depth_a = tile_depth_range(g.z_min, g.z_max);
+          uint32_t subset = g.sub.x + n * g.sub.y;
+          std::vector<uint32_t>& list = lists[key(g.sub, g.origin)];
+          for (uint32_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j, ++candidate_tests)
+            if (candidate_test(t.spheres[j], t.bounds[j], c, k.tests & ~uint32_t(SLC_TILE_TEST_SLAB), 0).x)
+              list.push_back(j);
+        }
       size_t pixels = 0, mismatched = 0;
       for (const FrameTile& tt : frame_tiles(l, t.samples, tile, n)) {
         float half_z = 0.5f * (tt.z_min + tt.z_max), max2 = 0, min2 = INFINITY;
@@ -308,17 +348,23 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
         c.frustum = tile_frustum(
             tile_slopes(tt.origin * n + tt.sub, tt.last * n + tt.sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
         uint32_t in_a = 0, in_b = 0, subset = tt.sub.x + n * tt.sub.y;
-        for (size_t j = t.firsts[subset]; j < t.firsts[subset + 1]; ++j) {
+        std::vector<uint32_t> list;
+        for (uint32_t j = t.firsts[subset]; j < t.firsts[subset + 1] && !k.groups; ++j) list.push_back(j);
+        if (k.groups) list = lists.at(key(tt.sub, tt.origin));
+        for (uint32_t j : list) {
           glm::bvec2 hit = candidate_test(t.spheres[j], t.bounds[j], c, k.tests, k.bins);
           in_a += hit.x, in_b += hit.y;
         }
+        candidate_tests += list.size();
         for (size_t i : tt.pixels) {
           ++pixels;
           mismatched += t.stats[i].x + t.stats[i].z != (t.samples[i].pos_depth.w > half_z ? in_b : in_a);
         }
       }
       ASSERT_GT(pixels, 0u);
-      EXPECT_EQ(mismatched, 0u) << name << " " << k.test << " bins " << k.bins << ": of " << pixels << " pixels";
+      std::string what = fmt::format("{} {} bins {} groups {}", name, k.test, k.bins, k.groups);
+      EXPECT_EQ(mismatched, 0u) << what << ": of " << pixels << " pixels";
+      EXPECT_DOUBLE_EQ(t.report.at("candidate_tests_per_pixel"), double(candidate_tests) / double(pixels)) << what;
     }
   }
 }

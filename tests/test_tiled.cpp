@@ -135,19 +135,20 @@ TEST(TiledGpu, BatchesAndTileShapes) {
 
 // Both ways of setting the lists' bits give the unculled image and counts, and each other's bit for
 // bit: one ballot per subgroup (several subgroups a word at subgroup size 8, several batches) and
-// one atomic per hit. Auto takes the atomics on a CPU device; ballot where it cannot run is refused.
+// one atomic per hit, with one level and with groups of tiles (their lists in several batches). Auto
+// takes the atomics on a CPU device; ballot where it cannot run is refused.
 TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
   Device& d = device();
   if (!d.info.subgroup_ballot) GTEST_SKIP() << d.info.name << ": no subgroup ballot with full subgroups";
   Scene scene = load_scene("glossy-ring");
   struct Case {
     int w, h, n;
-    uint32_t tile, batch;
+    uint32_t tile, batch, groups = 0;
   };
-  for (Case k : {Case{96, 64, 1, 16, 32}, Case{100, 70, 3, 24, 64}, Case{96, 64, 8, 8, 0}}) {
+  for (Case k : {Case{96, 64, 1, 16, 32}, Case{100, 70, 3, 24, 64}, Case{96, 64, 8, 8, 0}, Case{64, 48, 1, 8, 32, 2}}) {
     FrameSettings s = small_frame(scene, k.w, k.h, 32, k.n);
-    std::string what = fmt::format("{}x{} N {} tile {} batch {}", k.w, k.h, k.n, k.tile, k.batch);
-    BackendOptions o = {{"tile", k.tile}, {"list_bits", "ballot"}};
+    std::string what = fmt::format("{}x{} N {} tile {} batch {} groups {}", k.w, k.h, k.n, k.tile, k.batch, k.groups);
+    BackendOptions o = {{"tile", k.tile}, {"list_bits", "ballot"}, {"tile_groups", k.groups}};
     Frame ballot = render_stats(scene, s, "tiled", o, k.batch);
     o["list_bits"] = "atomic";
     Frame atomic = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");

@@ -36,13 +36,22 @@ uint32_t tile_tests(const std::string& name) {
   return name == "planes" ? planes : planes | SLC_TILE_TEST_AABB;
 }
 
+// Threads of a group of tiles' workgroup: a multiple of 32 (its kept bits are words), one per
+// pixel up to 256 and the device's limit.
+uint32_t group_threads(uint32_t side, uint32_t max_threads) {
+  return std::max(32u, std::min({(side * side + 31) / 32 * 32, 256u, max_threads / 32 * 32}));
+}
+
 struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
-  uint32_t tile, threads, batch, tests, bins, pixel_test;
+  uint32_t tile, threads, batch, tests, bins, pixel_test, group, group_count = 0, capacity = 0;
   std::string test_name;
   bool ballot;
-  Pipeline cull, cull_stats;
+  Pipeline cull, cull_stats, group_cull, group_cull_stats;
+  // Two-level culling: each group's list of VPLs (capacity entries) and its length; tiny without.
+  Buffer group_lists, group_counts;
+  Buffer work;                                      // stats frames: candidate tests (both levels), covered pixels
   SubmitBands bands{"tile_cull", "rows of tiles"};  // bounded submits (submit_bands.h)
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
@@ -52,6 +61,7 @@ struct Tiled : Backend {
         tests(tile_tests(o.at("tile_test"))),
         bins(o.at("depth_bins")),
         pixel_test(o.at("pixel_test") == "volume"),
+        group(o.at("tile_groups")),
         test_name(o.at("tile_test")) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
@@ -66,33 +76,72 @@ struct Tiled : Backend {
           fmt::format("tiled: a batch of {} VPLs must be a multiple of 32 whose lists fit in {} bytes of shared memory",
                       batch, device.info.shared_memory));
     ballot = use_ballot(device, o.at("list_bits"), threads);
+    if (group) {
+      uint32_t n = l.interleave, side = tile * group;
+      group_count = groups(l.sub_width, side) * groups(l.sub_height, side) * n * n;
+      capacity = l.vpl_slots / (n * n);  // a subset's slots (vpl_slots: whole runs of N^2 texels)
+      uint64_t bytes = uint64_t(group_count) * capacity * sizeof(uint32_t);
+      if (bytes > device.info.max_storage_buffer_range)
+        throw Error(
+            fmt::format("tiled: --tile-groups {}: {} groups' lists of {} VPLs need {:.1f} MiB, over device "
+                        "{}'s maxStorageBufferRange ({:.1f} MiB)",
+                        group, group_count, capacity, double(bytes) / (1 << 20), device.info.name,
+                        double(device.info.max_storage_buffer_range) / (1 << 20)));
+      group_lists = create_buffer(device, "tile_group_lists", bytes);
+      group_counts = create_buffer(device, "tile_group_counts", group_count * sizeof(uint32_t));
+      uint32_t gt = group_threads(side, max_threads), group_tests = tests & ~uint32_t(SLC_TILE_TEST_SLAB);
+      group_cull =
+          create_compute_pipeline(device, "tile_group_cull.comp", 0, {gt, tile, group, capacity, group_tests, 0});
+      group_cull_stats =
+          create_compute_pipeline(device, "tile_group_cull.comp", 0, {gt, tile, group, capacity, group_tests, 1});
+    } else {
+      group_lists = create_buffer(device, "tile_group_lists", 16);
+      group_counts = create_buffer(device, "tile_group_counts", 16);
+    }
+    work = create_buffer(device, "tile_work", 2 * sizeof(uint32_t), true);
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
-    cull = create_compute_pipeline(device, shader, sizeof(uint32_t), {threads, tile, batch, 0, tests, bins, pixel_test},
-                                   ballot);
-    cull_stats = create_compute_pipeline(device, shader, sizeof(uint32_t),
-                                         {threads, tile, batch, 1, tests, bins, pixel_test}, ballot);
+    SpecConstants spec = {threads, tile, batch, 0, tests, bins, pixel_test, group, capacity};
+    cull = create_compute_pipeline(device, shader, sizeof(uint32_t), spec, ballot);
+    spec[3] = 1;
+    cull_stats = create_compute_pipeline(device, shader, sizeof(uint32_t), spec, ballot);
   }
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
     // Bands of rows of tiles (a group each): a tile culls and shades its pixels alone, so a
     // pixel's sum is the same whatever the band.
     uint32_t n = layout.interleave, columns = groups(layout.sub_width, tile) * n;
+    if (stats) fill_buffer(cmd, work, 0), pass_barrier(cmd);
+    if (group) {  // the first level: every group's list before any tile reads one
+      timer_begin(cmd, timer, "tile_group_cull");
+      bind(device, cmd, stats ? group_cull_stats : group_cull,
+           {in.frame, in.samples, in.bounds, in.counts, in.spheres, group_lists, group_counts, work});
+      uint32_t side = tile * group;
+      vkCmdDispatch(cmd, groups(layout.sub_width, side) * n, groups(layout.sub_height, side) * n, 1);
+      timer_end(cmd, timer);
+      pass_barrier(cmd);
+    }
     double row_pairs = double(columns) * tile * tile * double(layout.vpl_slots) / (n * n);
     bands.record(device, cmd, timer, groups(layout.sub_height, tile) * n, row_pairs, [&](uint32_t first, uint32_t end) {
       bind(device, cmd, stats ? cull_stats : cull,
-           {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, in.spheres},
+           {in.frame, in.samples, in.materials, in.vpls, in.bounds, in.counts, in.shading, in.stats, in.spheres,
+            group_lists, group_counts, work},
            &first);
       vkCmdDispatch(cmd, columns, end - first, 1);
     });
   }
-  uint64_t memory_bytes() const override { return 0; }
+  uint64_t memory_bytes() const override { return group_lists.size + group_counts.size + work.size; }
+  // candidate_tests_per_pixel (after a stats frame): volume tests of both levels over covered pixels.
   nlohmann::json report() override {
-    return {{"tile", tile},
-            {"threads", threads},
-            {"batch", batch},
-            {"list_bits", ballot ? "ballot" : "atomic"},
-            {"tile_test", test_name},
-            {"depth_bins", bins},
-            {"pixel_test", pixel_test ? "volume" : "none"}};
+    nlohmann::json r = {{"tile", tile},
+                        {"threads", threads},
+                        {"batch", batch},
+                        {"list_bits", ballot ? "ballot" : "atomic"},
+                        {"tile_test", test_name},
+                        {"depth_bins", bins},
+                        {"pixel_test", pixel_test ? "volume" : "none"},
+                        {"tile_groups", group}};
+    const uint32_t* counted = static_cast<const uint32_t*>(work.data);
+    if (counted[1] > 0) r["candidate_tests_per_pixel"] = double(counted[0]) / counted[1];
+    return r;
   }
 };
 }  // namespace
@@ -137,6 +186,13 @@ const std::vector<Parameter> kTiledParameters = {
      .help = "tiled: volume: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume "
              "(the per-pixel floor of VPLs/pixel; slower on lavapipe, whose SIMD lanes run the exact test when any "
              "lane needs it); none: every entry of the tile's list does (the paper)"},
+    {.key = "tile_groups",
+     .flag = "--tile-groups",
+     .plan = "tile_groups",
+     .rule = {.kind = Rule::Integer, .min = 0, .max = 16},
+     .fallback = 0,
+     .help = "tiled: two-level culling: groups of N x N tiles cull the subset first, over their pixels' depth "
+             "range, and each tile culls only its group's list (0: one level, the paper's)"},
 };
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,

@@ -323,7 +323,8 @@ void record_floor(VkCommandBuffer cmd, Frontend& f, GpuTimer& timer) {
   if (!f.vpl_floor.pipeline) return fill_buffer(cmd, f.floor_counts, 0);  // no VPLs
   timer_begin(cmd, timer, "vpl_floor");
   bind(*f.device, cmd, f.vpl_floor, {f.frame, f.samples, f.vpls, f.bounds, f.counts, f.floor_counts});
-  vkCmdDispatch(cmd, groups(f.layout.shading_width, SLC_GROUP_2D), groups(f.layout.shading_height, SLC_GROUP_2D), 1);
+  uint32_t n = f.layout.interleave;  // groups of 8 x 8 pixels of one sub-image
+  vkCmdDispatch(cmd, groups(f.layout.sub_width, SLC_GROUP_2D) * n, groups(f.layout.sub_height, SLC_GROUP_2D) * n, 1);
   timer_end(cmd, timer);
 }
 

@@ -304,7 +304,9 @@ def section_times(doc, c):
           f"of ideal: a culling backend's speed-up over unculled as a share of the VPLs/px it saves "
           f"(unculled's VPLs/px over its own), 100 % when culling costs nothing beyond the VPLs it removes; "
           f"x floor: VPLs/px over the floor, the VPLs/px whose bounding volume holds the pixel's point (stats "
-          f"floor_vpls_per_pixel), which no culling with these volumes goes below: the backend's culling slack. "
+          f"floor_vpls_per_pixel), which no culling with these volumes goes below: the backend's culling slack; "
+          f"tests/px: volume-vs-frustum culling tests per pixel where the backend counts them (tiled: both levels), "
+          f"the culling work beside VPLs/px, the shading work. "
           f"Backends in the order of slcbench backends: culling ones, then unculled, then the exact reference.")
     rows = []
     for scene, sruns in sorted(c.by_scene(timed).items()):
@@ -330,11 +332,12 @@ def section_times(doc, c):
                              f"{fmt(med[b])} {interval_text(spans[b], fmt)}", fmt(frame), ratio_text(ratio),
                              f"{100 * ideal:.0f} %" if ideal is not None else "-", fmt(vpls[b], 2),
                              f"{fmt(vpls[b] / floors[b], 2)}x" if vpls[b] is not None and floors[b] else "-",
+                             fmt(analysis.median([r.get("backend_report", "candidate_tests_per_pixel") for r in rs]), 2),
                              fmt(analysis.median([r.get("stats", "fp_vpls_per_pixel") for r in rs]), 2),
                              fmt(analysis.median([r.get("error", "indirect", "rmse") for r in rs]), 4),
                              fmt(mem / 2**20, 2) if mem is not None else "-", str(len(rs))])
     doc.table(["scene", "config", "backend", "backend ms [min-max over repeats]", "frame ms", f"x {base}", "of ideal",
-               "VPLs/px", "x floor", "FP VPLs/px", "RMSE indirect", "backend MiB", "runs"], rows, text_cols=(0, 1, 2))
+               "VPLs/px", "x floor", "tests/px", "FP VPLs/px", "RMSE indirect", "backend MiB", "runs"], rows, text_cols=(0, 1, 2))
     if not any(r.backend == base for r in timed):
         doc.absent(f"x {base}: no run of the {base} backend in these results, so no time ratios.")
     bad = [r for r in c.runs if r.status != "ok"]

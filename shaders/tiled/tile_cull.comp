@@ -25,6 +25,10 @@ layout(constant_id = 5) const uint BINS = 0;                    // depth bins pe
 // 1: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume (9
 // multiply-adds on 48 bytes of the record, where the exact test reads 80 and evaluates two BRDFs).
 layout(constant_id = 6) const uint PIXEL_TEST = 0;
+// Two-level culling (tile_group_cull.comp): a tile culls its group of GROUP x GROUP tiles' list,
+// CAPACITY entries a group, instead of its subset; 0: one level, the paper's.
+layout(constant_id = 7) const uint GROUP = 0;
+layout(constant_id = 8) const uint CAPACITY = 0;
 // A group has fewer threads than pixels when TILE^2 exceeds the device's limit.
 const uint THREADS = gl_WorkGroupSize.x;
 const uint PIXELS = (TILE * TILE + THREADS - 1) / THREADS;  // per thread
@@ -38,6 +42,9 @@ layout(binding = 5) readonly buffer Counts { uint counts[]; };
 layout(binding = 6) writeonly buffer Shading { vec4 shading[]; };
 layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: list entries tested, accepted
 layout(binding = 8) readonly buffer Spheres { vec4 spheres[]; };  // view_sphere() per VPL
+layout(binding = 9) readonly buffer GroupLists { uint group_lists[]; };
+layout(binding = 10) readonly buffer GroupCounts { uint group_counts[]; };
+layout(binding = 11) buffer Work { uint work[]; };  // stats frames: candidate tests, covered pixels
 // The first row of groups of this dispatch: a long pass is split into bounded submits (tiled.cpp).
 layout(push_constant) uniform Band { uint first_row; } band;
 
@@ -49,18 +56,17 @@ shared uint list_b[WORDS];  // sub-frustum B: depths [min2, max], pixels beyond 
 shared uint bins_a, bins_b;  // depth bins holding pixels of A, of B
 shared vec3 slab_n;          // the slab's normal: the tile's first pixel's, 0 if it has no geometry
 shared uint slab_a_lo, slab_a_hi, slab_b_lo, slab_b_hi;  // n.p over A's, B's pixels, as ordered_bits
+shared uint covered;                                     // stats frames: pixels with geometry
 
-// Float bits as a uint that orders like the float, negative ones included (the slab's n.p).
-uint ordered_bits(float f) {
-  uint u = floatBitsToUint(f);
-  return (u & 0x80000000u) != 0u ? ~u : u | 0x80000000u;
-}
-float from_ordered_bits(uint u) { return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7fffffffu : ~u); }
 
 const uint FLOAT_INF_BITS = 0x7f800000u;
 const uint NO_PIXEL = 0xffffffffu;  // a thread's pixel slot beyond the tile or the sub-image
 
-// Does candidate J meet sub-frustum A, B?
+// The VPL of the tile's candidate K: of its subset, whose VPLs start at LIST, or of its group's
+// list, which starts at LIST; either way in ascending order.
+uint candidate_vpl(uint list, uint k) { return GROUP > 0u ? group_lists[list + k] : list + k; }
+
+// Does VPL J meet sub-frustum A, B?
 bvec2 cull_candidate(TileCulling t, uint j) { return candidate_test(spheres[j], bounds[j], t, TESTS, BINS); }
 
 #ifdef SLC_LIST_BALLOT
@@ -87,29 +93,30 @@ void add_hits(uint c, bvec2 hit) {
 }
 #endif
 
-// Culls candidates [batch, batch + size) of the subset into the two lists (cleared first), THREADS
+// Culls candidates [batch, batch + size) of LIST into the two lists (cleared first), THREADS
 // candidates a round; every thread takes part in every round, as the ballots need.
-void cull_batch(TileCulling t, uint first, uint batch, uint size) {
+void cull_batch(TileCulling t, uint list, uint batch, uint size) {
   uint tid = gl_LocalInvocationIndex, lane = candidate_lane();
   for (uint w = tid; w < (size + 31) / 32; w += THREADS) list_a[w] = 0u, list_b[w] = 0u;
   barrier();
   for (uint round = 0; round < size; round += THREADS) {
     uint c = round + lane;
-    add_hits(c, c < size ? cull_candidate(t, first + batch + c) : bvec2(false));
+    add_hits(c, c < size ? cull_candidate(t, candidate_vpl(list, batch + c)) : bvec2(false));
   }
   barrier();
 }
 
-// Adds the batch's VPLs of one pixel's list (B beyond HALF_Z) to SUM, in ascending order: VPL j of
-// the subset is bit j - START of the lists.
-void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, float half_z, uint start, uint size) {
+// Adds the batch's VPLs of one pixel's list (B beyond HALF_Z) to SUM, in ascending order: candidate
+// BATCH + b of LIST is bit b of the lists.
+void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, float half_z, uint list, uint batch,
+                 uint size) {
   if (!(depth > 0.0)) return;
   bool in_b = depth > half_z;
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
   for (uint w = 0; w < (size + 31) / 32; ++w) {
     uint bits = in_b ? list_b[w] : list_a[w];
     for (; bits != 0u; bits &= bits - 1u) {
-      uint j = start + w * 32 + findLSB(bits);
+      uint j = candidate_vpl(list, batch + w * 32 + findLSB(bits));
       if (PIXEL_TEST == 1u && !inside_bounds(bounds[j], s.p)) continue;
       Vpl v = vpls[j];
       Contribution c = surface_contribution(s, v, frame.culling.y);
@@ -130,6 +137,7 @@ void main() {
     depth_min = FLOAT_INF_BITS, depth_max = 0u, depth_max2 = 0u, depth_min2 = FLOAT_INF_BITS;
     bins_a = 0u, bins_b = 0u;
     slab_a_lo = slab_b_lo = 0xffffffffu, slab_a_hi = slab_b_hi = 0u;
+    covered = 0u;
   }
   barrier();
 
@@ -144,6 +152,7 @@ void main() {
     if (depth[i] > 0.0) {
       atomicMin(depth_min, floatBitsToUint(depth[i]));
       atomicMax(depth_max, floatBitsToUint(depth[i]));
+      if (STATS == 1) atomicAdd(covered, 1u);
     }
   }
   bool slab = (TESTS & SLC_TILE_TEST_SLAB) != 0u;
@@ -196,7 +205,13 @@ void main() {
   }
 
   uint subset = SLC_COUNT_SUBSETS + sub.x + n * sub.y, stride = n * n;
-  uint first = counts[subset], subset_count = counts[subset + 1] - first, batch = 0;
+  uint list = counts[subset], size = counts[subset + 1] - list, batch = 0;
+  if (GROUP > 0u) {  // the group's list: groups of GROUP x GROUP tiles, row-major over the sub-images
+    uvec2 per_sub = (tiles + GROUP - 1) / GROUP, g = sub * per_sub + origin / (TILE * GROUP);
+    uint id = g.y * per_sub.x * n + g.x;
+    list = id * CAPACITY, size = group_counts[id];
+  }
+  if (STATS == 1 && tid == 0) atomicAdd(work[0], size), atomicAdd(work[1], covered);
   vec2 slab_a = vec2(from_ordered_bits(slab_a_lo), from_ordered_bits(slab_a_hi));
   vec2 slab_b = has_b ? vec2(from_ordered_bits(slab_b_lo), from_ordered_bits(slab_b_hi)) : vec2(0.0);
   TileCulling culling = TileCulling(frustum, depth_a, depth_b, has_b, bins_a, bins_b, z_min, bin_scale,
@@ -204,15 +219,14 @@ void main() {
   // The last batch (for most tiles the only one) runs after the loop, not in it: on lavapipe a
   // barrier is a coroutine suspend, and with every batch inside a loop around barriers this
   // pass ran 1.3x slower (640x360), the loop's state apparently kept in the coroutine frame.
-  for (; batch + BATCH < subset_count; batch += BATCH) {
-    cull_batch(culling, first, batch, BATCH);
-    for (uint i = 0; i < PIXELS; ++i)
-      shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, BATCH);
+  for (; batch + BATCH < size; batch += BATCH) {
+    cull_batch(culling, list, batch, BATCH);
+    for (uint i = 0; i < PIXELS; ++i) shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, list, batch, BATCH);
     barrier();  // the lists are read before the next batch clears them
   }
-  cull_batch(culling, first, batch, subset_count - batch);
+  cull_batch(culling, list, batch, size - batch);
   for (uint i = 0; i < PIXELS; ++i)
-    shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, first + batch, subset_count - batch);
+    shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, list, batch, size - batch);
 
   for (uint i = 0; i < PIXELS; ++i) {
     if (index[i] == NO_PIXEL) continue;
