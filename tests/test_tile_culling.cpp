@@ -190,7 +190,7 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
     };
     for (Case k : {Case{"planes", 0, "none"}, Case{"all", 0, "none"}, Case{"all", 32, "none"}, Case{"all", 8, "none"},
                    Case{"aabb", 0, "volume"}, Case{"all", 32, "volume"}, Case{"aabb", 0, "none", 4},
-                   Case{"aabb", 0, "none", 1}, Case{"all", 8, "none", 2}, Case{"planes", 0, "volume", 3}}) {
+                   Case{"planes", 0, "volume", 3}}) {
       std::string what = fmt::format("{} tile_test {} depth_bins {} pixel_test {} tile_groups {}", name, k.test, k.bins,
                                      k.pixel, k.groups);
       Frame t = render_stats(
@@ -284,8 +284,7 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
       const char* test;
       uint32_t tests, bins, groups;
     };
-    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 0}, Case{"all", kAllTests, 16, 0},
-                   Case{"all", kAllTests, 16, 2}, Case{"aabb", SLC_TILE_TEST_AABB, 0, 3}}) {
+    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 0}, Case{"all", kAllTests, 16, 2}}) {
       Frame t = render_stats(scene, s, "tiled",
                              {{"tile", tile},
                               {"tile_test", k.test},

@@ -55,8 +55,10 @@ TEST(Reflection, EveryShippedModuleReflects) {
 
 TEST(Reflection, KnownLayouts) {
   using Types = std::vector<VkDescriptorType>;
-  EXPECT_EQ(reflect("tile_cull.comp").bindings, Types(9, kBuf));
-  EXPECT_EQ(reflect("tile_cull_ballot.comp").bindings, Types(9, kBuf));
+  EXPECT_EQ(reflect("tile_cull.comp").bindings, Types(12, kBuf));  // 9 + the group lists, their lengths, work
+  EXPECT_EQ(reflect("tile_cull_ballot.comp").bindings, Types(12, kBuf));
+  EXPECT_EQ(reflect("tile_group_cull.comp").bindings, Types(8, kBuf));
+  EXPECT_EQ(reflect("vpl_floor.comp").bindings, Types(6, kBuf));
   EXPECT_EQ(reflect("gbuffer_interleave.comp").bindings, (Types{kBuf, kImg, kImg, kBuf}));
   EXPECT_EQ(reflect("direct_light.comp").bindings, (Types{kBuf, kImg, kImg, kImg, kBuf, kBuf}));
   EXPECT_EQ(reflect("vpl_sum.comp").push_size, 8u);         // Band: first_row, end_row
