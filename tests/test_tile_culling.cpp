@@ -181,12 +181,12 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
     Scene scene = load_scene(name);
     FrameSettings s = small_frame(scene, 96, 64, 32, 4);
     Frame u = render_stats(scene, s, "unculled", {});
-    Frame paper = render_stats(scene, s, "tiled", {{"tile_test", "aabb"}, {"pixel_test", "none"}});
+    Frame paper = render_stats(scene, s, "tiled", {{"tile_test", "aabb"}, {"pixel_test", "none"}, {"tile_groups", 1}});
     struct Case {
       const char* test;
       uint32_t bins;
       const char* pixel;
-      uint32_t groups = 0;
+      uint32_t groups = 1;  // one level
     };
     for (Case k : {Case{"planes", 0, "none"}, Case{"all", 0, "none"}, Case{"all", 32, "none"}, Case{"all", 8, "none"},
                    Case{"aabb", 0, "volume"}, Case{"all", 32, "volume"}, Case{"aabb", 0, "none", 4},
@@ -207,7 +207,7 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
       EXPECT_LE(tested(t), tested(paper)) << what;
       double candidates = t.report.at("candidate_tests_per_pixel");
       double paper_candidates = paper.report.at("candidate_tests_per_pixel");
-      if (k.groups > 0 && k.test == std::string("aabb") && k.bins == 0 && k.pixel == std::string("none"))
+      if (k.groups > 1 && k.test == std::string("aabb") && k.bins == 0 && k.pixel == std::string("none"))
         EXPECT_EQ(more, 0u) << what << ": pixels testing more VPLs than the paper's one level";
       printf("  %-70s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f), candidate tests/pixel %6.2f (%6.2f)\n",
              what.c_str(), double(tested(t)) / t.stats.size(), double(tested(paper)) / t.stats.size(),
@@ -284,7 +284,7 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
       const char* test;
       uint32_t tests, bins, groups;
     };
-    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 0}, Case{"all", kAllTests, 16, 2}}) {
+    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 1}, Case{"all", kAllTests, 16, 2}}) {
       Frame t = render_stats(scene, s, "tiled",
                              {{"tile", tile},
                               {"tile_test", k.test},
@@ -308,7 +308,8 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
         glm::uvec2 g = origin / (tile * k.groups);
         return std::pair(sub.x + n * sub.y, g.x + 1000 * g.y);
       };
-      if (k.groups)
+      bool two_level = k.groups > 1;
+      if (two_level)
         for (const FrameTile& g : frame_tiles(l, t.samples, tile * k.groups, n)) {
           TileCulling c{};
           c.frustum = tile_frustum(
@@ -348,8 +349,8 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
             tile_slopes(tt.origin * n + tt.sub, tt.last * n + tt.sub + 1u, glm::uvec2(f.screen), glm::vec2(f.proj)));
         uint32_t in_a = 0, in_b = 0, subset = tt.sub.x + n * tt.sub.y;
         std::vector<uint32_t> list;
-        for (uint32_t j = t.firsts[subset]; j < t.firsts[subset + 1] && !k.groups; ++j) list.push_back(j);
-        if (k.groups) list = lists.at(key(tt.sub, tt.origin));
+        for (uint32_t j = t.firsts[subset]; j < t.firsts[subset + 1] && !two_level; ++j) list.push_back(j);
+        if (two_level) list = lists.at(key(tt.sub, tt.origin));
         for (uint32_t j : list) {
           glm::bvec2 hit = candidate_test(t.spheres[j], t.bounds[j], c, k.tests, k.bins);
           in_a += hit.x, in_b += hit.y;

@@ -133,6 +133,25 @@ TEST(TiledGpu, BatchesAndTileShapes) {
   }
 }
 
+// --tile-groups 0 runs groups of 4 tiles a side where a subset has at least 16 VPL slots per tile
+// pixel and one level below; 1 is one level, N >= 2 groups of N; each is recorded as run.
+TEST(TiledGpu, TileGroupsByTheFrame) {
+  Device& d = device();
+  Scene scene = load_scene("glossy-ring");
+  struct Case {
+    int rsm, n;
+    uint32_t tile, asked, ran;
+  };
+  // Slots per subset: 2 lobes x rsm^2 / N^2 (rsm a multiple of N^2 here).
+  for (Case k : {Case{64, 1, 16, 0, 4}, Case{64, 8, 8, 0, 0}, Case{256, 8, 8, 0, 4}, Case{128, 8, 8, 0, 0},
+                 Case{64, 1, 16, 1, 0}, Case{64, 8, 8, 3, 3}}) {
+    FrameSettings s = small_frame(scene, 64, 48, k.rsm, k.n);
+    FrameLayout l = frame_layout(s, scene_effects(scene));
+    auto b = create_backend(d, "tiled", l, backend_options({{"tile", k.tile}, {"tile_groups", k.asked}}, l));
+    EXPECT_EQ(b->report()["tile_groups"], k.ran) << "rsm " << k.rsm << " N " << k.n << " asked " << k.asked;
+  }
+}
+
 // Both ways of setting the lists' bits give the unculled image and counts, and each other's bit for
 // bit: one ballot per subgroup (several subgroups a word at subgroup size 8, several batches) and
 // one atomic per hit, with one level and with groups of tiles (their lists in several batches). Auto
@@ -143,7 +162,7 @@ TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
   Scene scene = load_scene("glossy-ring");
   struct Case {
     int w, h, n;
-    uint32_t tile, batch, groups = 0;
+    uint32_t tile, batch, groups = 1;  // one level
   };
   for (Case k : {Case{96, 64, 1, 16, 32}, Case{100, 70, 3, 24, 64}, Case{96, 64, 8, 8, 0}, Case{64, 48, 1, 8, 32, 2}}) {
     FrameSettings s = small_frame(scene, k.w, k.h, 32, k.n);

@@ -42,6 +42,17 @@ uint32_t group_threads(uint32_t side, uint32_t max_threads) {
   return std::max(32u, std::min({(side * side + 31) / 32 * 32, 256u, max_threads / 32 * 32}));
 }
 
+// --tile-groups ASKED as run: 0 (auto) groups of 4 tiles a side where a subset has at least 16 VPL
+// slots per pixel of a tile, else one level; 1 one level; else ASKED. Measured on lavapipe (N 8,
+// tile 8): at 1920x1080 with RSM 256 (32 slots a tile pixel; 16 on glossy-only roughness-plane)
+// groups of 4 made the pass 2.1x faster on glossy-ring and 1.7x on roughness-plane; at 640x360 with
+// RSM 128 (8 and 4) they were no faster, and slower on cornell-box.
+uint32_t groups_for(uint32_t asked, const FrameLayout& l, uint32_t tile) {
+  uint32_t slots = l.vpl_slots / (l.interleave * l.interleave);
+  if (asked == 0) return slots >= 16 * tile * tile ? 4 : 0;
+  return asked == 1 ? 0 : asked;
+}
+
 struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
@@ -61,7 +72,7 @@ struct Tiled : Backend {
         tests(tile_tests(o.at("tile_test"))),
         bins(o.at("depth_bins")),
         pixel_test(o.at("pixel_test") == "volume"),
-        group(o.at("tile_groups")),
+        group(groups_for(o.at("tile_groups"), l, tile)),
         test_name(o.at("tile_test")) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
@@ -192,7 +203,8 @@ const std::vector<Parameter> kTiledParameters = {
      .rule = {.kind = Rule::Integer, .min = 0, .max = 16},
      .fallback = 0,
      .help = "tiled: two-level culling: groups of N x N tiles cull the subset first, over their pixels' depth "
-             "range, and each tile culls only its group's list (0: one level, the paper's)"},
+             "range, and each tile culls only its group's list; 1: one level (the paper's); 0: groups of 4 where a "
+             "subset has at least 16 VPL slots per tile pixel (measured faster there), else one level"},
 };
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
