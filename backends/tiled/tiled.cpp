@@ -4,6 +4,7 @@
 #include "submit_bands.h"
 
 #include <algorithm>
+#include <cstring>
 #include <fmt/core.h>
 
 namespace slc {
@@ -110,6 +111,7 @@ struct Tiled : Backend {
       group_counts = create_buffer(device, "tile_group_counts", 16);
     }
     work = create_buffer(device, "tile_work", 2 * sizeof(uint32_t), true);
+    memset(work.data, 0, work.size);  // no count before the first stats frame
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
     SpecConstants spec = {threads, tile, batch, 0, tests, bins, pixel_test, group, capacity};
     cull = create_compute_pipeline(device, shader, sizeof(uint32_t), spec, ballot);
