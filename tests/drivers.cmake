@@ -19,7 +19,8 @@ endif()
 # ToolRecord.Seeds 28), the widest parameter grids (TiledGpu.MatchesUnculled 67 and BatchesAndTileShapes
 # 19, Splatting.EqualsUnculled 48, Batching 48, TileCullingGpu.OptionsMatchUnculled 37, Dynamic's
 # animations 22-25), sweeps over many runs (Sweep.ShardsMerged 22, Interrupted 11, AnEditedScene 8)
-# and VPL flux sums (36, 19, 19).
+# and VPL flux sums (36, 19, 19); and TiledGpu.TileGroupsByTheFrame (15: a rule of the host code, six
+# backends made).
 # Beckmann.CullingBackendsEqualUnculled fails there: splatting misses one pixel's VPL at alpha 0.001
 # (a needle proxy under SwiftShader's raster precision; the splatting proxy is not dilated), an open
 # finding, not hidden: see docs/device-check.md.
@@ -39,7 +40,7 @@ set(SLC_SWIFTSHADER_FILTERS
   "test_runner=Metrics.*:Record.*:Sweep.AFailedConfigurationIsRecordedAndTheSweepGoesOn:Sweep.BadPlanNamesFileFieldAndValue"
   "test_splatting=*-Splatting.EqualsUnculled"
   "test_tile_culling=TileCulling.*:TileCullingGpu.GlslMatchesCpuRecount"
-  "test_tiled=*-TiledGpu.MatchesUnculled:TiledGpu.BatchesAndTileShapes:TileCull.*"
+  "test_tiled=*-TiledGpu.MatchesUnculled:TiledGpu.BatchesAndTileShapes:TiledGpu.TileGroupsByTheFrame:TileCull.*"
   "test_vk=*")
 function(slc_swiftshader_test name)
   foreach(entry ${SLC_SWIFTSHADER_FILTERS})
