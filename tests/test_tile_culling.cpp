@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <map>
+#include <tuple>
 #include <fmt/core.h>
 
 using namespace slc;
@@ -303,10 +304,10 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
       EXPECT_EQ(records_off, 0u) << name << " " << k.test;
       // The groups' lists, by sub-image and group origin: each VPL of the subset its group keeps.
       uint64_t candidate_tests = 0;
-      std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> lists;
+      std::map<std::tuple<uint32_t, uint32_t, uint32_t>, std::vector<uint32_t>> lists;
       auto key = [&](glm::uvec2 sub, glm::uvec2 origin) {
         glm::uvec2 g = origin / (tile * k.groups);
-        return std::pair(sub.x + n * sub.y, g.x + 1000 * g.y);
+        return std::tuple(sub.x + n * sub.y, g.x, g.y);
       };
       bool two_level = k.groups > 1;
       if (two_level)

@@ -48,16 +48,16 @@ uint32_t group_threads(uint32_t side, uint32_t max_threads) {
 // tile 8): at 1920x1080 with RSM 256 (32 slots a tile pixel; 16 on glossy-only roughness-plane)
 // groups of 4 made the pass 2.1x faster on glossy-ring and 1.7x on roughness-plane; at 640x360 with
 // RSM 128 (8 and 4) they were no faster, and slower on cornell-box.
-uint32_t groups_for(uint32_t asked, const FrameLayout& l, uint32_t tile) {
-  uint32_t slots = l.vpl_slots / (l.interleave * l.interleave);
-  if (asked == 0) return slots >= 16 * tile * tile ? 4 : 0;
+uint32_t groups_for(uint32_t asked, uint32_t subset_slots, uint32_t tile) {
+  if (asked == 0) return subset_slots >= 16 * tile * tile ? 4 : 0;
   return asked == 1 ? 0 : asked;
 }
 
 struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
-  uint32_t tile, threads, batch, tests, bins, pixel_test, group, group_count = 0, capacity = 0;
+  // capacity: a subset's VPL slots (vpl_slots are whole runs of N^2 texels), a group list's length.
+  uint32_t tile, threads, batch, tests, bins, pixel_test, capacity, group, group_count = 0;
   std::string test_name;
   bool ballot;
   Pipeline cull, cull_stats, group_cull, group_cull_stats;
@@ -73,7 +73,8 @@ struct Tiled : Backend {
         tests(tile_tests(o.at("tile_test"))),
         bins(o.at("depth_bins")),
         pixel_test(o.at("pixel_test") == "volume"),
-        group(groups_for(o.at("tile_groups"), l, tile)),
+        capacity(l.vpl_slots / (l.interleave * l.interleave)),
+        group(groups_for(o.at("tile_groups"), capacity, tile)),
         test_name(o.at("tile_test")) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
@@ -91,7 +92,6 @@ struct Tiled : Backend {
     if (group) {
       uint32_t n = l.interleave, side = tile * group;
       group_count = groups(l.sub_width, side) * groups(l.sub_height, side) * n * n;
-      capacity = l.vpl_slots / (n * n);  // a subset's slots (vpl_slots: whole runs of N^2 texels)
       uint64_t bytes = uint64_t(group_count) * capacity * sizeof(uint32_t);
       if (bytes > device.info.max_storage_buffer_range)
         throw Error(
