@@ -286,6 +286,13 @@ float spot_falloff(float cos_theta, float beam, float cutoff) {
   return clamp((cutoff - theta) / max(cutoff - beam, 1e-6), 0.0, 1.0);
 }
 
+// Is P in front of the VPL's surface (POS, NORMAL), where alone its lobe emits? See slc_math.h.
+bool in_front_of_vpl(vec3 pos, vec3 normal, vec3 p) {
+  vec3 dv = p - pos;
+  float l1 = abs(dv.x) + abs(dv.y) + abs(dv.z);
+  return !(dot(normal, dv) < -1e-5 * l1) || l1 < 1e-18;
+}
+
 bool inside_bounds(VplBounds b, vec3 p) {
   if (b.axis.w > 0.0) {
     vec3 q = vec3(dot(b.m0.xyz, p) + b.m0.w, dot(b.m1.xyz, p) + b.m1.w, dot(b.m2.xyz, p) + b.m2.w);

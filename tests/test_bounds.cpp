@@ -1,8 +1,8 @@
-// Culling-volume tests of harness/core/slc_math.h: conservativeness of vpl_bounds in float
-// against the exact float acceptance test, tightness of the diffuse sphere and of the GGX spheroid,
-// finite volumes on the hard cases (zero, tiny, huge, infinite and NaN flux, alpha 0, grazing and
-// degenerate cos_i, extreme delta and extent) and scale invariance. test_estimator.cpp tests the
-// estimate itself.
+// Culling-volume tests of harness/core/slc_math.h: conservativeness of vpl_bounds, clipped by the
+// VPL's tangent plane (in_front_of_vpl), in float against the exact float acceptance test,
+// tightness of the diffuse sphere and of the GGX spheroid, finite volumes on the hard cases (zero,
+// tiny, huge, infinite and NaN flux, alpha 0, grazing and degenerate cos_i, extreme delta and
+// extent) and scale invariance. test_estimator.cpp tests the estimate itself.
 #include "random_vpl.h"
 
 #include <gtest/gtest.h>
@@ -112,7 +112,7 @@ Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, 
       slc::Contribution<float> k = contrib_at(v, p, dmin);
       if (!slc::rr_accept(xi, delta, k.d2, k.ibar)) return;
       ++t.accepted;
-      if (!slc::inside_bounds(b, p)) {
+      if (!slc::inside_bounds(b, p) || !slc::in_front_of_vpl(glm::vec3(v.pos), glm::vec3(v.normal), p)) {
         double e = bounds_excess(b, p);
         if (t.violations < 5)
           std::printf("  violation %s kind %d alpha %.3g cos_i %.3g xi %.3g: |p-q| %.9g, excess %.9g\n", c.name, kind,
@@ -138,8 +138,10 @@ Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, 
         dvec3 y = glm::cross(wr, x);
         double phi = mode < 0.45 ? (r.u() < 0.5 ? 0 : slc::kPi) : 2 * slc::kPi * r.u();
         w = glm::normalize(std::cos(ang) * wr + std::sin(ang) * (std::cos(phi) * x + std::sin(phi) * y));
-      } else {
-        w = around(n, r.u01(), 2 * slc::kPi * r.u());
+      } else {  // any, or grazing the tangent plane on either side (the clip's slack), in one draw
+        double u = r.u01();
+        double cos_o = mode > 0.95 ? (u < 0.5 ? -1 : 1) * std::pow(10.0, -9 + 12 * std::fmod(2 * u, 0.5)) : u;
+        w = around(n, cos_o, 2 * slc::kPi * r.u());
       }
       double ibar = slc::max3(slc::vpl_intensity(vd, w));
       double l = std::min(std::sqrt(ibar / (double(delta) * double(xi))), extent);

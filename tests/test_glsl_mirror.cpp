@@ -79,7 +79,8 @@ MirrorOut evaluate(const MirrorIn& m) {
   slc::Spheroid<T> s = slc::ggx_spheroid(T(r.o[3].w), std::max(alpha, amin));
   r.o[8] =
       vec4(float(slc::diffuse_sphere_offset(range)), float(slc::diffuse_sphere_radius(range)), float(s.a), float(s.b));
-  r.o[9] = vec4(float(s.e), float(slc::inside_bounds(b, vec3(m.probe))), float(ok), 0);
+  r.o[9] = vec4(float(s.e), float(slc::inside_bounds(b, vec3(m.probe))), float(ok),
+                float(slc::in_front_of_vpl(vec3(m.vpl.pos), vec3(m.vpl.normal), vec3(m.p))));
   r.bounds = b;
   return r;
 }
@@ -242,7 +243,7 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
                               {"fixed_estimate.r", "fixed_estimate.g", "fixed_estimate.b", "rr_weight"},
                               {"rr_accept", "fixed_accept", "inside_bounds(p)", "rr_weight_fixed"},
                               {"diffuse_sphere_offset", "diffuse_sphere_radius", "spheroid.a", "spheroid.b"},
-                              {"spheroid.e", "inside_bounds(probe)", "accepted", "-"}};
+                              {"spheroid.e", "inside_bounds(probe)", "accepted", "in_front_of_vpl(p)"}};
   const char* bound_names[6] = {"bounds.sphere", "bounds.axis", "bounds.shape", "bounds.m0", "bounds.m1", "bounds.m2"};
   std::vector<Stat> stats;
   auto stat = [&](const std::string& name) -> Stat& {
@@ -346,6 +347,18 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
       }
       fail(i, "inside_bounds differs, level " + std::to_string(level(cb, pt)));
     }
+    // in_front_of_vpl: may differ only within its slack of the tangent plane, and holds wherever
+    // the RR test accepts (the clip is conservative), on either side.
+    if (g.o[9].w != c.o[9].w) {
+      glm::dvec3 dv = glm::dvec3(vec3(m.p)) - glm::dvec3(vec3(m.vpl.pos));
+      if (std::abs(glm::dot(glm::dvec3(vec3(m.vpl.normal)), dv)) <=
+          2e-5 * (std::abs(dv.x) + std::abs(dv.y) + std::abs(dv.z)))
+        ++inside_skips;
+      else
+        fail(i, "in_front_of_vpl differs");
+    }
+    if ((g.o[9].z == 1 && g.o[9].w == 0) || (c.o[9].z == 1 && c.o[9].w == 0))
+      fail(i, "accepted behind the VPL's surface");
   }
   EXPECT_EQ(failures, 0u);
   if (const char* dump = getenv("SLC_MIRROR_DUMP")) {  // debugging aid: SLC_MIRROR_DUMP=i,j,...

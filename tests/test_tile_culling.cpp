@@ -208,8 +208,9 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
       EXPECT_LE(tested(t), tested(paper)) << what;
       double candidates = t.report.at("candidate_tests_per_pixel");
       double paper_candidates = paper.report.at("candidate_tests_per_pixel");
-      if (k.groups > 1 && k.test == std::string("aabb") && k.bins == 0 && k.pixel == std::string("none"))
+      if (k.groups > 1 && k.test == std::string("aabb") && k.bins == 0 && k.pixel == std::string("none")) {
         EXPECT_EQ(more, 0u) << what << ": pixels testing more VPLs than the paper's one level";
+      }
       printf("  %-70s tested/pixel %6.2f (paper's test %6.2f, unculled %6.2f), candidate tests/pixel %6.2f (%6.2f)\n",
              what.c_str(), double(tested(t)) / t.stats.size(), double(tested(paper)) / t.stats.size(),
              double(tested(u)) / t.stats.size(), candidates, paper_candidates);
@@ -217,7 +218,8 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
   }
 }
 
-// The floor, per pixel and lobe: a CPU recount of inside_bounds over the pixel's subset gives it;
+// The floor, per pixel and lobe: a CPU recount of inside_bounds and in_front_of_vpl (the volume
+// clipped by the tangent plane, which removes pairs in both scenes) over the pixel's subset gives it;
 // the exact test accepts at most it (the volumes hold every accepted point) and every backend
 // tests at least it (each culls with those volumes); tiled's per-pixel volume test tests exactly
 // it; and it is the same whatever the backend.
@@ -227,21 +229,28 @@ TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
     FrameSettings s = small_frame(scene, 96, 64, 32, 4);
     Frame u = render_stats(scene, s, "unculled", {});
     const FrameLayout& l = u.layout;
-    size_t recount_off = 0, pairs = 0, inside = 0, accepted = 0;
+    size_t recount_off = 0, pairs = 0, clipped = 0, inside = 0, accepted = 0;
     for (uint32_t y = 0; y < l.shading_height; ++y)
       for (uint32_t x = 0; x < l.shading_width; ++x) {
         size_t i = size_t(y) * l.shading_width + x;
         glm::uvec2 cpu(0);
         uint32_t subset = x / l.sub_width + l.interleave * (y / l.sub_height);
         if (u.samples[i].pos_depth.w > 0)
-          for (size_t j = u.firsts[subset]; j < u.firsts[subset + 1]; ++j, ++pairs)
-            if (inside_bounds(u.bounds[j], glm::vec3(u.samples[i].pos_depth)))
-              ++cpu[u.vpls[j].pos.w == SLC_KIND_GLOSSY];
+          for (size_t j = u.firsts[subset]; j < u.firsts[subset + 1]; ++j, ++pairs) {
+            glm::vec3 p(u.samples[i].pos_depth);
+            if (!inside_bounds(u.bounds[j], p)) continue;
+            if (!in_front_of_vpl(glm::vec3(u.vpls[j].pos), glm::vec3(u.vpls[j].normal), p)) {
+              ++clipped;
+              continue;
+            }
+            ++cpu[u.vpls[j].pos.w == SLC_KIND_GLOSSY];
+          }
         recount_off += cpu != u.floor[i];
         inside += u.floor[i].x + u.floor[i].y, accepted += u.stats[i].y + u.stats[i].w;
       }
     EXPECT_EQ(recount_off, 0u) << name << ": pixels whose floor differs from a CPU recount (" << pairs << " pairs)";
     EXPECT_GT(inside, accepted) << name << ": the volumes are loose, so the floor is above the accepted count";
+    EXPECT_GT(clipped, pairs / 1000) << name << ": pairs in a volume but behind its VPL's surface";
     struct Case {
       const char* backend;
       BackendOptions options;
@@ -263,7 +272,9 @@ TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
       EXPECT_EQ(other_floor, 0u) << what << ": pixels whose floor differs from unculled's";
       EXPECT_EQ(above_floor, 0u) << what << ": pixels accepting more VPLs of a lobe than their floor";
       EXPECT_EQ(below_floor, 0u) << what << ": pixels testing fewer VPLs of a lobe than their floor";
-      if (k.exact) EXPECT_EQ(not_exact, 0u) << what << ": pixels whose tested counts are not the floor";
+      if (k.exact) {
+        EXPECT_EQ(not_exact, 0u) << what << ": pixels whose tested counts are not the floor";
+      }
       printf("  %-60s tested/pixel %6.2f, floor %6.2f, accepted %6.2f\n", what.c_str(),
              double(tested(t)) / t.stats.size(), double(inside) / t.stats.size(), double(accepted) / t.stats.size());
     }

@@ -398,6 +398,17 @@ T spot_falloff(T cos_theta, T beam, T cutoff) {
   return std::clamp((cutoff - theta) / std::max(cutoff - beam, T(1e-6)), T(0), T(1));
 }
 
+// Is P in front of the surface of the VPL at POS with normal NORMAL? Its lobe emits nowhere else
+// (I(w) has the factor max(n.w, 0)), so this clips every volume by the tangent plane. The exact
+// test's cos_o = n.(dv / |dv|), dv = p - pos, can be positive only where n.dv > -3 ulps |n| |dv|;
+// the slack 1e-5 |dv|_1 covers that under any contraction, and a dv too small for |dv|^2 (whose
+// exact test takes w = n) passes.
+inline bool in_front_of_vpl(glm::vec3 pos, glm::vec3 normal, glm::vec3 p) {
+  glm::vec3 dv = p - pos;
+  float l1 = std::abs(dv.x) + std::abs(dv.y) + std::abs(dv.z);
+  return !(glm::dot(normal, dv) < -1e-5f * l1) || l1 < 1e-18f;
+}
+
 // Is P inside the culling volume (the exact point test the bounds must pass).
 inline bool inside_bounds(const gpu::VplBounds& b, glm::vec3 p) {
   if (b.axis.w > 0) {

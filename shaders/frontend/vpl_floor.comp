@@ -1,7 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // The floor of culling with these bounding volumes, in stats frames only: per shading pixel and
-// lobe, the VPLs of its subset whose volume holds the pixel's point. A backend that culls with
+// lobe, the VPLs of its subset whose volume, clipped by the VPL's tangent plane, holds the pixel's
+// point. A backend that culls with
 // the volumes (any tile, cluster or proxy) tests at least these at the pixel, and the exact test
 // accepts at most these (the volumes are conservative), so tested / floor is a backend's culling
 // slack and floor / accepted the volumes' own. Counts only: untimed work, no shading.
@@ -60,7 +61,9 @@ void main() {
       barrier();
       for (uint k = 0; k < kept_count && covered; ++k) {
         uint j = kept[k];
-        if (inside_bounds(bounds[j], point.xyz)) inside += vpls[j].pos.w == SLC_KIND_GLOSSY ? uvec2(0u, 1u) : uvec2(1u, 0u);
+        Vpl v = vpls[j];
+        if (inside_bounds(bounds[j], point.xyz) && in_front_of_vpl(v.pos.xyz, v.normal.xyz, point.xyz))
+          inside += v.pos.w == SLC_KIND_GLOSSY ? uvec2(0u, 1u) : uvec2(1u, 0u);
       }
       barrier();  // the list is read before the next chunk clears it
     }

@@ -60,7 +60,7 @@ void main() {
   float range = diffuse_range(m.more.y, delta, xi);
   Spheroid s = ggx_spheroid(r.o[3].w, max(alpha, SLC_ALPHA_MIN));
   r.o[8] = vec4(diffuse_sphere_offset(range), diffuse_sphere_radius(range), s.a, s.b);
-  r.o[9] = vec4(s.e, float(inside_bounds(b, m.probe.xyz)), float(ok), 0.0);
+  r.o[9] = vec4(s.e, float(inside_bounds(b, m.probe.xyz)), float(ok), float(in_front_of_vpl(m.vpl.pos.xyz, m.vpl.normal.xyz, m.p.xyz)));
   r.bounds = b;
   outputs[i] = r;
 }

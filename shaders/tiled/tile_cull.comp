@@ -22,8 +22,9 @@ layout(constant_id = 2) const uint BATCH = 2048;  // a multiple of 32
 layout(constant_id = 3) const uint STATS = 0;
 layout(constant_id = 4) const uint TESTS = SLC_TILE_TEST_AABB;  // SLC_TILE_TEST_* after the sphere's
 layout(constant_id = 5) const uint BINS = 0;                    // depth bins per tile (2.5D culling), 0: none
-// 1: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume (9
-// multiply-adds on 48 bytes of the record, where the exact test reads 80 and evaluates two BRDFs).
+// 1: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume and
+// in front of its VPL's surface (12 multiply-adds on 48 bytes of the bounds and 32 of the VPL, where
+// the exact test reads 80 and evaluates two BRDFs): the floor of culling with these volumes.
 layout(constant_id = 6) const uint PIXEL_TEST = 0;
 // Two-level culling (tile_group_cull.comp): a tile culls its group of GROUP x GROUP tiles' list,
 // CAPACITY entries a group, instead of its subset; 0: one level, the paper's.
@@ -117,8 +118,8 @@ void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, fl
     uint bits = in_b ? list_b[w] : list_a[w];
     for (; bits != 0u; bits &= bits - 1u) {
       uint j = candidate_vpl(list, batch + w * 32 + findLSB(bits));
-      if (PIXEL_TEST == 1u && !inside_bounds(bounds[j], s.p)) continue;
       Vpl v = vpls[j];
+      if (PIXEL_TEST == 1u && !(inside_bounds(bounds[j], s.p) && in_front_of_vpl(v.pos.xyz, v.normal.xyz, s.p))) continue;
       Contribution c = surface_contribution(s, v, frame.culling.y);
       bool ok;
       sum += rr_estimate(c, xi_of(v), frame.culling.x, fixed_range, ok);
