@@ -68,7 +68,8 @@ add_custom_target(shaders ALL DEPENDS ${SPIRV_FILES})
 #   backends  the culling backends behind backends/backend.h: gpu and core only
 #   frame     front end, render, metrics, images
 #   bench     parameters through merge: what the slcbench CLI runs
-add_library(slc_core STATIC harness/core/parameter.cpp harness/core/progress.cpp harness/core/settings.cpp)
+add_library(slc_core STATIC harness/core/bound_slack.cpp harness/core/parameter.cpp harness/core/progress.cpp
+  harness/core/settings.cpp)
 target_include_directories(slc_core PUBLIC harness/core shaders)
 target_compile_definitions(slc_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(slc_core PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt)

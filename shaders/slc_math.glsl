@@ -206,6 +206,13 @@ float diffuse_range(float flux_bar, float delta, float xi) { return sqrt(flux_ba
 float diffuse_sphere_offset(float range) { return 0.43869133765083085 * range; }
 float diffuse_sphere_radius(float range) { return 0.62040323940139973 * range; }
 
+// Phibar Fmax of a glossy VPL: flux F at the largest half angle its lobe reaches (see slc_math.h).
+float fresnel_flux_bar(vec3 flux, vec3 f0, float cos_i) {
+  float sin_i = safe_sqrt((1.0 - cos_i) * (1.0 + cos_i));
+  float cos_d = max(safe_sqrt((1.0 - sin_i) / 2.0) - 1e-3, 0.0);
+  return max3(flux * max(fresnel_schlick(f0, cos_d), f0));
+}
+
 float ggx_range(float flux_bar, float cos_i, float alpha, float delta, float xi) {
   return sqrt(flux_bar * ggx_g1_over_cos(cos_i, alpha) / (4.0 * PI * alpha * alpha * delta * xi));
 }
@@ -252,7 +259,7 @@ VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool 
     }
   } else {
     float alpha = max(v.alpha, SLC_ALPHA_MIN);
-    float range = ggx_range(flux_bar, v.cos_i, alpha, delta, xi);
+    float range = ggx_range(fresnel_flux_bar(v.flux, v.f0, v.cos_i), v.cos_i, alpha, delta, xi);
     // Sphere of radius r around q; a NaN range (degenerate cos_i) gives the scene ball.
     radius = range < scene_extent ? range : scene_extent;
     // The spheroid absorbs the half vector's float error: DIR_MARGIN / (alpha (cos_i + alpha)).

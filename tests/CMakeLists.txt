@@ -1,7 +1,7 @@
 include(GoogleTest)
 # CPU-only tests (label unit: the sanitizer build runs these); every other test_*.cpp needs a
 # Vulkan device (label gpu) and runs under the validation layer.
-set(SLC_UNIT_TESTS test_bounds test_estimator test_beckmann test_scene test_plans test_shard test_parameters)
+set(SLC_UNIT_TESTS test_bound_slack test_bounds test_estimator test_beckmann test_scene test_plans test_shard test_parameters)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 include(drivers.cmake)
 # What every test target is built with: the libraries, -O1 (a test file is mostly gtest and JSON

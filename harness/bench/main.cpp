@@ -1,5 +1,6 @@
-// slcbench: devices | run | sweep | merge | parameters | backends. Every error ends in one message and a
+// slcbench: devices | run | sweep | merge | parameters | backends | bound-slack. Every error ends in one message and a
 // non-zero exit (exit_status.h), with no partial output left behind.
+#include "bound_slack.h"
 #include "capture.h"
 #include "error.h"
 #include "exit_status.h"
@@ -52,6 +53,34 @@ static void print_table(const std::vector<nlohmann::json>& runs) {
                r["times_ms"]["backend"]["median"].get<double>(), r["times_ms"]["frame"]["median"].get<double>(),
                stat("vpls_per_pixel"), stat("fp_vpls_per_pixel"), slack, rmse);
   }
+}
+
+// bound-slack's table: per case, the shares (%) of the paper's volume that each step removes, and
+// the paper's and the clipped volume over the accepted region.
+static void print_slack(const std::vector<nlohmann::json>& rows, int64_t samples) {
+  const char* steps[] = {"fresnel_bound", "behind_tangent_plane", "ndf", "masking", "fresnel", "sphere", "accepted"};
+  fmt::print("{:<8} {:>6} {:>7} {:>5} {:>8} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>8} {:>9}\n", "lobe", "alpha",
+             "theta_i", "F0", "Fmax", "behind", "D", "G2", "Fresnel", "sphere", "accepted", "x paper", "x clipped");
+  for (const nlohmann::json& r : rows) {
+    bool glossy = r["kind"] == "glossy";
+    std::vector<std::string> cells;
+    for (const char* k : steps)
+      cells.push_back(r["shares"].contains(k) ? fmt::format("{:.2f}", 100 * r["shares"][k]["share"].get<double>())
+                                              : "-");
+    auto num = [&](const char* k, const char* f) {
+      return glossy ? fmt::format(fmt::runtime(f), r[k].get<double>()) : std::string("-");
+    };
+    fmt::print("{:<8} {:>6} {:>7} {:>5} {:>8} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>8.2f} {:>9.2f}\n",
+               r["kind"].get<std::string>(), num("alpha", "{:g}"), num("incidence_deg", "{:g}"), num("f0", "{:g}"),
+               cells[0], cells[1], cells[2], cells[3], cells[4], cells[5], cells[6],
+               r["paper_over_accepted"].get<double>(), r["clipped_over_accepted"].get<double>());
+  }
+  fmt::print(
+      "Shares in % of the paper's volume ({} points uniform in it, each row's 95 % intervals in --json):\n"
+      "Fmax: outside the volume with the Fresnel bound; behind: behind the VPL's tangent plane; D, G2, Fresnel:\n"
+      "outside the region with that term exact; sphere: outside the diffuse region; x paper, x clipped: the\n"
+      "paper's volume and the clipped one (Fmax, tangent plane) over the accepted region.\n",
+      samples);
 }
 
 // CLI11's label for the values of P: counts N, choices spelled out.
@@ -152,6 +181,26 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("inputs", mo.inputs, "results JSON of the shards")->required()->type_name("FILE");
   merge_cmd->add_option("--assets", mo.assets, "folder with the scene assets (default: $SLC_ASSETS)")->type_name("DIR");
 
+  std::vector<double> slack_alphas{1, 0.4, 0.2, 0.1, 0.05}, slack_angles{0, 30, 60, 80}, slack_f0s{0.04, 0.9};
+  int64_t slack_samples = 200000;
+  bool slack_json = false;
+  auto* slack_cmd = app.add_subcommand("bound-slack",
+                                       "where the culling volumes' slack comes from: shares of a VPL's volume outside "
+                                       "each step to the exact accepted region, on sampled points (CPU only)");
+  slack_cmd->add_option("--alpha", slack_alphas, "GGX alphas (default: 1 0.4 0.2 0.1 0.05)")
+      ->check(CLI::Range(1e-3, 1.0))
+      ->type_name("X ...");
+  slack_cmd->add_option("--incidence", slack_angles, "angles of incidence theta_i, degrees (default: 0 30 60 80)")
+      ->check(CLI::Range(0.0, 89.9))
+      ->type_name("DEG ...");
+  slack_cmd->add_option("--f0", slack_f0s, "Schlick F0 values (default: 0.04 0.9)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("X ...");
+  slack_cmd->add_option("--samples", slack_samples, "points per case (default: 200000)")
+      ->check(CLI::Range(int64_t(1000), int64_t(100000000)))
+      ->type_name("N");
+  slack_cmd->add_flag("--json", slack_json, "as JSON: one object per case, with 95 % intervals");
+
   app.footer(kExitStatusHelp);
   for (CLI::App* sub : app.get_subcommands({})) sub->footer(kExitStatusHelp);
 
@@ -181,6 +230,21 @@ int main(int argc, char** argv) {
       for (auto& b : list)
         fmt::print("{:<10} {:<9} {}\n", b["name"].get<std::string>(), b["kind"].get<std::string>(),
                    b["parameters"].dump());
+      return kExitOk;
+    }
+    if (app.got_subcommand(slack_cmd)) {
+      std::vector<nlohmann::json> rows;
+      auto add = [&](const SlackCase& c) {
+        rows.push_back(bound_slack_json(c, bound_slack(c, slack_samples, 20170628 + rows.size())));
+      };
+      add({SLC_KIND_DIFFUSE, 1, 0, 0});
+      for (double f0 : slack_f0s)
+        for (double angle : slack_angles)
+          for (double alpha : slack_alphas) add({SLC_KIND_GLOSSY, alpha, angle, f0});
+      if (slack_json)
+        fmt::print("{}\n", nlohmann::json(rows).dump(2));
+      else
+        print_slack(rows, slack_samples);
       return kExitOk;
     }
     if (app.got_subcommand("devices")) {

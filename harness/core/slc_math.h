@@ -301,8 +301,22 @@ T diffuse_sphere_radius(T range) {
   return T(0.62040323940139973) * range;
 }
 
+// Phibar Fmax of a glossy VPL: the largest channel of flux F over every direction w its lobe
+// reaches. w lies above the surface, so angle(wi, w) <= theta_i + pi/2 and the half angle
+// theta_d <= theta_i / 2 + pi / 4: cos theta_d >= sqrt((1 - sin_i) / 2) (cos's half-angle formula
+// at theta_i + pi/2, whose cosine is -sin_i). Schlick's F is monotone in cos theta_d, so per channel
+// its largest value is at that end or at cos theta_d = 1 (F0, for F0 > 1). The 1e-3 below covers
+// the float half vector and a cos_i some 1e-6 off dot(n, wi) (sin_i is sqrt(2 (1 - cos_i)) near
+// normal incidence); F then grows by under 2 % of its (1 - F0) term. Fmax = 1 at grazing incidence.
+template <class T>
+T fresnel_flux_bar(vec3t<T> flux, vec3t<T> f0, T cos_i) {
+  T sin_i = safe_sqrt((T(1) - cos_i) * (T(1) + cos_i));
+  T cos_d = std::max(safe_sqrt((T(1) - sin_i) / T(2)) - T(1e-3), T(0));
+  return max3(flux * glm::max(fresnel_schlick(f0, cos_d), f0));
+}
+
 // GGX VPL range along the mirror direction: Ibar(w) <= Phibar Fmax G1/(4 cos_i) D(cos(theta/2)),
-// with Fmax = 1, so r = sqrt(Phibar G1/cos_i / (4 pi alpha^2 delta xi)).
+// with FLUX_BAR = Phibar Fmax, so r = sqrt(Phibar Fmax G1/cos_i / (4 pi alpha^2 delta xi)).
 template <class T>
 T ggx_range(T flux_bar, T cos_i, T alpha, T delta, T xi) {
   return std::sqrt(flux_bar * ggx_g1_over_cos(cos_i, alpha) / (T(4 * kPi) * alpha * alpha * delta * xi));
@@ -357,7 +371,7 @@ gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool 
     }
   } else {
     T alpha = std::max(v.alpha, T(SLC_ALPHA_MIN));
-    T range = ggx_range(flux_bar, v.cos_i, alpha, delta, xi);
+    T range = ggx_range(fresnel_flux_bar(v.flux, v.f0, v.cos_i), v.cos_i, alpha, delta, xi);
     // The sphere of radius r around q bounds the lobe (float D never exceeds 1 / (pi a^2)); the
     // comparison also sends a NaN range (degenerate cos_i) to the scene ball.
     radius = range < scene_extent ? range : scene_extent;
