@@ -62,9 +62,10 @@ std::unique_ptr<Backend> create_backend(Device& device, const std::string& name,
                                         const BackendOptions& options);
 std::vector<std::string> backend_names();
 // Every backend in registry order, for `slcbench backends --json` (the scripts' one list of backends):
-// [{name, kind, parameters}], kind "exact" (the exact reference: every VPL, no stochastic range),
-// "unculled" (every VPL through the acceptance test: the estimate with nothing culled) or "culling"
-// (the same estimate, VPLs culled first), parameters the keys of its own rows of the parameter table.
+// [{name, kind, parameters, defaults}], kind "exact" (the exact reference: every VPL, no stochastic
+// range), "unculled" (every VPL through the acceptance test: the estimate with nothing culled) or
+// "culling" (the same estimate, VPLs culled first), parameters the keys of its own rows of the
+// parameter table, defaults those recorded as given (not resolved) with their defaults.
 nlohmann::json backends_json();
 
 }  // namespace slc

@@ -57,10 +57,15 @@ void check_backend(const std::string& name) { registered(name); }
 nlohmann::json backends_json() {
   nlohmann::json out = nlohmann::json::array();
   for (const Registered& r : kBackends) {
-    nlohmann::json keys = nlohmann::json::array();
+    // defaults: each own parameter recorded as given, and its default (a resolved one, such as a
+    // tile side, is recorded as resolved): the report names a method by those that differ.
+    nlohmann::json keys = nlohmann::json::array(), defaults = nlohmann::json::object();
     if (r.parameters)
-      for (const Parameter& p : *r.parameters) keys.push_back(p.key);
-    out.push_back({{"name", r.name}, {"kind", r.kind}, {"parameters", keys}});
+      for (const Parameter& p : *r.parameters) {
+        keys.push_back(p.key);
+        if (!p.resolve) defaults[p.key] = p.fallback;
+      }
+    out.push_back({{"name", r.name}, {"kind", r.kind}, {"parameters", keys}, {"defaults", defaults}});
   }
   return out;
 }

@@ -53,7 +53,8 @@ set_tests_properties(device_bundle PROPERTIES TIMEOUT 300)
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-foreach(part schema analysis intervals plans ladder analyze findings measured report browser perfcheck backends noexec)
+foreach(part schema analysis intervals plans ladder analyze findings measured report browser perfcheck backends variants
+    noexec)
   add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
   set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()

@@ -266,6 +266,29 @@ def test_analysis():
     tiled8 = next(m for m in ee["methods"] if m["label"] == "tiled ellipsoid stochastic N8")
     miss = next(x for x in tiled8["at_targets"] if x["target"] == 0.001)
     assert miss["time_ms"] is None and miss["reason"].startswith("unreachable"), miss
+    # A tiled variant (an option off its default) is a method of its own, compared with the paper's
+    # tiled per error bound (same image), not merged into its points; a record without the key (an
+    # older build's) is the default.
+    d = fixture()
+    variant = [copy.deepcopy(r) for r in d["runs"] if r["status"] == "ok" and r["backend"] == "tiled"
+               and r["scene"] == "glossy-ring" and r["parameters"]["rsm"] == 24]
+    assert variant and not any("tile_test" in r["parameters"] for r in variant), "the fixture predates tile_test"
+    for r in variant:
+        r["parameters"]["tile_test"] = "all"
+        for k in ("median", "min", "max"):
+            r["times_ms"]["backend"][k] *= 0.8
+        r["times_ms"]["backend"]["repeats"] = [x * 0.8 for x in r["times_ms"]["backend"].get("repeats", [])]
+    d["runs"] += variant
+    ee = next(e for e in analysis.analyze(d)["equal_error"] if e["problem"]["rsm"] == 24)
+    label = "tiled ellipsoid stochastic N8 tile_test=all"
+    m = next(m for m in ee["methods"] if m["label"] == label)
+    assert m["method"]["options"] == {"tile_test": "all"}, m["method"]
+    paper = next(m for m in ee["methods"] if m["label"] == "tiled ellipsoid stochastic N8")
+    assert paper["method"]["options"] == {} and len(paper["points"]) == len(m["points"]), paper["method"]
+    d_opt = [x for x in ee["per_delta"] if x["differs_in"] == "options"]
+    assert d_opt and all(x["over"] == x["method"] + " tile_test=all" for x in d_opt), d_opt
+    x = next(x for x in d_opt if x["error_bound"] == 2.5e-4 and x["method"] == paper["label"])
+    assert close(x["speedup"] if x["method"] == label else 1 / x["speedup"], 1 / 0.8), x
     # Bias from K >= 8 seeds with a t-interval; fewer seeds: none.
     run = {"error": {"seed_bias": [0.01, -0.01] * 4}}
     b = analysis.seed_bias(run)
@@ -716,6 +739,35 @@ def test_backends():
         path.unlink(missing_ok=True)
 
 
+def test_variants():
+    """A tiled variant (tile_test off its default) is a method of its own in the equal-error tables and a
+    row beside the paper's tiled in the times table's configuration, named by its option."""
+    d = fixture()
+    d["runs"] = [dict(r, images={}) for r in d["runs"] if r["status"] == "ok" and r["scene"] == "glossy-ring"
+                 and r["parameters"]["rsm"] == 24]
+    d["runs"] += [copy.deepcopy(r) for r in d["runs"] if r["backend"] == "tiled"]
+    for r in d["runs"][-len([r for r in d["runs"] if r["backend"] == "tiled"]) // 2:]:
+        r["parameters"]["tile_test"] = "all"
+    path = write(DATA, ".variants.json", d)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            r = report(path, "--out", Path(tmp) / "rep")
+            assert r.returncode == 0, r.stderr
+            md = (Path(tmp) / "rep" / "report.md").read_text()
+        assert "| tiled ellipsoid stochastic N8 tile_test=all |" in md, "no equal-error row for the variant"
+        times = md.split("## Backend times per scene", 1)[1].split("\n\n")[2].splitlines()[2:]
+        rows = {}
+        for line in times:
+            cells = [c.strip() for c in line.split("|")]
+            rows.setdefault(cells[2], []).append(cells[3])
+        for cfg, names in rows.items():
+            if "tiled" in names:
+                assert "tiled tile_test=all" in names and names.index("tiled tile_test=all") == names.index("tiled") + 1, \
+                    (cfg, names)
+    finally:
+        path.unlink(missing_ok=True)
+
+
 def test_noexec():
     """Importing the analysis (and results, backends) runs nothing: under a Python other than the venv's
     the importing process goes on, where the old module replaced it by the venv's (os.execv)."""
@@ -739,7 +791,7 @@ print("after", os.getpid(), sys.prefix, flush=True)
 
 TESTS = {"schema": test_schema, "analysis": test_analysis, "intervals": test_intervals, "plans": test_plans, "ladder": test_ladder, "analyze": test_analyze, "findings": test_findings, "measured": test_measured,
          "report": test_report, "browser": test_browser, "perfcheck": test_perfcheck, "backends": test_backends,
-         "noexec": test_noexec}
+         "variants": test_variants, "noexec": test_noexec}
 
 
 def main(names):

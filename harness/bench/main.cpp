@@ -159,7 +159,8 @@ int main(int argc, char** argv) {
                                             "default, accepted values) as JSON");
   bool backends_as_json = false;
   auto* backends_cmd = app.add_subcommand("backends", "the backends in registry order: name, kind, own parameters");
-  backends_cmd->add_flag("--json", backends_as_json, "as JSON: [{name, kind, parameters}] (what the scripts read)");
+  backends_cmd->add_flag("--json", backends_as_json,
+                         "as JSON: [{name, kind, parameters, defaults}] (what the scripts read)");
   SweepOptions sw;
   auto* sweep_cmd = app.add_subcommand("sweep", "run every configuration of a plan (scripts/plans/)");
   sweep_cmd->add_option("plan", sw.plan, "plan JSON")->required()->type_name("FILE");

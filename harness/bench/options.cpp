@@ -1,4 +1,5 @@
 #include "options.h"
+#include "backend.h"
 #include "error.h"
 #include "parameters.h"
 
@@ -50,6 +51,15 @@ std::string config_id(const RunOptions& o) {
     if (v.is_null() && p.rule.kind == Rule::Resolution) text = "defaultxdefault";
     id += "|" + std::string(p.axis) + text;
   }
+  // The backend's own options off their defaults (backends_json's: not a resolved tile side), as the
+  // report names its methods: a variant of the backend is a configuration of its own.
+  static const json backends = backends_json();
+  for (const json& b : backends)
+    if (b["name"] == o.backends[0])
+      for (const auto& [key, fallback] : b["defaults"].items())
+        if (o.backend.is_object() && o.backend.contains(key) && o.backend[key] != fallback)
+          id += "|" + key + "=" +
+                (o.backend[key].is_string() ? o.backend[key].get<std::string>() : o.backend[key].dump());
   return id;
 }
 

@@ -37,7 +37,8 @@ struct RunOptions {
   bool in_plan = false;             // a sweep plan's run (expand_plan): its records carry config_id
 };
 
-// A run's identity in its plan: the results' config_id, what --resume and merge match.
+// A run's identity in its plan: the results' config_id, what --resume and merge match (scene,
+// backend, the axes, and the backend's own options off their defaults).
 std::string config_id(const RunOptions& run);
 
 // The scene files a command reads, each once (a sweep of many runs reads a scene at its start, not

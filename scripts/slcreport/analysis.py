@@ -11,11 +11,12 @@ import statistics
 from . import backends as backends_list
 from .results import get
 
-ANALYSIS_VERSION = 2
-METHOD_FIELDS = ("backend", "bounds", "range", "interleave")
+ANALYSIS_VERSION = 3
+METHOD_FIELDS = ("backend", "bounds", "range", "interleave", "options")
 # Fields in which two methods may differ and still render the same image: every culling backend
-# reproduces the unculled estimate at one error bound, whatever volumes it culls with.
-SAME_IMAGE = ("backend", "bounds")
+# reproduces the unculled estimate at one error bound, whatever volumes it culls with and however
+# its own options cull.
+SAME_IMAGE = ("backend", "bounds", "options")
 # Parameters that do not change the problem a method solves: the method's own fields, the
 # error bound (the curve's parameter), what only changes timing or extra outputs, and every backend's
 # own parameters (Backends.parameter_keys: they change VPLs/pixel and time, not the image).
@@ -109,20 +110,26 @@ def method_of(run, bk):
     p = run["parameters"]
     # Bounds shape only the volumes of glossy VPLs that a backend culls with.
     culls_glossy = bk.culls(run["backend"]) and "glossy" in (p.get("effects") or ["glossy"])
+    # The backend's own options that differ from their defaults (an older record lacks newer ones:
+    # they were the default): a variant of the backend is a method of its own.
+    own = bk.defaults(run["backend"])
+    options = {k: p[k] for k in sorted(own) if k in p and p[k] != own[k]}
     return {"backend": run["backend"], "bounds": p.get("bounds") if culls_glossy else None,
-            "range": p.get("range"), "interleave": p.get("interleave")}
+            "range": p.get("range"), "interleave": p.get("interleave"), "options": options}
 
 
 def method_label(m):
     parts = [m["backend"]]
     if m["bounds"]:
         parts.append(m["bounds"])
-    parts += [m["range"], f"N{m['interleave']}"]
+    parts += [m["range"], f"N{m['interleave']}"] + [f"{k}={v}" for k, v in m.get("options", {}).items()]
     return " ".join(str(x) for x in parts)
 
 
 def method_order(m, bk):
-    return (bk.order(m["backend"]), m["bounds"] != "ellipsoid", m["range"] != "stochastic", -(m["interleave"] or 0))
+    options = m.get("options", {})
+    return (bk.order(m["backend"]), m["bounds"] != "ellipsoid", m["range"] != "stochastic", -(m["interleave"] or 0),
+            len(options), json.dumps(options, sort_keys=True))
 
 
 def problem_of(run, bk):
@@ -391,7 +398,8 @@ def finding_vpl_count(runs_by_index, all_curves, bk):
             continue
         p = r["parameters"]
         prob = {k: v for k, v in problem_of(r, bk).items() if k != "rsm"}
-        prob.update(backend=r["backend"], bounds=p.get("bounds"), interleave=p.get("interleave"))
+        prob.update(backend=r["backend"], bounds=p.get("bounds"), interleave=p.get("interleave"),
+                    options=method_of(r, bk)["options"])
         groups.setdefault(problem_key(prob), (prob, []))[1].append((i, r))
     out = []
     for prob, rs in groups.values():
@@ -420,7 +428,7 @@ def finding_vpl_count(runs_by_index, all_curves, bk):
         for rng in sorted({r["parameters"].get("range") for _, r in rs}, key=str):
             for rsm in sorted({r["parameters"].get("rsm") for _, r in rs}):
                 m = {"backend": prob["backend"], "bounds": prob["bounds"], "range": rng,
-                     "interleave": prob["interleave"]}
+                     "interleave": prob["interleave"], "options": prob["options"]}
                 key = problem_key({**{k: v for k, v in prob.items() if k not in METHOD_FIELDS}, "rsm": rsm})
                 c = all_curves.get(key)
                 hit = next((v for v in c[1].values() if method_of_eq(v[0], m)), None) if c else None

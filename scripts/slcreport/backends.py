@@ -82,6 +82,11 @@ class Backends:
         """Every backend's own parameters: they change a method's time and counts, not its image."""
         return {k for e in self.entries for k in e["parameters"]}
 
+    def defaults(self, name):
+        """NAME's own parameters recorded as given (not resolved), with their defaults: {} for a backend
+        the list lacks (a newer binary's)."""
+        return self.by_name.get(name, {}).get("defaults", {})
+
     def tile_key(self, name):
         """The parameter holding NAME's tile side (its own `tile` or `*_tile`), or None."""
         keys = self.by_name.get(name, {}).get("parameters", [])

@@ -131,7 +131,7 @@ def config_text(row):
     m, p = row["method"], row["point"]
     parts = [m["backend"], f"{m['bounds']} bounds" if m["bounds"] else None, f"{m['range']} range",
              f"interleave {m['interleave']}", f"delta {num(p['error_bound'])}",
-             f"tile {p['tile']}" if p.get("tile") else None]
+             f"tile {p['tile']}" if p.get("tile") else None] + [f"{k} {v}" for k, v in m.get("options", {}).items()]
     return ", ".join(x for x in parts if x)
 
 

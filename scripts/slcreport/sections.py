@@ -309,10 +309,18 @@ def section_times(doc, c):
           f"the culling work beside VPLs/px, the shading work. "
           f"Backends in the order of slcbench backends: culling ones, then unculled, then the exact reference.")
     rows = []
+    # A backend's variant (its own options off their defaults) is a row of the configuration it
+    # varies, named by those options ("tiled tile_test=all"), beside the backend as it comes.
+    own = {k for e in c.bk.entries for k in e.get("defaults", {})}
+
+    def variant(r):
+        options = analysis.method_of(r.d, c.bk)["options"]
+        return " ".join([r.backend] + [f"{k}={v}" for k, v in options.items()])
+
     for scene, sruns in sorted(c.by_scene(timed).items()):
-        keys = varying(sruns, drop=("frames", "warmup", "repeats", "seed"))
-        for cfg, cruns in sorted(group(sruns, lambda r: (r.src, r.config())).items()):
-            per_backend = group(cruns, lambda r: r.backend)
+        keys = varying(sruns, drop={"frames", "warmup", "repeats", "seed"} | own)
+        for cfg, cruns in sorted(group(sruns, lambda r: (r.src, r.config(own))).items()):
+            per_backend = group(cruns, variant)
             med = {b: analysis.median([analysis.run_time(r.d)[0] for r in rs]) for b, rs in per_backend.items()}
             spans = {b: [analysis.run_time(r.d)[1] for r in rs] for b, rs in per_backend.items()}
             spans = {b: [min(v[0] for v in iv), max(v[1] for v in iv)] if all(iv) else None
@@ -320,13 +328,14 @@ def section_times(doc, c):
             vpls = {b: analysis.median([r.get("stats", "vpls_per_pixel") for r in rs]) for b, rs in per_backend.items()}
             floors = {b: analysis.median([r.get("stats", "floor_vpls_per_pixel") for r in rs])
                       for b, rs in per_backend.items()}
-            for b in c.bk.sort(per_backend):
+            for b in sorted(per_backend, key=lambda v: (c.bk.order(per_backend[v][0].backend), v)):
                 rs = per_backend[b]
                 r0 = rs[0]
                 frame = analysis.median([r.get("times_ms", "frame", "median") for r in rs])
                 ratio = {"speedup": med[b] / med[base], "interval": analysis.ratio_interval(spans[base], spans[b])} \
                     if med.get(base) else None
-                ideal = analysis.culling_efficiency(med, vpls, b, c.bk)
+                ideal = analysis.culling_efficiency({**med, r0.backend: med[b]}, {**vpls, r0.backend: vpls[b]},
+                                                    r0.backend, c.bk)
                 mem = r0.get("memory_bytes", "backend")
                 rows.append([scene, label(r0, keys, c.multi_file), short_backend(b, r0.status),
                              f"{fmt(med[b])} {interval_text(spans[b], fmt)}", fmt(frame), ratio_text(ratio),
