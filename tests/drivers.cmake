@@ -21,9 +21,9 @@ endif()
 # animations 22-25), sweeps over many runs (Sweep.ShardsMerged 22, Interrupted 11, AnEditedScene 8)
 # and VPL flux sums (36, 19, 19); and TiledGpu.TileGroupsByTheFrame (15: a rule of the host code, six
 # backends made).
-# Beckmann.CullingBackendsEqualUnculled fails there: splatting misses one pixel's VPL at alpha 0.001
-# (a needle proxy under SwiftShader's raster precision; the splatting proxy is not dilated), an open
-# finding, not hidden: see docs/device-check.md.
+# Splatting.EqualsUnculledNeedleSpheroids runs there the case that failed before splat.vert dilated
+# its proxies (roughness-plane-beckmann at alpha 0.001: a needle under SwiftShader's 4 sub-pixel
+# bits missed a pixel's VPL; docs/device-check.md).
 set(SLC_SWIFTSHADER_FILTERS
   "test_batching=*-Batching.BandedPassesEqualOneDispatchBitForBit"
   "test_beckmann_gpu=Beckmann.GlslEqualsCpp:Beckmann.OneBounceMatchesQuadrature"

@@ -24,6 +24,21 @@ vec4 subset_clip_map(uvec2 b, uvec4 screen, uvec4 shading) {
   return vec4(s.x, t.x, s.y, t.y);
 }
 
+// Rasterization covers the pixels whose centres lie inside the projected proxy, but a rasterizer
+// first snaps vertices to its sub-pixel grid (Vulkan allows 4 bits, 1/16 pixel: SwiftShader has 4,
+// lavapipe 8), which moves a needle's edges past centres inside it. So the volume grows by a world
+// distance eps of DILATION sub-image pixels at its farthest view depth: a ball of radius eps at view
+// depth z projects onto a disc of radius eps / z on the image plane (displacements across the view
+// axis), so the grown volume's projection holds the volume's grown by DILATION pixels, and the
+// proxy of the semi-axes grown by eps holds the grown volume (its Minkowski sum with the ball).
+const float DILATION = 0.25;
+
+float dilation(VplBounds b) {
+  float farthest = -(frame.view * vec4(b.sphere.xyz, 1.0)).z + abs(b.sphere.w);
+  vec2 pixel = 2.0 * frame.proj.xy / vec2(frame.shading.zw);  // a sub-image pixel at view depth 1
+  return DILATION * max(farthest, frame.proj.z) * max(pixel.x, pixel.y);
+}
+
 void main() {
   uint n = frame.screen.z;
   vpl = counts[SLC_COUNT_SUBSETS + pc.subset] + uint(gl_InstanceIndex);  // the draw has the subset's count
@@ -33,13 +48,14 @@ void main() {
     return;
   }
   vec3 world;
+  float eps = dilation(b);
   if (b.axis.w > 0.0) {
     vec3 t1, t2;  // any frame around the axis: the spheroid is symmetric about it
     orthonormal_basis(b.axis.xyz, t1, t2);
-    world = b.sphere.xyz + b.axis.xyz * (b.shape.x * in_pos.x) + t1 * (b.shape.y * in_pos.y) +
-            t2 * (b.shape.y * in_pos.z);
+    world = b.sphere.xyz + b.axis.xyz * ((b.shape.x + eps) * in_pos.x) + t1 * ((b.shape.y + eps) * in_pos.y) +
+            t2 * ((b.shape.y + eps) * in_pos.z);
   } else {
-    world = b.sphere.xyz + b.sphere.w * in_pos.xyz;
+    world = b.sphere.xyz + (b.sphere.w + eps) * in_pos.xyz;
   }
   vec4 clip = frame.view_proj * vec4(world, 1.0);
   // w is the view depth. The back face that covers a pixel lies beyond its G-buffer point, so
