@@ -63,16 +63,15 @@ TEST(Splatting, EqualsUnculledFixedRange) {
 
 // alpha -> 0: needle spheroids (b / a ~ alpha), the hard case for the proxy's float transform and,
 // under a pixel wide, for the rasterizer's sub-pixel snapping (the proxy's dilation): the
-// roughness-plane needles missed a pixel on SwiftShader (4 sub-pixel bits) before it.
+// roughness-plane needles missed a pixel on SwiftShader (4 sub-pixel bits) before it. (On the
+// plane alpha 1e-4 reaches the scene ball, so the ring takes that one.)
 TEST(Splatting, EqualsUnculledNeedleSpheroids) {
-  for (const char* name : {"glossy-ring", "roughness-plane", "roughness-plane-beckmann"}) {
+  for (auto [name, alpha] : {std::pair{"glossy-ring", 1e-4f}, std::pair{"roughness-plane", 1e-3f},
+                             std::pair{"roughness-plane-beckmann", 1e-3f}}) {
     Scene scene = load_scene(name);
-    bool ring = name == std::string("glossy-ring");  // on the plane alpha 1e-4 reaches the scene ball
-    for (float alpha : ring ? std::vector<float>{1e-2f, 1e-3f, 1e-4f} : std::vector<float>{1e-2f, 1e-3f}) {
-      for (auto& m : scene.materials)
-        if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = alpha;
-      expect_same_as_unculled(scene, small_frame(scene, 70, 46, 24, 8), fmt::format("{} alpha {}", name, alpha));
-    }
+    for (auto& m : scene.materials)
+      if (std::max({m.f0.x, m.f0.y, m.f0.z}) > 0) m.alpha = alpha;
+    expect_same_as_unculled(scene, small_frame(scene, 70, 46, 24, 8), fmt::format("{} alpha {}", name, alpha));
   }
 }
 

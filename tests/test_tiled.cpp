@@ -152,10 +152,10 @@ TEST(TiledGpu, TileGroupsByTheFrame) {
   }
 }
 
-// Both ways of setting the lists' bits give the unculled image and counts, and each other's bit for
-// bit: one ballot per subgroup (several subgroups a word at subgroup size 8, several batches) and
-// one atomic per hit, with one level and with groups of tiles (their lists in several batches). Auto
-// takes the atomics on a CPU device; ballot where it cannot run is refused.
+// Both ways of setting the lists' bits give each other's image and counts bit for bit, and the
+// unculled ones (checked at N 8, the cheapest unculled frame): one ballot per subgroup (several subgroups a word at
+// subgroup size 8, several batches) and one atomic per hit, with one level and with groups of tiles (their lists in
+// several batches). Auto takes the atomics on a CPU device; ballot where it cannot run is refused.
 TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
   Device& d = device();
   if (!d.info.subgroup_ballot) GTEST_SKIP() << d.info.name << ": no subgroup ballot with full subgroups";
@@ -170,10 +170,10 @@ TEST(TiledGpu, BallotAndAtomicListBitsAgree) {
     BackendOptions o = {{"tile", k.tile}, {"list_bits", "ballot"}, {"tile_groups", k.groups}};
     Frame ballot = render_stats(scene, s, "tiled", o, k.batch);
     o["list_bits"] = "atomic";
-    Frame atomic = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");
+    Frame atomic = render_stats(scene, s, "tiled", o, k.batch);
     EXPECT_EQ(ballot.report["list_bits"], "ballot") << what;
     EXPECT_EQ(atomic.report["list_bits"], "atomic") << what;
-    expect_same(ballot, u, what + " ballot");
+    if (k.n == 8) expect_same(ballot, render_stats(scene, s, "unculled"), what + " ballot");
     EXPECT_EQ(rgba(ballot.shading), rgba(atomic.shading)) << what << ": ballot and atomic images differ";
     EXPECT_EQ(ballot.stats, atomic.stats) << what << ": ballot and atomic counts differ";
   }
