@@ -53,10 +53,13 @@ set_tests_properties(device_bundle PROPERTIES TIMEOUT 300)
 
 # Results schema, report and perf-check (Python, from the venv that scripts/setup makes).
 set(SLC_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python)
-foreach(part schema analysis intervals plans ladder analyze findings measured report browser perfcheck backends variants
+# findings and measured read the same report of the fixture: one process makes it once.
+foreach(part schema analysis intervals plans ladder analyze "findings measured" report browser perfcheck backends variants
     noexec)
-  add_test(NAME report_${part} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${part})
-  set_tests_properties(report_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  string(REPLACE " " "_" name "${part}")
+  separate_arguments(parts UNIX_COMMAND "${part}")
+  add_test(NAME report_${name} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${parts})
+  set_tests_properties(report_${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 # --version, the README's scene, exit statuses of the binary and scripts, export-csv, compare, schema descriptions.
 foreach(part version readme exit_status csv compare schema backends)

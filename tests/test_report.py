@@ -125,8 +125,6 @@ def test_report():
             assert text in page, f"{text!r} not in the page"
         assert "No runs " not in page, "a section of the fixture reported absent data"
         assert "Missing from these results" not in page, "the findings reported absent data"
-        # A second run replaces the report.
-        assert report(FIXTURE, "--out", out).returncode == 0
 
         # "of ideal": speed-up over unculled / VPLs/px ratio, here (100 / 20) / (200 / 20) = 50 %; none for
         # unculled itself nor for a run without stats.
@@ -143,6 +141,10 @@ def test_report():
             runs.append(r)
         d["runs"] = runs
         assert report(write(tmp, "ideal.json", d), "--out", Path(tmp) / "ideal").returncode == 0
+        # A second run replaces the report (this small one: the fixture's takes seconds).
+        (Path(tmp) / "ideal" / "stale.png").write_bytes(b"")
+        assert report(Path(tmp) / "ideal.json", "--out", Path(tmp) / "ideal").returncode == 0
+        assert not (Path(tmp) / "ideal" / "stale.png").exists(), "the second run kept the first one's files"
         rows = {line.split("|")[3].strip(): line.split("|")[7].strip()
                 for line in (Path(tmp) / "ideal" / "report.md").read_text().splitlines()
                 if line.startswith("| ") and line.count("|") == 15}
@@ -417,13 +419,20 @@ def fig(v, digits=3):
     return f"{v:.0f}" if abs(v) >= 10 ** digits else f"{v:.{digits}g}"
 
 
+_screens = {}
+
+
 def first_screen(path):
-    """The findings' sentences and the page of the report of PATH."""
-    with tempfile.TemporaryDirectory() as tmp:
-        r = report(path, "--out", Path(tmp) / "rep")
-        assert r.returncode == 0, r.stderr
-        page = (Path(tmp) / "rep" / "report.html").read_text()
-    return sentences(page), page
+    """The findings' sentences and the page of the report of PATH, made once a process for a file's
+    content (the fixture's takes seconds, and findings and measured both read it)."""
+    key = (str(path), Path(path).read_bytes())
+    if key not in _screens:
+        with tempfile.TemporaryDirectory() as tmp:
+            r = report(path, "--out", Path(tmp) / "rep")
+            assert r.returncode == 0, r.stderr
+            page = (Path(tmp) / "rep" / "report.html").read_text()
+        _screens[key] = sentences(page), page
+    return _screens[key]
 
 
 def test_findings():

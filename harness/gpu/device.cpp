@@ -306,6 +306,10 @@ Device create_device(const std::string& selector, bool validation) {
 }
 
 void reset_pipeline_cache(Device& device) {
+  if (device.pipeline_owners)
+    throw Error(
+        fmt::format("{} pipelines still have owners: the device's pipelines cannot go", device.pipeline_owners));
+  free_pipelines(device);
   if (device.pipeline_cache) vkDestroyPipelineCache(device.device, device.pipeline_cache, nullptr);
   VkPipelineCacheCreateInfo cache{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   VK_CHECK(vkCreatePipelineCache(device.device, &cache, nullptr, &device.pipeline_cache));
@@ -323,6 +327,7 @@ void recreate_device(Device& device) {
 void destroy_device(Device& device) {
   if (device.device) {
     vkDeviceWaitIdle(device.device);
+    free_pipelines(device);
     vkDestroyFence(device.device, device.fence, nullptr);
     vkDestroyPipelineCache(device.device, device.pipeline_cache, nullptr);
     for (VkDescriptorPool p : device.descriptor_pools) vkDestroyDescriptorPool(device.device, p, nullptr);

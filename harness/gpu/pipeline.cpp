@@ -3,6 +3,7 @@
 #include "error.h"
 
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <cstdlib>
 
 namespace slc {
@@ -49,8 +50,7 @@ struct Stages {
 
 // Set 0 holds every binding that a stage declares (bindings 0 to n-1, one type each), for all
 // stages, as does the one push constant range.
-void create_layout(Device& device, Pipeline& pipeline, const Stages& stages, uint32_t push_size) {
-  pipeline.device = &device, ++device.objects;
+void create_layout(Device& device, PipelineObjects& pipeline, const Stages& stages, uint32_t push_size) {
   pipeline.name = stages.names;
   pipeline.push_size = push_size;
   bool pushed = false;
@@ -106,30 +106,14 @@ struct Specialization {
     info.pData = spec.data();
   }
 };
-}  // namespace
 
-Pipeline create_compute_pipeline(Device& device, const char* shader, uint32_t push_size, const SpecConstants& spec,
-                                 bool full_subgroups) {
-  Specialization specialization(spec);
-  Stages stages(device, &specialization.info);
-  stages.add(shader, full_subgroups ? VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT : 0);
-  Pipeline pipeline;
-  create_layout(device, pipeline, stages, push_size);
-  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = stages.infos[0];
-  info.layout = pipeline.layout;
-  VK_CHECK(vkCreateComputePipelines(device.device, device.pipeline_cache, 1, &info, nullptr, &pipeline.pipeline));
-  set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
-  return pipeline;
-}
-
-Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, uint32_t push_size,
-                                  const SpecConstants& spec) {
+// The pipeline of STATE, made into PIPELINE (as create_compute_pipeline makes its own).
+void make_graphics(Device& device, PipelineObjects& pipeline, const GraphicsState& state, uint32_t push_size,
+                   const SpecConstants& spec) {
   Specialization specialization(spec);
   Stages stages(device, &specialization.info);
   for (const char* shader : {state.vert, state.geom, state.frag})
     if (shader) stages.add(shader);
-  Pipeline pipeline;
   pipeline.bind_point = VK_PIPELINE_BIND_POINT_GRAPHICS;
   create_layout(device, pipeline, stages, push_size);
 
@@ -199,17 +183,73 @@ Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, ui
   info.layout = pipeline.layout;
   VK_CHECK(vkCreateGraphicsPipelines(device.device, device.pipeline_cache, 1, &info, nullptr, &pipeline.pipeline));
   set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
-  return pipeline;
 }
 
-void free_pipeline(PipelineObjects& pipeline) {
-  if (!pipeline.device) return;
-  Device& device = *pipeline.device;
+void destroy_objects(Device& device, PipelineObjects& pipeline) {
   if (pipeline.pipeline) vkDestroyPipeline(device.device, pipeline.pipeline, nullptr);
   if (pipeline.layout) vkDestroyPipelineLayout(device.device, pipeline.layout, nullptr);
   if (pipeline.set_layout) vkDestroyDescriptorSetLayout(device.device, pipeline.set_layout, nullptr);
-  --device.objects;
+}
+
+// The pipeline KEY names (everything it is made from), made by MAKE the first time: an owner of
+// the device's one copy.
+template <class Make>
+Pipeline shared_pipeline(Device& device, const std::string& key, Make make) {
+  auto [it, added] = device.pipelines.try_emplace(fmt::format("{} {}", spirv_dir(), key));
+  if (added) try {
+      make(it->second);
+    } catch (...) {  // what it made goes, and the key is not left half made
+      destroy_objects(device, it->second);
+      device.pipelines.erase(it);
+      throw;
+    }
+  Pipeline pipeline;
+  static_cast<PipelineObjects&>(pipeline) = it->second;
+  pipeline.device = &device, ++device.objects, ++device.pipeline_owners;
+  return pipeline;
+}
+
+std::string spec_text(const SpecConstants& spec) { return fmt::format("{}", fmt::join(spec, ",")); }
+}  // namespace
+
+Pipeline create_compute_pipeline(Device& device, const char* shader, uint32_t push_size, const SpecConstants& spec,
+                                 bool full_subgroups) {
+  std::string key = fmt::format("{} push {} spec {} full {}", shader, push_size, spec_text(spec), full_subgroups);
+  return shared_pipeline(device, key, [&](PipelineObjects& pipeline) {
+    Specialization specialization(spec);
+    Stages stages(device, &specialization.info);
+    stages.add(shader, full_subgroups ? VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT : 0);
+    create_layout(device, pipeline, stages, push_size);
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = stages.infos[0];
+    info.layout = pipeline.layout;
+    VK_CHECK(vkCreateComputePipelines(device.device, device.pipeline_cache, 1, &info, nullptr, &pipeline.pipeline));
+    set_name(device, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline.pipeline), pipeline.name);
+  });
+}
+
+Pipeline create_graphics_pipeline(Device& device, const GraphicsState& state, uint32_t push_size,
+                                  const SpecConstants& spec) {
+  std::string formats;
+  for (VkFormat f : state.color_formats) formats += fmt::format("{},", int(f));
+  std::string key = fmt::format(
+      "{} {} {} push {} spec {} colour {} depth {} test {} write {} cull {} blend {} conservative {} vertex {} {}",
+      state.vert ? state.vert : "-", state.geom ? state.geom : "-", state.frag ? state.frag : "-", push_size,
+      spec_text(spec), formats, int(state.depth_format), state.depth_test, state.depth_write, state.cull,
+      state.additive_blend, state.conservative, state.vertex_stride, state.vertex_attributes);
+  return shared_pipeline(device, key,
+                         [&](PipelineObjects& pipeline) { make_graphics(device, pipeline, state, push_size, spec); });
+}
+
+void free_pipeline(PipelineObjects& pipeline) {  // an owner: the device's memo keeps the objects
+  if (!pipeline.device) return;
+  --pipeline.device->objects, --pipeline.device->pipeline_owners;
   pipeline = PipelineObjects{};
+}
+
+void free_pipelines(Device& device) {
+  for (auto& [key, pipeline] : device.pipelines) destroy_objects(device, pipeline);
+  device.pipelines.clear();
 }
 
 // A descriptor set for the command buffer being recorded (begin_commands frees them all): from the

@@ -4,6 +4,7 @@
 #pragma once
 #include <vulkan/vulkan.h>
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -32,6 +33,19 @@ struct DeviceInfo {
   float timestamp_period = 1;  // ns per tick
 };
 
+struct Device;
+struct PipelineObjects {
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  VkPipelineBindPoint bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
+  std::string name;                        // its shaders', as in captures
+  std::vector<VkDescriptorType> bindings;  // set 0, binding i: as its shaders declare them
+  uint32_t push_size = 0;
+  VkShaderStageFlags stages = 0;  // of the layout's descriptors and push constants
+  Device* device = nullptr;       // of an owner: the device counts it; the device's memo holds the objects
+};
+
 struct Device {
   VkInstance instance = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
@@ -42,9 +56,14 @@ struct Device {
   VkCommandPool pool = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
-  // One pipeline cache for the device's life, in memory only: a sweep or a test makes the same
-  // pipelines for every run, and a driver that caches (SwiftShader) compiles each once.
+  // A pipeline cache in memory only: a driver that caches (SwiftShader) compiles a shader once for
+  // the pipelines that share it.
   VkPipelineCache pipeline_cache = VK_NULL_HANDLE;
+  // Every pipeline made, by what it is made from (pipeline.cpp), for the device's life or until
+  // reset_pipeline_cache: owners share them. lavapipe's pipeline cache keeps nothing, so each
+  // render compiled the same front-end pipelines again (half of a small test render's time).
+  std::map<std::string, PipelineObjects> pipelines;
+  uint32_t pipeline_owners = 0;  // live Pipeline owners: reset_pipeline_cache needs none
   VkPhysicalDeviceMemoryProperties memory{};
   DeviceInfo info;
   bool conservative_raster = false;         // VK_EXT_conservative_rasterization enabled
@@ -73,8 +92,11 @@ std::vector<DeviceInfo> list_devices();
 // VALIDATION: enable the Khronos validation layer (also on when SLC_VALIDATION=1).
 Device create_device(const std::string& selector, bool validation);
 void destroy_device(Device& device);
-// Empties the pipeline cache: a sweep does so between configurations, whose pipelines differ.
+// Empties the pipeline cache and destroys the pipelines made (none may have an owner left): a sweep
+// does so between configurations, whose pipelines differ.
 void reset_pipeline_cache(Device& device);
+// Destroys the pipelines made (pipeline.cpp), owners or not: reset_pipeline_cache and destroy_device.
+void free_pipelines(Device& device);
 // Names HANDLE (of TYPE) NAME in captures and validation messages, where VK_EXT_debug_utils is on.
 void set_name(Device& device, VkObjectType type, uint64_t handle, const std::string& name);
 // A lost device (VK_ERROR_DEVICE_LOST) can only be destroyed: this makes the same device anew.
@@ -135,17 +157,6 @@ using Image = Unique<ImageObjects, free_image>;
 Image create_image(Device& device, const std::string& name, uint32_t width, uint32_t height, VkFormat format,
                    VkImageUsageFlags usage);
 
-struct PipelineObjects {
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
-  VkPipelineBindPoint bind_point = VK_PIPELINE_BIND_POINT_COMPUTE;
-  std::string name;                        // its shaders', as in captures
-  std::vector<VkDescriptorType> bindings;  // set 0, binding i: as its shaders declare them
-  uint32_t push_size = 0;
-  VkShaderStageFlags stages = 0;  // of the layout's descriptors and push constants
-  Device* device = nullptr;
-};
 void free_pipeline(PipelineObjects& pipeline);
 using Pipeline = Unique<PipelineObjects, free_pipeline>;
 

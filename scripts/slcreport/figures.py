@@ -5,6 +5,9 @@ import io
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+# Constrained layout fits labels and legends as the figure is drawn: savefig's bbox_inches="tight"
+# drew every figure twice (a third of the report's time).
+plt.rcParams["figure.constrained_layout.use"] = True
 import numpy as np  # noqa: E402
 
 from . import analysis  # noqa: E402
@@ -13,7 +16,7 @@ from .prose import num  # noqa: E402
 
 def figure_png(fig):
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     return buf.getvalue()
 

@@ -5,7 +5,8 @@ import json
 from . import analysis, figures
 from . import backends as backends_list
 from .document import Doc, Img
-from .images import KEY, GAMMA, counts_png, error_png, exposure_for, png_bytes, read_exr, robust_max, tone_map
+from .images import (KEY, GAMMA, counts_png, error_png, exposure_for, png_bytes, read_exr, resolve_image, robust_max,
+                     tone_map)
 from .prose import (bias_cell, cell, config_text, count, describe, exact, finding_sentences, fmt,
                     interval_text, lobes, ms_cell, num, quoted_ratios, ranking, ratio_text, slashes, span,
                     times, vpl_count_sentence)
@@ -477,6 +478,9 @@ def build(paths, folder):
     """The report of the results files PATHS, written into FOLDER (report.html, report.md, PNGs)."""
     validator = make_validator()
     c = Context([(p, load_results(p, validator)) for p in paths])
+    for run in c.runs:  # a missing image ends the report before any of its work, not after
+        for kind in run.get("images") or {}:
+            resolve_image(run, kind)
     doc = Doc(folder)
     doc.h1("slcbench report")
     doc.p(f"{len(c.runs)} runs from {len(c.files)} results file(s). Times in ms (GPU timestamps), memory in MiB; "
