@@ -59,7 +59,7 @@ foreach(part schema analysis intervals plans ladder analyze "findings measured" 
   string(REPLACE " " "_" name "${part}")
   separate_arguments(parts UNIX_COMMAND "${part}")
   add_test(NAME report_${name} COMMAND ${SLC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py ${parts})
-  set_tests_properties(report_${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  set_tests_properties(report_${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 20)
 endforeach()
 # --version, the README's scene, exit statuses of the binary and scripts, export-csv, compare, schema descriptions.
 foreach(part version readme exit_status csv compare schema backends)
@@ -92,7 +92,7 @@ set_tests_properties(results_schema results_report parameters_schema PROPERTIES 
 # skipped only where slurm-wlm or munge is not installed).
 add_test(NAME slurm_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:slcbench>
   ${CMAKE_CURRENT_SOURCE_DIR}/data/plans/slurm.json ${SLC_PYTHON})
-set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+set_tests_properties(slurm_sweep PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 COST 40)
 # Every C++ file is as clang-format (.clang-format: lines up to 120 characters) writes it.
 file(GLOB_RECURSE SLC_CXX_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/harness/*.cpp ${CMAKE_SOURCE_DIR}/harness/*.h
   ${CMAKE_SOURCE_DIR}/backends/*.cpp ${CMAKE_SOURCE_DIR}/backends/*.h ${CMAKE_SOURCE_DIR}/tests/*.cpp

@@ -49,7 +49,8 @@ function(slc_swiftshader_test name)
     list(GET pair 1 filter)
     if(SLC_SWIFTSHADER_ICD AND binary STREQUAL name)
       add_test(NAME ${name}.swiftshader COMMAND ${name} --gtest_filter=${filter})
-      set_tests_properties(${name}.swiftshader PROPERTIES LABELS swiftshader TIMEOUT 900
+      # COST: a long test starts first, so that a clean clone (no CTest timings yet) ends on short ones.
+      set_tests_properties(${name}.swiftshader PROPERTIES LABELS swiftshader TIMEOUT 900 COST 30
         ENVIRONMENT "SLC_VALIDATION=1;VK_ICD_FILENAMES=${SLC_SWIFTSHADER_ICD}")
     endif()
   endforeach()

@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <string>
 
 using namespace slc;
@@ -84,6 +85,55 @@ TEST(Reflection, PushSizeMustMatchTheShader) {
   std::string e = error_of([] { create_compute_pipeline(device(), "vpl_sum.comp", 4); });
   EXPECT_NE(e.find("vpl_sum.comp"), std::string::npos) << e;
   EXPECT_NE(e.find("8 bytes"), std::string::npos) << e;
+}
+
+// A pipeline is made once per device and what it is made from; its owners share it, and the
+// device destroys it only when none is left (reset_pipeline_cache) or with itself.
+TEST(Pipelines, MadeOnceAndShared) {
+  Device& d = device();
+  reset_pipeline_cache(d);
+  {
+    Pipeline a = create_compute_pipeline(d, "vpl_sum.comp", 8, {0, 0});
+    Pipeline b = create_compute_pipeline(d, "vpl_sum.comp", 8, {0, 0});
+    Pipeline c = create_compute_pipeline(d, "vpl_sum.comp", 8, {0, 1});
+    EXPECT_EQ(a.pipeline, b.pipeline);
+    EXPECT_NE(a.pipeline, c.pipeline) << "another specialization is another pipeline";
+    EXPECT_EQ(d.pipelines.size(), 2u);
+    EXPECT_EQ(d.pipeline_owners, 3u);
+    // Every field of a graphics state makes another pipeline.
+    GraphicsState base;
+    base.vert = "raster.vert";
+    base.frag = "raster.frag";
+    base.color_formats = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
+    base.depth_format = VK_FORMAT_D32_SFLOAT;
+    base.vertex_stride = 32;
+    base.vertex_attributes = 2;
+    std::vector<GraphicsState> states(7, base);
+    states[1].depth_test = true;
+    states[2].depth_write = states[2].depth_test = true;
+    states[3].cull = VK_CULL_MODE_BACK_BIT;
+    states[4].additive_blend = true;
+    states[5].color_formats[1] = VK_FORMAT_R16G16B16A16_SFLOAT;
+    states[6].vertex_stride = 48;
+    std::vector<Pipeline> owners;
+    std::set<VkPipeline> made;
+    for (const GraphicsState& state : states) {
+      owners.push_back(create_graphics_pipeline(d, state, 96));
+      made.insert(owners.back().pipeline);
+    }
+    EXPECT_EQ(made.size(), states.size());
+    EXPECT_EQ(create_graphics_pipeline(d, base, 96).pipeline, owners[0].pipeline);
+    // What fails to be made leaves nothing behind.
+    size_t before = d.pipelines.size();
+    EXPECT_NE(error_of([&] { create_compute_pipeline(d, "vpl_sum.comp", 4); }), "");
+    EXPECT_EQ(d.pipelines.size(), before);
+    std::string e = error_of([&] { reset_pipeline_cache(d); });
+    EXPECT_NE(e.find("still have owners"), std::string::npos) << e;
+    EXPECT_EQ(d.pipelines.size(), before) << "pipelines with owners were destroyed";
+  }
+  EXPECT_EQ(d.pipeline_owners, 0u);
+  reset_pipeline_cache(d);
+  EXPECT_TRUE(d.pipelines.empty());
 }
 
 TEST(Bind, WrongResourcesThrowNamingPipelineAndBinding) {
