@@ -1,13 +1,15 @@
 // Clustered backend: the cluster lists are conservative against the exact volume test
 // (spheres, spheroids down to needles, volumes around and behind the camera), the image and the
 // accepted counts equal the unculled estimate's (also over several batches), the result is
-// deterministic, and the memory stays bounded at 1920 x 1080.
+// deterministic, and the memory stays bounded at 1920 x 1080; for both assignments of volumes to froxels
+// (the conservative raster of proxies, and cluster_cull.comp).
 #include "clustered/clustered.h"
 #include "error.h"
 #include "frontend.h"
 #include "gpu.h"
 #include "volumes.h"
 #include "slc_math.h"
+#include "vpl_records.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <cstring>
@@ -52,16 +54,18 @@ Buffer host_buffer(Device& d, const void* data, size_t size) {
   return b;
 }
 
-// Runs the clustered backend alone on hand-made volumes, then checks its lists against an exact
-// CPU oracle: every cluster that holds a point of a volume (sampled in the froxel, or sampled in
-// the volume and located by its projection) must list the VPL.
-void check_assignment(const std::string& conservative) {
+// Runs the clustered backend alone on hand-made volumes (ASSIGN raster with CONSERVATIVE, or
+// compute), then checks its lists against an exact CPU oracle: every cluster that holds a point of
+// a volume (sampled in the froxel, or sampled in the volume and located by its projection) must
+// list the VPL.
+void check_assignment(const std::string& conservative, const std::string& assign = "raster") {
   Device& d = test::device();
   const uint32_t width = 90, height = 60, n = 4;
   BackendOptions options;
   options["cluster_tile"] = 4;
   options["cluster_slices"] = 16;
   options["conservative"] = conservative;
+  options["cluster_assign"] = assign;
   FrameLayout layout;
   layout.interleave = n;
   layout.sub_width = (width + n - 1) / n, layout.sub_height = (height + n - 1) / n;
@@ -96,6 +100,14 @@ void check_assignment(const std::string& conservative) {
     }
   }
   bounds.push_back(gpu::VplBounds{});  // reaches nothing
+  // The per-frame records, as vpl_bounds.comp stores them (no VPL surface: a zero tangent plane,
+  // which keeps every point), and the view spheres.
+  std::vector<glm::vec4> spheres;
+  for (gpu::VplBounds& b : bounds) {
+    if (b.sphere.w > 0)
+      b = with_view_planes(with_test_space(b, f.view, eye), f.view, glm::vec3(b.sphere), glm::vec3(0));
+    spheres.push_back(view_sphere(b, f.view));
+  }
   layout.vpl_slots = uint32_t(bounds.size());
   f.vpl = glm::uvec4(layout.vpl_slots, 1, 0, 0);
 
@@ -115,6 +127,7 @@ void check_assignment(const std::string& conservative) {
   Buffer materials = host_buffer(d, &material, sizeof material);
   Buffer vpls = host_buffer(d, nullptr, bounds.size() * sizeof(gpu::Vpl));
   Buffer bounds_buf = host_buffer(d, bounds.data(), bounds.size() * sizeof(gpu::VplBounds));
+  Buffer sphere_buf = host_buffer(d, spheres.data(), spheres.size() * sizeof(glm::vec4));
   Buffer count_buf = host_buffer(d, counts.data(), counts.size() * sizeof(uint32_t));
   Buffer shading = host_buffer(d, nullptr, pixels * 16), stats = host_buffer(d, nullptr, pixels * 16);
 
@@ -124,13 +137,16 @@ void check_assignment(const std::string& conservative) {
   GpuTimer timer = create_timer(d, 8);
   VkCommandBuffer cmd = begin_commands(d);
   timer_reset(cmd, timer);
-  backend->record(cmd, {frame, samples, materials, vpls, bounds_buf, bounds_buf, count_buf, shading, stats}, timer,
-                  false);  // the spheres (of the tiled backend) are not read
+  backend->record(cmd, {frame, samples, materials, vpls, bounds_buf, sphere_buf, count_buf, shading, stats}, timer,
+                  false);
   submit_and_wait(d);
   std::vector<std::vector<uint32_t>> lists = read_cluster_lists(d, *backend);
   nlohmann::json report = backend->report();
   EXPECT_EQ(*d.validation_messages, before);
-  EXPECT_EQ(report["conservative"], conservative);
+  EXPECT_EQ(report["assign"], assign);
+  if (assign == "raster") {
+    EXPECT_EQ(report["conservative"], conservative);
+  }
 
   ClusterGrid grid = cluster_grid(layout, resolved);
   ASSERT_EQ(lists.size(), grid.clusters());
@@ -151,7 +167,14 @@ void check_assignment(const std::string& conservative) {
   }
   EXPECT_TRUE(std::none_of(has.back().begin(), has.back().end(), [](bool b) { return b; }));
 
-  float side = float(options["cluster_tile"].get<uint32_t>() * n);
+  float tile = float(options["cluster_tile"].get<uint32_t>()), side = tile * n;
+  // Raster: a tile's clusters cover its whole footprint of N T screen pixels a side, whichever
+  // subset. Compute: what shading needs, the pixels of the cluster's subset (screen pixel u N + sub
+  // of sub-image pixel u).
+  bool any_pixel = assign == "raster";
+  auto own_pixel = [&](float x, float y, uint32_t subset) {
+    return any_pixel || (uint32_t(x) % n == subset % n && uint32_t(y) % n == subset / n);
+  };
   auto slice_depth = [&](float k) { return near * std::pow(far / near, k / grid.slices); };
   size_t required = 0, missing = 0;
   auto require = [&](size_t j, size_t c, glm::vec3 p) {
@@ -171,6 +194,11 @@ void check_assignment(const std::string& conservative) {
           if (has[j][c]) continue;
           for (int a = 0; a < s * s * s; ++a) {
             float x = (tx + (a % s + 0.5f) / s) * side, y = (ty + (a / s % s + 0.5f) / s) * side;
+            if (!any_pixel) {  // the same cell of the sub-image tile, in the subset's screen pixels
+              float u = (tx + (a % s + 0.5f) / s) * tile, v = (ty + (a / s % s + 0.5f) / s) * tile;
+              x = std::floor(u) * n + subset % n + (u - std::floor(u));
+              y = std::floor(v) * n + subset / n + (v - std::floor(v));
+            }
             if (x >= width || y >= height) continue;
             float z = slice_depth(k + (a / (s * s) + 0.5f) / s);
             glm::vec3 view((2 * x / width - 1) * f.proj.x * z, -(2 * y / height - 1) * f.proj.y * z, -z);
@@ -182,7 +210,7 @@ void check_assignment(const std::string& conservative) {
           }
         }
     // Volume samples, located by their projection.
-    for (int a = 0; a < 4000; ++a) {
+    for (int a = 0; a < (any_pixel ? 4000 : 4000 * int(n * n)); ++a) {  // as many in the subset's pixels
       glm::vec3 u = a < 64 ? glm::vec3(rng.range(-0.998f, 0.998f), 0, 0) : rng.ball();
       glm::vec3 p = volume_point(bounds[j], u);
       if (!inside_bounds(bounds[j], p)) continue;
@@ -190,7 +218,7 @@ void check_assignment(const std::string& conservative) {
       float z = -view.z;
       if (!(z > near * 1.001f) || z > far) continue;
       float x = (view.x / (z * f.proj.x) + 1) * 0.5f * width, y = (-view.y / (z * f.proj.y) + 1) * 0.5f * height;
-      if (!(x >= 0 && x < width && y >= 0 && y < height)) continue;
+      if (!(x >= 0 && x < width && y >= 0 && y < height) || !own_pixel(x, y, subset)) continue;
       uint32_t k =
           std::min(uint32_t(std::floor(std::log(z / near) / std::log(far / near) * grid.slices)), grid.slices - 1);
       require(j, grid.index(subset, uint32_t(x / side), uint32_t(y / side), k), p);
@@ -198,7 +226,8 @@ void check_assignment(const std::string& conservative) {
   }
   EXPECT_EQ(missing, 0u) << "of " << required << " required (VPL, cluster) pairs";
   EXPECT_GT(required, 1000u);
-  std::printf("[ %s ] %zu required (VPL, cluster) pairs, %llu list entries\n", conservative.c_str(), required,
+  std::printf("[ %s ] %zu required (VPL, cluster) pairs, %llu list entries\n",
+              (assign == "raster" ? conservative : assign).c_str(), required,
               (unsigned long long)report["list_entries"]);
 }
 
@@ -208,6 +237,8 @@ TEST(Clustered, AssignmentIsConservativeEmulated) {
 }
 
 TEST(Clustered, AssignmentIsConservativeVertexPulling) { check_assignment("vertex"); }
+
+TEST(Clustered, AssignmentIsConservativeCompute) { check_assignment("auto", "compute"); }
 
 // Vertex pulling dilates as the geometry shader does (shaders/clustered/cluster_dilate.glsl) and draws the
 // same triangles: the same fragments, so the same lists, counts and image, bit for bit.
@@ -242,6 +273,7 @@ struct Case {
   std::string scene;
   int interleave;
   bool sphere_bounds;
+  std::string assign = "raster";
 };
 
 class ClusteredImage : public testing::TestWithParam<Case> {};
@@ -253,6 +285,7 @@ TEST_P(ClusteredImage, EqualsUnculled) {
   s.sphere_bounds = c.sphere_bounds;
   BackendOptions options;
   options["cluster_tile"] = c.interleave == 1 ? 16 : 4;
+  options["cluster_assign"] = c.assign;
   Rendered unculled = test::render_checked(scene, s, "unculled");
   Rendered clustered = test::render_checked(scene, s, "clustered", options);
   EXPECT_TRUE(test::all_finite(clustered.indirect));
@@ -264,6 +297,7 @@ TEST_P(ClusteredImage, EqualsUnculled) {
     differ += clustered.counts.all[i] != unculled.counts.all[i];
   EXPECT_EQ(differ, 0u) << "pixels whose accepted count differs from unculled";
   EXPECT_LT(clustered.stats.all.vpls_per_pixel, unculled.stats.all.vpls_per_pixel);
+  EXPECT_EQ(clustered.report["assign"], c.assign);
   std::printf("[ %s N=%d %s ] rel rmse %.3g, VPLs/pixel %.1f (unculled %.1f), %s\n", c.scene.c_str(), c.interleave,
               c.sphere_bounds ? "sphere" : "ellipsoid", err, clustered.stats.all.vpls_per_pixel,
               unculled.stats.all.vpls_per_pixel, clustered.report.dump().c_str());
@@ -272,10 +306,14 @@ TEST_P(ClusteredImage, EqualsUnculled) {
 INSTANTIATE_TEST_SUITE_P(Scenes, ClusteredImage,
                          testing::Values(Case{"cornell-box", 1, false}, Case{"cornell-box", 8, false},
                                          Case{"glossy-ring", 1, false}, Case{"glossy-ring", 8, false},
-                                         Case{"glossy-ring", 1, true}, Case{"glossy-ring", 8, true}),
+                                         Case{"glossy-ring", 1, true}, Case{"glossy-ring", 8, true},
+                                         Case{"cornell-box", 8, false, "compute"},
+                                         Case{"glossy-ring", 1, false, "compute"},
+                                         Case{"glossy-ring", 8, true, "compute"}),
                          [](const testing::TestParamInfo<Case>& i) {
                            std::string name = i.param.scene + "_n" + std::to_string(i.param.interleave) +
-                                              (i.param.sphere_bounds ? "_sphere" : "_ellipsoid");
+                                              (i.param.sphere_bounds ? "_sphere" : "_ellipsoid") +
+                                              (i.param.assign == "raster" ? "" : "_" + i.param.assign);
                            for (char& ch : name)
                              if (ch == '-') ch = '_';
                            return name;
@@ -329,11 +367,13 @@ TEST(Clustered, BatchesEqualUnculled) {
   struct Case {
     int n;
     uint32_t batch;
+    std::string assign = "raster";
   };
-  for (Case k : {Case{1, 32}, Case{3, 64}, Case{3, 0}}) {
+  for (Case k : {Case{1, 32}, Case{3, 64}, Case{3, 0}, Case{3, 64, "compute"}}) {
     FrameSettings s = test::small_frame(scene, 96, 64, 32, k.n);
     BackendOptions options;
     options["cluster_tile"] = 4;
+    options["cluster_assign"] = k.assign;
     StatsFrame c = stats_frame(scene, s, "clustered", k.batch, options);
     StatsFrame u = stats_frame(scene, s, "unculled", 0, options);
     std::string what = fmt::format("N {} batch {} ({})", k.n, k.batch, c.report.dump());

@@ -22,7 +22,7 @@ constexpr uint64_t kMaskBudget = 12ull << 20;
 struct ClusterPush {
   glm::uvec4 grid;     // tiles_x, tiles_y, slices, tile side
   glm::uvec4 batch;    // rank of the batch's first VPL in its subset, batch size, words, subsets
-  glm::uvec4 draw;     // subset (raster draw), proxy triangles, first batch, last batch
+  glm::uvec4 draw;     // subset (raster draw; cluster_cull: the band's first), proxy triangles, first batch, last batch
   glm::vec4 viewport;  // the subset's viewport in the tile raster
   glm::uvec4 rows;     // cluster_shade: first and end shading row of the band
 };
@@ -52,16 +52,20 @@ struct Clustered : Backend {
   Device& device;
   FrameLayout layout;
   ClusterGrid grid;
-  std::string path;  // conservative rasterization: "ext", "emulated" (geometry shader) or "vertex" (pulling)
+  // How volumes reach froxels: "raster" (proxies rasterized conservatively) or "compute" (cluster_cull.comp).
+  std::string assign;
+  std::string path;  // raster: conservative rasterization by "ext", "emulated" (geometry shader) or "vertex" (pulling)
   uint32_t triangles = 0;
   uint32_t tile_side = 0;
   uint32_t batch = 0, batches = 0;  // VPLs of a subset per batch; batches of the largest subset
   Buffer mesh, args, starts, ends, info, readback;
-  Pipeline draw_args, raster, assign, shade, shade_stats;
-  SubmitBands raster_bands{"cluster_raster", "subsets"}, bands{"cluster_shade", "rows"};  // submit_bands.h
+  Pipeline draw_args, raster, marks, cull, shade, shade_stats;  // marks: cluster_assign.comp
+  SubmitBands raster_bands{"cluster_raster", "subsets"}, cull_bands{"cluster_cull", "subsets"};  // submit_bands.h
+  SubmitBands bands{"cluster_shade", "rows"};
 
   Clustered(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size) : device(d), layout(l) {
-    path = o.at("conservative");
+    assign = o.at("cluster_assign");
+    path = assign == "compute" ? "none" : o.at("conservative");
     if (path == "auto") path = device.conservative_raster ? "ext" : device.info.geometry_shader ? "emulated" : "vertex";
     if (path == "ext" && !device.conservative_raster)
       throw Error(
@@ -71,8 +75,9 @@ struct Clustered : Backend {
     if (path == "emulated" && !device.info.geometry_shader)
       throw Error(fmt::format("--conservative emulated: device {} has no geometry shaders (use vertex or auto)",
                               device.info.name));
-    if (!device.info.fragment_atomics)
-      throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics", device.info.name));
+    if (assign == "raster" && !device.info.fragment_atomics)
+      throw Error(fmt::format("clustered: device {} lacks fragmentStoresAndAtomics (use --cluster-assign compute)",
+                              device.info.name));
     tile_side = o.at("cluster_tile");
     grid = cluster_grid(layout, o);
     // One mask of 32-bit words per cluster and batch: B / 32 words, two masks.
@@ -89,16 +94,21 @@ struct Clustered : Backend {
                       grid.clusters(), batch, device.info.max_storage_buffer_range >> 20));
     batches = uint32_t(std::max<uint64_t>((largest + batch - 1) / batch, 1));
 
+    starts = create_buffer(device, "clustered.starts", grid.clusters() * (batch / 32) * 4);
+    info = create_buffer(device, "clustered.info", 16);
+    readback = create_buffer(device, "clustered.readback", 16, true);
+    memset(readback.data, 0, 16);
+    shade = create_compute_pipeline(device, "cluster_shade.comp", sizeof(ClusterPush), {0});
+    shade_stats = create_compute_pipeline(device, "cluster_shade.comp", sizeof(ClusterPush), {1});
+    if (assign == "compute") {
+      cull = create_compute_pipeline(device, "cluster_cull.comp", sizeof(ClusterPush));
+      return;
+    }
     std::vector<glm::vec4> m = cluster_proxy_mesh();
     triangles = uint32_t(m.size() / 4);
     mesh = upload_buffer(device, "clustered.mesh", m.data(), m.size() * 16);
     args = create_buffer(device, "clustered.args", uint64_t(batches) * subsets * sizeof(VkDrawIndirectCommand));
-    starts = create_buffer(device, "clustered.starts", grid.clusters() * (batch / 32) * 4);
     ends = create_buffer(device, "clustered.ends", grid.clusters() * (batch / 32) * 4);
-    info = create_buffer(device, "clustered.info", 16);
-    readback = create_buffer(device, "clustered.readback", 16, true);
-    memset(readback.data, 0, 16);
-
     GraphicsState state;
     state.vert = path == "vertex" ? "cluster_raster_pull.vert" : "cluster_raster.vert";
     state.geom = path == "emulated" ? "cluster_raster.geom" : nullptr;
@@ -107,9 +117,23 @@ struct Clustered : Backend {
     draw_args = create_compute_pipeline(device, "cluster_args.comp", sizeof(ArgsPush));
     raster = create_graphics_pipeline(device, state, sizeof(ClusterPush),
                                       {path != "ext"});  // the fragment shader cuts to the dilated box
-    assign = create_compute_pipeline(device, "cluster_assign.comp", sizeof(ClusterPush));
-    shade = create_compute_pipeline(device, "cluster_shade.comp", sizeof(ClusterPush), {0});
-    shade_stats = create_compute_pipeline(device, "cluster_shade.comp", sizeof(ClusterPush), {1});
+    marks = create_compute_pipeline(device, "cluster_assign.comp", sizeof(ClusterPush));
+  }
+
+  // The batch's membership masks in starts, from the volumes by cluster_cull.comp, in bands of subsets.
+  void record_cull(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, ClusterPush& p, uint32_t b) {
+    uint32_t subsets = layout.interleave * layout.interleave;
+    double subset_pairs = double(batch) * grid.tiles_x * grid.tiles_y;
+    cull_bands.record(device, cmd, timer, subsets, subset_pairs, [&](uint32_t first, uint32_t end) {
+      if (first == 0) {
+        if (b == 0) fill_buffer(cmd, info, 0);
+        fill_buffer(cmd, starts, 0);
+        pass_barrier(cmd);
+      }
+      p.draw.x = first;
+      bind(device, cmd, cull, {in.frame, in.bounds, in.counts, in.spheres, starts, info}, &p);
+      vkCmdDispatch(cmd, grid.tiles_x, grid.tiles_y, end - first);
+    });
   }
 
   void record(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, bool stats) override {
@@ -120,49 +144,11 @@ struct Clustered : Backend {
                     {0, triangles, b == 0, b + 1 == batches},
                     glm::vec4(0),
                     glm::uvec4(0)};
-      // Bands of subsets: the raster only ORs marks into the masks, in any order. Its work grows
-      // with the VPLs times the tiles they cover (lavapipe, glossy-ring 640x360, RSM 128: 1.9 s,
-      // more than the shading), the assign's with the masks' words (52 ms there): not banded.
-      double subset_pairs = double(batch) * grid.tiles_x * grid.tiles_y;
-      raster_bands.record(device, cmd, timer, subsets, subset_pairs, [&](uint32_t first, uint32_t end) {
-        if (first == 0) {
-          if (b == 0) {
-            ArgsPush a{subsets, batches, batch, triangles * (path == "vertex" ? 6 : 3)};
-            bind(device, cmd, draw_args, {in.counts, args}, &a);
-            vkCmdDispatch(cmd, groups(subsets * batches, SLC_GROUP_1D), 1, 1);
-            fill_buffer(cmd, info, 0);
-          }
-          fill_buffer(cmd, starts, 0);
-          fill_buffer(cmd, ends, 0);
-          pass_barrier(cmd);
-        }
-        VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
-        rendering.renderArea = {{0, 0}, {grid.tiles_x * n, grid.tiles_y * n}};
-        rendering.layerCount = 1;
-        vkCmdBeginRendering(cmd, &rendering);
-        bind(device, cmd, raster, {in.frame, in.bounds, in.counts, mesh, starts, ends});
-        // One viewport per subset: its block of tiles_x x tiles_y tile pixels.
-        float vw = float(grid.tiles_x), vh = float(grid.tiles_y);
-        for (uint32_t s = first; s < end; ++s) {
-          uint32_t bx = s % n, by = s / n;
-          p.draw.x = s;
-          p.viewport = glm::vec4(float(bx * grid.tiles_x), float(by * grid.tiles_y), vw, vh);
-          VkViewport viewport{p.viewport.x, p.viewport.y, vw, vh, 0, 1};
-          VkRect2D scissor{{int32_t(bx * grid.tiles_x), int32_t(by * grid.tiles_y)}, {grid.tiles_x, grid.tiles_y}};
-          vkCmdSetViewport(cmd, 0, 1, &viewport);
-          vkCmdSetScissor(cmd, 0, 1, &scissor);
-          vkCmdPushConstants(cmd, raster.layout, raster.stages, 0, sizeof p, &p);
-          vkCmdDrawIndirect(cmd, args.buffer, (uint64_t(b) * subsets + s) * sizeof(VkDrawIndirectCommand), 1,
-                            sizeof(VkDrawIndirectCommand));
-        }
-        vkCmdEndRendering(cmd);
-      });
-
-      timer_begin(cmd, timer, "cluster_assign");
-      bind(device, cmd, assign, {starts, ends, info}, &p);
-      vkCmdDispatch(cmd, groups(grid.tiles_x * grid.tiles_y * subsets * (batch / 32), SLC_GROUP_1D), 1, 1);
-      timer_end(cmd, timer);
-
+      if (assign == "compute") {
+        record_cull(cmd, in, timer, p, b);
+      } else {
+        record_raster(cmd, in, timer, p, b);
+      }
       // Bands of rows: each pixel walks its cluster's mask of this batch whole, in VPL order.
       double row_pairs = double(layout.shading_width) * batch;
       bands.record(device, cmd, timer, layout.shading_height, row_pairs, [&](uint32_t first, uint32_t end) {
@@ -176,6 +162,54 @@ struct Clustered : Backend {
     copy_buffer(cmd, info, readback, 16);
   }
 
+  // The batch's start and end marks by the proxies' conservative raster, then membership by
+  // cluster_assign.comp.
+  void record_raster(VkCommandBuffer cmd, const FrameInputs& in, GpuTimer& timer, ClusterPush& p, uint32_t b) {
+    uint32_t n = layout.interleave, subsets = n * n;
+    // Bands of subsets: the raster only ORs marks into the masks, in any order. Its work grows
+    // with the VPLs times the tiles they cover (lavapipe, glossy-ring 640x360, RSM 128: 1.9 s,
+    // more than the shading), the assign's with the masks' words (52 ms there): not banded.
+    double subset_pairs = double(batch) * grid.tiles_x * grid.tiles_y;
+    raster_bands.record(device, cmd, timer, subsets, subset_pairs, [&](uint32_t first, uint32_t end) {
+      if (first == 0) {
+        if (b == 0) {
+          ArgsPush a{subsets, batches, batch, triangles * (path == "vertex" ? 6 : 3)};
+          bind(device, cmd, draw_args, {in.counts, args}, &a);
+          vkCmdDispatch(cmd, groups(subsets * batches, SLC_GROUP_1D), 1, 1);
+          fill_buffer(cmd, info, 0);
+        }
+        fill_buffer(cmd, starts, 0);
+        fill_buffer(cmd, ends, 0);
+        pass_barrier(cmd);
+      }
+      VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+      rendering.renderArea = {{0, 0}, {grid.tiles_x * n, grid.tiles_y * n}};
+      rendering.layerCount = 1;
+      vkCmdBeginRendering(cmd, &rendering);
+      bind(device, cmd, raster, {in.frame, in.bounds, in.counts, mesh, starts, ends});
+      // One viewport per subset: its block of tiles_x x tiles_y tile pixels.
+      float vw = float(grid.tiles_x), vh = float(grid.tiles_y);
+      for (uint32_t s = first; s < end; ++s) {
+        uint32_t bx = s % n, by = s / n;
+        p.draw.x = s;
+        p.viewport = glm::vec4(float(bx * grid.tiles_x), float(by * grid.tiles_y), vw, vh);
+        VkViewport viewport{p.viewport.x, p.viewport.y, vw, vh, 0, 1};
+        VkRect2D scissor{{int32_t(bx * grid.tiles_x), int32_t(by * grid.tiles_y)}, {grid.tiles_x, grid.tiles_y}};
+        vkCmdSetViewport(cmd, 0, 1, &viewport);
+        vkCmdSetScissor(cmd, 0, 1, &scissor);
+        vkCmdPushConstants(cmd, raster.layout, raster.stages, 0, sizeof p, &p);
+        vkCmdDrawIndirect(cmd, args.buffer, (uint64_t(b) * subsets + s) * sizeof(VkDrawIndirectCommand), 1,
+                          sizeof(VkDrawIndirectCommand));
+      }
+      vkCmdEndRendering(cmd);
+    });
+
+    timer_begin(cmd, timer, "cluster_assign");
+    bind(device, cmd, marks, {starts, ends, info}, &p);
+    vkCmdDispatch(cmd, groups(grid.tiles_x * grid.tiles_y * subsets * (batch / 32), SLC_GROUP_1D), 1, 1);
+    timer_end(cmd, timer);
+  }
+
   uint64_t memory_bytes() const override {
     uint64_t bytes = 0;
     for (const Buffer* b : {&mesh, &args, &starts, &ends, &info, &readback}) bytes += b->size;
@@ -184,7 +218,8 @@ struct Clustered : Backend {
 
   nlohmann::json report() override {
     uint64_t entries = static_cast<const uint32_t*>(readback.data)[0];
-    return {{"conservative", path},
+    return {{"assign", assign},
+            {"conservative", path},
             {"grid", {grid.tiles_x, grid.tiles_y, grid.slices}},
             {"clusters", grid.clusters()},
             {"batch", batch},
@@ -217,6 +252,14 @@ const std::vector<Parameter> kClusteredParameters = {
      .rule = {.kind = Rule::Integer, .min = 1, .max = 1024},
      .fallback = 16,
      .help = "clustered: exponential depth slices"},
+    {.key = "cluster_assign",
+     .flag = "--cluster-assign",
+     .plan = "cluster_assign",
+     .rule = {.kind = Rule::Text, .choices = {"raster", "compute"}},
+     .fallback = "raster",
+     .help = "clustered: how volumes reach froxels: raster (each volume's proxy rasterized conservatively over the "
+             "tiles, the paper's) or compute (each volume tested against the froxels of its depth extent, tile by "
+             "tile, in a compute pass: no rasterizer)"},
     {.key = "conservative",
      .flag = "--conservative",
      .plan = "conservative",

@@ -4,13 +4,13 @@
 namespace slc {
 
 // Clustered shading with conservative rasterization [Ortegren16]: VPL proxies rasterized at tile
-// resolution mark each tile's nearest and farthest slice; each cluster holds a bit mask over a
-// batch of its subset's VPLs (ordered by VPL index by construction); each pixel walks its
-// cluster's mask, batch after batch. BATCH (a multiple of 32; 0: the largest whose masks fit the
-// memory budget) is a test hook. Throws slc::Error on bad options or a device that cannot run it
-// (conservative = ext without VK_EXT_conservative_rasterization, ...).
-// OPTIONS: resolved (backend_options), as for cluster_grid.
-extern const std::vector<Parameter> kClusteredParameters;  // cluster_tile, cluster_slices, conservative
+// resolution mark each tile's nearest and farthest slice (cluster_assign raster), or a compute pass
+// tests each volume against the froxels its depth extent reaches (compute, no rasterizer); each cluster holds a bit
+// mask over a batch of its subset's VPLs (ordered by VPL index by construction); each pixel walks its cluster's mask,
+// batch after batch. BATCH (a multiple of 32; 0: the largest whose masks fit the memory budget) is a test hook. Throws
+// slc::Error on bad options or a device that cannot run it (conservative = ext without
+// VK_EXT_conservative_rasterization, ...). OPTIONS: resolved (backend_options), as for cluster_grid.
+extern const std::vector<Parameter> kClusteredParameters;  // cluster_tile, cluster_slices, cluster_assign, conservative
 std::unique_ptr<Backend> create_clustered(Device& device, const FrameLayout& layout, const BackendOptions& options,
                                           uint32_t batch = 0);
 

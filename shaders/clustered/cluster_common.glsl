@@ -14,7 +14,7 @@ const float CLUSTER_DEPTH_MARGIN = 1e-4;
 struct ClusterPush {
   uvec4 grid;      // x tiles_x, y tiles_y (per sub-image), z slices, w tile side in sub-image pixels
   uvec4 batch;     // x rank in its subset of the batch's first VPL, y batch size B, z words B / 32, w subsets N^2
-  uvec4 draw;      // x subset (raster draw), y proxy triangles, z 1 on the first batch, w 1 on the last
+  uvec4 draw;      // x subset (raster draw; cluster_cull: the band's first), y proxy triangles, z 1 on the first batch, w 1 on the last
   vec4 viewport;   // raster draw: the subset's viewport (x, y, width, height) in tile pixels
   uvec4 rows;      // shading: x first, y end shading row of this band (a long pass is split, clustered.cpp)
 };
