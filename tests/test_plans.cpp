@@ -79,7 +79,8 @@ struct CostModel {
   double pixel_vpl = 2.5e-8;  // per pixel and VPL slot the backend evaluates
   std::map<std::string, double> evaluated{
       {"reference", 1}, {"unculled", 1}, {"tiled", 0.3}, {"splatting", 0.3}, {"clustered", 1}};
-  std::map<std::string, double> vpl{{"splatting", 3e-5}, {"clustered", 1e-4}};  // per VPL slot (proxies)
+  // Per VPL slot (proxies); clustered's compute assignment rasterizes none.
+  std::map<std::string, double> vpl{{"splatting", 3e-5}, {"clustered", 1e-4}};
   double reference_renders = 1;  // the frame alone: a reference has no stats frame
   double analyze_and_report = 30;
 };
@@ -103,7 +104,8 @@ static Cost plan_cost(const std::string& path, const CostModel& m = {}) {
     const std::string& b = o.backends.at(0);
     double renders =
         (o.warmup + o.frames) * o.repeats + 1 + (o.per_frame_stats ? o.frames : 0) + (o.seeds > 1 ? o.seeds : 0);
-    double vpl_cost = m.vpl.count(b) ? m.vpl.at(b) : 0;
+    bool proxies = !(b == "clustered" && o.backend.value("cluster_assign", "raster") == "compute");
+    double vpl_cost = m.vpl.count(b) && proxies ? m.vpl.at(b) : 0;
     c.seconds += m.run + renders * (m.frame + pixels * vpls / n2 * m.evaluated.at(b) * m.pixel_vpl + vpls * vpl_cost);
     ++c.runs;
     if (!o.errors) continue;
