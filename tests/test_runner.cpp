@@ -188,6 +188,30 @@ TEST(Sweep, ShardsMergedEqualTheWholeSweepAndResumeOnlyTheirOwnFile) {
   fs::remove_all(dir);
 }
 
+// Runs of one configuration render together, round by round (repeats > 1), but a backend's
+// variant that follows it is its own configuration: it runs with its own options.
+TEST(Sweep, AVariantAfterItsBackendRunsWithItsOwnOptions) {
+  namespace fs = std::filesystem;
+  fs::path dir = fresh_dir("slc_sweepvariant");
+  std::string plan = (dir / "plan.json").string();
+  std::ofstream(plan) << R"({"scenes": ["glossy-ring"], "resolutions": ["32x24"], "rsm": [8], "interleave": [2],
+    "frames": 1, "warmup": 0, "repeats": 2, "errors": false, "cluster_tile": 4,
+    "parts": [{"backends": ["tiled", "clustered"]}, {"backends": ["clustered"], "cluster_assign": "compute"}]})";
+  SweepOptions options{plan, (dir / "r.json").string(), "", ""};
+  EXPECT_EQ(sweep(device(), options), 0);
+  std::ifstream file(options.out);
+  nlohmann::json r = nlohmann::json::parse(file);
+  ASSERT_EQ(r["runs"].size(), 3u);
+  for (int i : {1, 2}) {
+    std::string assign = i == 1 ? "raster" : "compute";
+    EXPECT_EQ(r["runs"][i]["backend"], "clustered");
+    EXPECT_EQ(r["runs"][i]["parameters"]["cluster_assign"], assign) << "run " << i;
+    EXPECT_EQ(r["runs"][i]["backend_report"]["assign"], assign) << "run " << i;
+  }
+  EXPECT_NE(r["runs"][2]["config_id"].get<std::string>().find("cluster_assign=compute"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, AFailedConfigurationIsRecordedAndTheSweepGoesOn) {
   namespace fs = std::filesystem;
   fs::path dir = fresh_dir("slc_sweepfail");
