@@ -27,12 +27,20 @@ struct Half {
   std::map<std::string, Rendered> backends;
 };
 
+// A backend by its label: its name, or its name and one option ("clustered cluster_assign=compute").
+Rendered render_label(Device& d, const Scene& scene, const FrameSettings& s, const std::string& label) {
+  size_t space = label.find(' '), eq = label.find('=');
+  BackendOptions options = BackendOptions::object();
+  if (space != std::string::npos) options[label.substr(space + 1, eq - space - 1)] = label.substr(eq + 1);
+  return render(d, scene, frame_config(s, scene_effects(scene), options), label.substr(0, space));
+}
+
 Half render_on(const std::string& selector, const Scene& scene, const FrameSettings& s,
                const std::vector<std::string>& backends) {
   Device d = create_device(selector, true);
   Half half{d.info.name + " (" + d.info.driver + ")", {}};
   for (const std::string& b : backends) {
-    half.backends[b] = render(d, scene, frame_config(s, scene_effects(scene)), b);
+    half.backends[b] = render_label(d, scene, s, b);
     EXPECT_EQ(*d.validation_messages, 0u) << half.driver << ": validation layer messages with " << b;
   }
   destroy_device(d);
@@ -66,8 +74,10 @@ TEST(Drivers, SameFrameOnLavapipeAndSwiftShader) {
   // Beside the system's drivers (lavapipe), not instead of them.
   setenv("VK_ADD_DRIVER_FILES", SLC_SWIFTSHADER_ICD, 1);
 #endif
-  // Clustered: the geometry-shader emulation on lavapipe, vertex pulling on SwiftShader.
-  const std::vector<std::string> backends = {"unculled", "tiled", "splatting", "clustered"};
+  // Clustered: the geometry-shader emulation on lavapipe, vertex pulling on SwiftShader; and its
+  // compute assignment on both.
+  const std::vector<std::string> backends = {"unculled", "tiled", "splatting", "clustered",
+                                             "clustered cluster_assign=compute"};
   Scene scene = load_scene("cornell-box");
   FrameSettings s = test::small_frame(scene, 64, 48, 16, 2);
   Half lavapipe = render_on("llvmpipe", scene, s, backends);
@@ -86,7 +96,7 @@ TEST(Drivers, SameFrameOnLavapipeAndSwiftShader) {
   for (const std::string& b : backends) {
     const Rendered &l = lavapipe.backends[b], &w = swiftshader.backends[b];
     double silhouettes = differing_pixels(w.direct, l.direct), indirect = test::relative_rmse(w.indirect, l.indirect);
-    printf("  %-10s VPLs/pixel %9.4f and %9.4f; direct: %.2f %% of pixels differ; indirect: rel. RMSE %.2e\n",
+    printf("  %-32s VPLs/pixel %9.4f and %9.4f; direct: %.2f %% of pixels differ; indirect: rel. RMSE %.2e\n",
            b.c_str(), l.stats.all.vpls_per_pixel, w.stats.all.vpls_per_pixel, 100 * silhouettes, indirect);
     for (auto [lobe, lv, wv] : {std::tuple{"both lobes", l.stats.all.vpls_per_pixel, w.stats.all.vpls_per_pixel},
                                 {"diffuse", l.stats.diffuse.vpls_per_pixel, w.stats.diffuse.vpls_per_pixel},
