@@ -118,11 +118,16 @@ def method_of(run, bk):
             "range": p.get("range"), "interleave": p.get("interleave"), "options": options}
 
 
+def options_text(options):
+    """A method's own options as its label names them: ["tile_test=all", ...]."""
+    return [f"{k}={v}" for k, v in options.items()]
+
+
 def method_label(m):
     parts = [m["backend"]]
     if m["bounds"]:
         parts.append(m["bounds"])
-    parts += [m["range"], f"N{m['interleave']}"] + [f"{k}={v}" for k, v in m.get("options", {}).items()]
+    parts += [m["range"], f"N{m['interleave']}"] + options_text(m.get("options", {}))
     return " ".join(str(x) for x in parts)
 
 

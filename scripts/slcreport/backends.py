@@ -82,6 +82,10 @@ class Backends:
         """Every backend's own parameters: they change a method's time and counts, not its image."""
         return {k for e in self.entries for k in e["parameters"]}
 
+    def option_keys(self):
+        """Every backend's own parameters recorded as given, with a default (not a resolved tile side)."""
+        return {k for e in self.entries for k in e.get("defaults", {})}
+
     def defaults(self, name):
         """NAME's own parameters recorded as given (not resolved), with their defaults: {} for a backend
         the list lacks (a newer binary's)."""

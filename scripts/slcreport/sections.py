@@ -312,11 +312,10 @@ def section_times(doc, c):
     rows = []
     # A backend's variant (its own options off their defaults) is a row of the configuration it
     # varies, named by those options ("tiled tile_test=all"), beside the backend as it comes.
-    own = {k for e in c.bk.entries for k in e.get("defaults", {})}
+    own = c.bk.option_keys()
 
     def variant(r):
-        options = analysis.method_of(r.d, c.bk)["options"]
-        return " ".join([r.backend] + [f"{k}={v}" for k, v in options.items()])
+        return " ".join([r.backend] + analysis.options_text(analysis.method_of(r.d, c.bk)["options"]))
 
     for scene, sruns in sorted(c.by_scene(timed).items()):
         keys = varying(sruns, drop={"frames", "warmup", "repeats", "seed"} | own)
