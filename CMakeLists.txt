@@ -20,7 +20,9 @@ endif()
 option(SLC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(SLC_SANITIZE)
   # -O1: at -O0 the sanitized tests run 40x slower than Release (test_shard); -O1 keeps the stacks readable.
-  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Line tables are all a sanitizer's report needs, and a sixth less to compile than full -g.
+  add_compile_options(-O1 -gline-tables-only -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
@@ -120,13 +122,14 @@ add_subdirectory(tests/microbench)
 # The scene loader under libFuzzer (clang only): a bounded run is a test.
 option(SLC_FUZZ "Build the libFuzzer target for the scene loader (needs clang)" OFF)
 if(SLC_FUZZ)
-  # The scene sources themselves, so that libFuzzer's coverage instrumentation reaches them.
-  add_executable(fuzz_scene tests/fuzz/fuzz_scene.cpp ${SCENE_SOURCES})
-  target_include_directories(fuzz_scene PRIVATE harness/scene)
-  target_compile_definitions(fuzz_scene PRIVATE SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # libFuzzer's coverage instrumentation in the scene layer it drives (the sanitizer runtime gives
+  # the other tests that link it do-nothing hooks), so that the scene sources compile once.
+  target_compile_options(slc_scene PRIVATE -fsanitize=fuzzer-no-link)
+  add_executable(fuzz_scene tests/fuzz/fuzz_scene.cpp)
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_scene PRIVATE slc_core assimp::assimp)
+  target_link_libraries(fuzz_scene PRIVATE slc_scene)
+  add_dependencies(unit_tests fuzz_scene)
   set(SLC_FUZZ_SECONDS 30 CACHE STRING "Length of the fuzz test")
   add_test(NAME fuzz_scene COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
     sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && \"$0\" -max_total_time=${SLC_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \"$1\" \"$2\""

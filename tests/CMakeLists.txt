@@ -1,52 +1,61 @@
 include(GoogleTest)
-# CPU-only tests (label unit: the sanitizer build runs these); every other test_*.cpp needs a
-# Vulkan device (label gpu) and runs under the validation layer.
-set(SLC_UNIT_TESTS test_bound_slack test_bounds test_estimator test_beckmann test_scene test_plans test_shard test_parameters)
+# Three kinds of test binary:
+#   unit   CPU only, linking the scene layer and below (and header-only CPU mirrors such as
+#          tiled/tile_cull.h): the sanitizer build runs these (target unit_tests).
+#   host   CPU only, the plan logic of the harness: they link all of it, GPU layers included, which
+#          would double the sanitizer build's compile time (205 of 510 s of CPU), so only Release runs them.
+#   gpu    every other test_*.cpp: a Vulkan device, under the validation layer.
+set(SLC_UNIT_TESTS test_bound_slack test_bounds test_estimator test_beckmann test_scene test_tile_test)
+set(SLC_HOST_TESTS test_plans test_shard test_parameters)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 include(drivers.cmake)
-# What every test target is built with: the libraries, -O1 (a test file is mostly gtest and JSON
-# set-up, and at -O3 their code generation was most of the build: 475 of 790 s of CPU; the
-# libraries under test stay at the build type's level), the paths it is told.
-function(slc_test_flags name)
-  target_link_libraries(${name} PRIVATE slc_bench GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# What every test target is built with: LIBRARY, -O1 (a test file is mostly gtest and JSON set-up,
+# and at -O3 their code generation was most of the build: 475 of 790 s of CPU; the libraries under
+# test stay at the build type's level), the paths it is told.
+function(slc_test_flags name library)
+  target_link_libraries(${name} PRIVATE ${library} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/backends)
   target_compile_options(${name} PRIVATE -O1)
   target_compile_definitions(${name} PRIVATE SLC_BIN="$<TARGET_FILE:slcbench>" SLC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endfunction()
 # The headers every test file parses (gtest, nlohmann/json, fmt, GLM, Vulkan), precompiled once
-# with those flags and reused by every test.
+# with those flags and reused by every test; the layers above the scene's add include paths only.
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp "")
 add_library(slc_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
-slc_test_flags(slc_test_pch)
+slc_test_flags(slc_test_pch slc_scene)
 target_precompile_headers(slc_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <fmt/core.h> <glm/glm.hpp>
   <vulkan/vulkan.h> <algorithm> <filesystem> <fstream> <map> <string> <vector>)
+add_custom_target(unit_tests)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  slc_test_flags(${name})
   target_precompile_headers(${name} REUSE_FROM slc_test_pch)
-  set(label gpu)
   if(name IN_LIST SLC_UNIT_TESTS)
+    slc_test_flags(${name} slc_scene)
+    add_dependencies(unit_tests ${name})
     set(label unit)
+  elseif(name IN_LIST SLC_HOST_TESTS)
+    slc_test_flags(${name} slc_bench)
+    set(label host)
+  else()
+    slc_test_flags(${name} slc_bench)
+    set(label gpu)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  # TileCull.RotationTightens stays out of the sanitizer build until a miss it finds there is fixed:
+  # in clang's build its random trials come out in another order (unspecified operand order), and it
+  # meets one witnessed spheroid/tile pair of ~5700 that the rotated test rejects; the Release build
+  # does too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, not fixed yet).
+  set(filter "*")
+  if(SLC_SANITIZE AND name STREQUAL test_tile_test)
+    set(filter "-TileCull.RotationTightens")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER ${filter}
     PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
   if(name STREQUAL test_drivers AND SLC_SWIFTSHADER_ICD)
     target_compile_definitions(${name} PRIVATE SLC_SWIFTSHADER_ICD="${SLC_SWIFTSHADER_ICD}")
   endif()
   slc_swiftshader_test(${name})  # the second driver (tests/drivers.cmake)
 endforeach()
-# The CPU-only tests of GPU test binaries also run in the sanitizer build (label unit there).
-# TileCull.RotationTightens is left out until a miss it finds here is fixed: in this clang Debug
-# build its random trials come out in another order (unspecified operand order), and it meets one
-# witnessed spheroid/tile pair of ~5700 that the rotated test rejects; the Release build does
-# too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, not fixed yet).
-if(SLC_SANITIZE)
-  add_test(NAME TileCull_cpu COMMAND test_tiled --gtest_filter=TileCull.Conservative)
-  add_test(NAME Tracks_cpu COMMAND test_dynamic --gtest_filter=Tracks.*)
-  set_tests_properties(TileCull_cpu Tracks_cpu PROPERTIES LABELS unit TIMEOUT 600)
-endif()
-
 # scripts/device-bundle: a relocated bundle runs under env -i with no library from outside.
 add_test(NAME device_bundle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bundle.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(device_bundle PROPERTIES TIMEOUT 300)

@@ -30,7 +30,7 @@ set(SLC_SWIFTSHADER_FILTERS
   "test_clustered=*"
   "test_core=*-Core.StochasticMeanConvergesToReference:Core.FixedRangeBiasDoesNotFall"
   "test_determinism=*"
-  "test_dynamic=Tracks.*:Dynamic.BadTimelineNamesTheOption:Dynamic.TemporalMetricsOfAStaticScene"
+  "test_dynamic=Dynamic.BadTimelineNamesTheOption:Dynamic.TemporalMetricsOfAStaticScene"
   "test_effects=Effects.*:Radiometry.VplSumMatchesQuadratureOfOneBounce:Assets/AssetScene.EveryBackendEqualsUnculled/1"
   "test_frontend=*-Frontend.VplFluxSumsToTheSpotFlux"
   "test_glsl_mirror=*"
@@ -39,8 +39,8 @@ set(SLC_SWIFTSHADER_FILTERS
   "test_record=ToolRecord.FinalIsDirectPlusIndirectAndErrorsAreItsImages"
   "test_runner=Metrics.*:Record.*:Sweep.AFailedConfigurationIsRecordedAndTheSweepGoesOn:Sweep.BadPlanNamesFileFieldAndValue"
   "test_splatting=*-Splatting.EqualsUnculled"
-  "test_tile_culling=TileCulling.*:TileCullingGpu.GlslMatchesCpuRecount"
-  "test_tiled=*-TiledGpu.MatchesUnculled:TiledGpu.BatchesAndTileShapes:TiledGpu.TileGroupsByTheFrame:TileCull.*"
+  "test_tile_culling=TileCullingGpu.GlslMatchesCpuRecount"
+  "test_tiled=*-TiledGpu.MatchesUnculled:TiledGpu.BatchesAndTileShapes:TiledGpu.TileGroupsByTheFrame"
   "test_vk=*")
 function(slc_swiftshader_test name)
   foreach(entry ${SLC_SWIFTSHADER_FILTERS})

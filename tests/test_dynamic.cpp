@@ -1,5 +1,5 @@
-// Dynamic scenes: track interpolation, frames that depend on nothing but their instant and
-// seed (bit-identical to a fresh render of that instant), and the temporal metrics.
+// Dynamic scenes: frames that depend on nothing but their instant and seed (bit-identical to a
+// fresh render of that instant), and the temporal metrics. Track interpolation: test_scene.cpp.
 #include "error.h"
 #include "gpu.h"
 #include "images.h"
@@ -15,85 +15,6 @@ using namespace slc::test;
 
 static bool bit_identical(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
-
-static Track track(Track::Target target, Interpolation i, std::vector<float> times, std::vector<glm::vec3> values) {
-  Track t;
-  t.target = target, t.interpolation = i, t.times = std::move(times), t.values = std::move(values);
-  return t;
-}
-
-TEST(Tracks, LinearAndSmoothAtKeysBetweenAndOutside) {
-  for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
-    SCOPED_TRACE(i == Interpolation::linear ? "linear" : "smooth");
-    Track t = track(Track::Target::light_position, i, {1, 3, 4}, {{0, 0, 0}, {2, 4, 6}, {2, 4, 10}});
-    EXPECT_EQ(track_value(t, 1), glm::vec3(0, 0, 0));  // at keys: the key, exactly
-    EXPECT_EQ(track_value(t, 3), glm::vec3(2, 4, 6));
-    EXPECT_EQ(track_value(t, 4), glm::vec3(2, 4, 10));
-    EXPECT_EQ(track_value(t, -7), glm::vec3(0, 0, 0));  // clamped outside the keys
-    EXPECT_EQ(track_value(t, 0.5f), glm::vec3(0, 0, 0));
-    EXPECT_EQ(track_value(t, 9), glm::vec3(2, 4, 10));
-    glm::vec3 mid = track_value(t, 2);  // half way: both give the middle
-    EXPECT_NEAR(glm::length(mid - glm::vec3(1, 2, 3)), 0, 1e-6f);
-    float u = 0.25f, eased = i == Interpolation::smooth ? u * u * (3 - 2 * u) : u;  // smoothstep
-    EXPECT_NEAR(glm::length(track_value(t, 1.5f) - eased * glm::vec3(2, 4, 6)), 0, 1e-6f);
-    EXPECT_NEAR(track_value(t, 3.5f).z, 8, 1e-5f);  // half way through the second segment
-  }
-  // Smooth keys have zero speed at every key, linear ones do not.
-  Track s = track(Track::Target::light_position, Interpolation::smooth, {0, 1}, {{0, 0, 0}, {1, 0, 0}});
-  Track l = track(Track::Target::light_position, Interpolation::linear, {0, 1}, {{0, 0, 0}, {1, 0, 0}});
-  EXPECT_LT(track_value(s, 1e-3f).x, 1e-5f);
-  EXPECT_NEAR(track_value(l, 1e-3f).x, 1e-3f, 1e-7f);
-  EXPECT_GT(1 - track_value(s, 1 - 1e-3f).x, 0);
-  EXPECT_LT(1 - track_value(s, 1 - 1e-3f).x, 1e-5f);
-}
-
-TEST(Tracks, DirectionsStayUnitAndTurnAtConstantRate) {
-  for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
-    Track t =
-        track(Track::Target::light_direction, i, {0, 1, 2}, {{1, 0, 0}, {0, 1, 0}, glm::normalize(glm::vec3(0, 1, 1))});
-    for (int k = 0; k <= 200; ++k) {
-      float time = 2.0f * k / 200;
-      glm::vec3 d = track_value(t, time);
-      ASSERT_NEAR(glm::length(d), 1, 1e-6f) << time;
-      // Slerp: the angle from the segment's first key grows as the (eased) parameter.
-      float u = time < 1 ? time : time - 1;
-      if (time >= 2) continue;
-      float eased = i == Interpolation::smooth ? u * u * (3 - 2 * u) : u;
-      glm::vec3 a = time < 1 ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
-      float span = time < 1 ? 90.0f : 45.0f;
-      ASSERT_NEAR(glm::degrees(std::acos(std::clamp(glm::dot(a, d), -1.0f, 1.0f))), eased * span, 2e-2f) << time;
-    }
-  }
-}
-
-TEST(Tracks, RotationIsRigidAboutItsPivotAndTimeLoops) {
-  Scene scene = load_scene("glossy-ring-turning");
-  const Animation& a = *scene.animation;
-  EXPECT_EQ(animation_time(a, 0), 0);
-  EXPECT_EQ(animation_time(a, 1), 1);
-  EXPECT_EQ(animation_time(a, 4), 0);
-  EXPECT_EQ(animation_time(a, 5), 1);
-  EXPECT_EQ(animation_time(a, -1), 3);
-  glm::vec3 pivot = a.tracks[0].pivot;
-  EXPECT_EQ(pivot, glm::vec3(0, 0.34f, 0));
-  for (float t : {0.0f, 0.3f, 1.0f, 2.0f, 3.7f}) {
-    SCOPED_TRACE(t);
-    glm::mat4 m = mesh_transform(scene, 1, t);
-    glm::mat3 r(m);
-    glm::mat3 rtr = glm::transpose(r) * r;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) EXPECT_NEAR(rtr[i][j], i == j ? 1 : 0, 1e-6f);
-    EXPECT_NEAR(glm::determinant(r), 1, 1e-6f);
-    EXPECT_NEAR(glm::length(glm::vec3(m * glm::vec4(pivot, 1)) - pivot), 0, 1e-6f);
-    // The axis (vertical) is fixed; a horizontal vector turns by the track's angle.
-    float angle = glm::degrees(std::atan2(-(r * glm::vec3(1, 0, 0)).z, (r * glm::vec3(1, 0, 0)).x));
-    EXPECT_NEAR(std::fmod(angle + 360, 360.0f), std::fmod(90 * t, 360.0f), 1e-3f);
-    EXPECT_EQ(mesh_transform(scene, 0, t), glm::mat4(1)) << "the floor does not move";
-    Scene s = scene_at(scene, t);
-    ASSERT_EQ(s.vertices.size(), scene.vertices.size());
-    for (const Vertex& v : s.vertices) ASSERT_NEAR(glm::length(v.normal), 1, 1e-6f);
-  }
 }
 
 // Small frames for lavapipe.

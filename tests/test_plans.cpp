@@ -2,6 +2,7 @@
 // expands; ./scripts/bench's default plan fits its 5 minutes on a 2-core lavapipe machine by the
 // cost model of scripts/plans/README.md ("Cost model"), counted from its expanded runs.
 #include "error.h"
+#include "options.h"
 #include "run.h"
 #include "scene.h"
 #include "sweep.h"
@@ -143,4 +144,20 @@ TEST(Plans, TheDefaultBenchFitsFiveMinutesOnLavapipe) {
   EXPECT_LE(c.seconds + m.analyze_and_report, 300.0)
       << c.runs << " runs and " << c.references << " references: " << c.seconds << " s by the cost model";
   EXPECT_GT(c.runs, 50u) << "the default plan no longer sweeps what the findings need";
+}
+
+// A command reads each scene file once (SceneFiles): the second get of a file that is gone since
+// is the scene read the first time, not a read error.
+TEST(Plans, SceneFilesReadEachFileOnce) {
+  std::filesystem::path copy = testing::TempDir() + "scene-files-once.json";
+  std::filesystem::copy_file(SLC_SOURCE_DIR "/tests/data/scenes/valid.json", copy,
+                             std::filesystem::copy_options::overwrite_existing);
+  SceneFiles files;
+  const Scene& first = files.get(copy.string(), "");
+  std::filesystem::remove(copy);
+  EXPECT_THROW(load_scene(copy.string()), Error) << "the file is gone";
+  const Scene* again = nullptr;
+  EXPECT_NO_THROW(again = &files.get(copy.string(), ""));
+  EXPECT_EQ(again, &first);
+  EXPECT_EQ(files.loaded.size(), 1u);
 }

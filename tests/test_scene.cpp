@@ -1,7 +1,6 @@
 // Scene loader: built-in scenes, the triangle conventions, and one clear error per bad input.
 #include "assets.h"
 #include "error.h"
-#include "options.h"
 #include "scene.h"
 
 #include <glm/gtc/constants.hpp>
@@ -562,17 +561,86 @@ TEST(Scene, ScaleSceneScalesAnimation) {
     EXPECT_NEAR(glm::length(pb.vertices[i].pos - pa.vertices[i].pos * 1e-3f), 0, 1e-6f);
 }
 
-// A command reads each scene file once (SceneFiles): the second get of a file that is gone since
-// is the scene read the first time, not a read error.
-TEST(Scene, SceneFilesReadEachFileOnce) {
-  std::filesystem::path copy = testing::TempDir() + "scene-files-once.json";
-  std::filesystem::copy_file(kData + "valid.json", copy, std::filesystem::copy_options::overwrite_existing);
-  slc::SceneFiles files;
-  const slc::Scene& first = files.get(copy.string(), "");
-  std::filesystem::remove(copy);
-  EXPECT_THROW(slc::load_scene(copy.string()), slc::Error) << "the file is gone";
-  const slc::Scene* again = nullptr;
-  EXPECT_NO_THROW(again = &files.get(copy.string(), ""));
-  EXPECT_EQ(again, &first);
-  EXPECT_EQ(files.loaded.size(), 1u);
+// Animation tracks: interpolation at and between keys, unit directions, rigid rotation.
+namespace slc {
+
+static Track track(Track::Target target, Interpolation i, std::vector<float> times, std::vector<glm::vec3> values) {
+  Track t;
+  t.target = target, t.interpolation = i, t.times = std::move(times), t.values = std::move(values);
+  return t;
 }
+
+TEST(Tracks, LinearAndSmoothAtKeysBetweenAndOutside) {
+  for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
+    SCOPED_TRACE(i == Interpolation::linear ? "linear" : "smooth");
+    Track t = track(Track::Target::light_position, i, {1, 3, 4}, {{0, 0, 0}, {2, 4, 6}, {2, 4, 10}});
+    EXPECT_EQ(track_value(t, 1), glm::vec3(0, 0, 0));  // at keys: the key, exactly
+    EXPECT_EQ(track_value(t, 3), glm::vec3(2, 4, 6));
+    EXPECT_EQ(track_value(t, 4), glm::vec3(2, 4, 10));
+    EXPECT_EQ(track_value(t, -7), glm::vec3(0, 0, 0));  // clamped outside the keys
+    EXPECT_EQ(track_value(t, 0.5f), glm::vec3(0, 0, 0));
+    EXPECT_EQ(track_value(t, 9), glm::vec3(2, 4, 10));
+    glm::vec3 mid = track_value(t, 2);  // half way: both give the middle
+    EXPECT_NEAR(glm::length(mid - glm::vec3(1, 2, 3)), 0, 1e-6f);
+    float u = 0.25f, eased = i == Interpolation::smooth ? u * u * (3 - 2 * u) : u;  // smoothstep
+    EXPECT_NEAR(glm::length(track_value(t, 1.5f) - eased * glm::vec3(2, 4, 6)), 0, 1e-6f);
+    EXPECT_NEAR(track_value(t, 3.5f).z, 8, 1e-5f);  // half way through the second segment
+  }
+  // Smooth keys have zero speed at every key, linear ones do not.
+  Track s = track(Track::Target::light_position, Interpolation::smooth, {0, 1}, {{0, 0, 0}, {1, 0, 0}});
+  Track l = track(Track::Target::light_position, Interpolation::linear, {0, 1}, {{0, 0, 0}, {1, 0, 0}});
+  EXPECT_LT(track_value(s, 1e-3f).x, 1e-5f);
+  EXPECT_NEAR(track_value(l, 1e-3f).x, 1e-3f, 1e-7f);
+  EXPECT_GT(1 - track_value(s, 1 - 1e-3f).x, 0);
+  EXPECT_LT(1 - track_value(s, 1 - 1e-3f).x, 1e-5f);
+}
+
+TEST(Tracks, DirectionsStayUnitAndTurnAtConstantRate) {
+  for (Interpolation i : {Interpolation::linear, Interpolation::smooth}) {
+    Track t =
+        track(Track::Target::light_direction, i, {0, 1, 2}, {{1, 0, 0}, {0, 1, 0}, glm::normalize(glm::vec3(0, 1, 1))});
+    for (int k = 0; k <= 200; ++k) {
+      float time = 2.0f * k / 200;
+      glm::vec3 d = track_value(t, time);
+      ASSERT_NEAR(glm::length(d), 1, 1e-6f) << time;
+      // Slerp: the angle from the segment's first key grows as the (eased) parameter.
+      float u = time < 1 ? time : time - 1;
+      if (time >= 2) continue;
+      float eased = i == Interpolation::smooth ? u * u * (3 - 2 * u) : u;
+      glm::vec3 a = time < 1 ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+      float span = time < 1 ? 90.0f : 45.0f;
+      ASSERT_NEAR(glm::degrees(std::acos(std::clamp(glm::dot(a, d), -1.0f, 1.0f))), eased * span, 2e-2f) << time;
+    }
+  }
+}
+
+TEST(Tracks, RotationIsRigidAboutItsPivotAndTimeLoops) {
+  Scene scene = load_scene("glossy-ring-turning");
+  const Animation& a = *scene.animation;
+  EXPECT_EQ(animation_time(a, 0), 0);
+  EXPECT_EQ(animation_time(a, 1), 1);
+  EXPECT_EQ(animation_time(a, 4), 0);
+  EXPECT_EQ(animation_time(a, 5), 1);
+  EXPECT_EQ(animation_time(a, -1), 3);
+  glm::vec3 pivot = a.tracks[0].pivot;
+  EXPECT_EQ(pivot, glm::vec3(0, 0.34f, 0));
+  for (float t : {0.0f, 0.3f, 1.0f, 2.0f, 3.7f}) {
+    SCOPED_TRACE(t);
+    glm::mat4 m = mesh_transform(scene, 1, t);
+    glm::mat3 r(m);
+    glm::mat3 rtr = glm::transpose(r) * r;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(rtr[i][j], i == j ? 1 : 0, 1e-6f);
+    EXPECT_NEAR(glm::determinant(r), 1, 1e-6f);
+    EXPECT_NEAR(glm::length(glm::vec3(m * glm::vec4(pivot, 1)) - pivot), 0, 1e-6f);
+    // The axis (vertical) is fixed; a horizontal vector turns by the track's angle.
+    float angle = glm::degrees(std::atan2(-(r * glm::vec3(1, 0, 0)).z, (r * glm::vec3(1, 0, 0)).x));
+    EXPECT_NEAR(std::fmod(angle + 360, 360.0f), std::fmod(90 * t, 360.0f), 1e-3f);
+    EXPECT_EQ(mesh_transform(scene, 0, t), glm::mat4(1)) << "the floor does not move";
+    Scene s = scene_at(scene, t);
+    ASSERT_EQ(s.vertices.size(), scene.vertices.size());
+    for (const Vertex& v : s.vertices) ASSERT_NEAR(glm::length(v.normal), 1, 1e-6f);
+  }
+}
+
+}  // namespace slc

@@ -1,9 +1,9 @@
 // Tiled culling's tighter tests: the spheroid against the sub-frustum's planes, the
-// VPL's tangent plane, depth bins (2.5D culling) and the per-pixel volume test. Each is
-// conservative on sampled points, the GLSL agrees with tile_cull.h on every pixel's list length,
-// and every option gives the unculled image and accepted counts bit for bit.
+// VPL's tangent plane, depth bins (2.5D culling) and the per-pixel volume test. The GLSL agrees
+// with tile_cull.h on every pixel's list length (whose tests are conservative on sampled points:
+// test_tile_test.cpp), and every option gives the unculled image and accepted counts bit for bit.
+#include "frame_tiles.h"
 #include "gpu.h"
-#include "tiles.h"
 
 #include <cstdio>
 #include <map>
@@ -12,115 +12,6 @@
 
 using namespace slc;
 using namespace slc::test;
-
-namespace {
-
-// A random VPL near the tile (diffuse spheres, GGX spheroids down to needles, their spheres)
-// and its volume with every per-frame record.
-struct Volume {
-  VplT<float> vpl;
-  gpu::VplBounds bounds;
-};
-
-Volume random_volume(Rng& r, const Tile& t, int trial) {
-  Volume o;
-  VplT<float>& v = o.vpl;
-  v.pos = point_in_frustum(r, t, {t.depth[0].x, t.depth[1].y}) + glm::vec3(r.ball()) * float(r.log_range(1e-3, 2));
-  if (trial % 5 == 0) v.pos = t.eye + glm::vec3(r.ball()) * 0.05f;  // around the eye
-  v.normal = glm::vec3(r.unit());
-  glm::dvec3 wi = r.unit();
-  if (glm::dot(wi, glm::dvec3(v.normal)) < 0) wi = -wi;
-  v.wi = glm::vec3(wi);
-  v.cos_i = std::max(glm::dot(v.wi, v.normal), 1e-6f);
-  v.kind = trial % 4 ? SLC_KIND_GLOSSY : SLC_KIND_DIFFUSE;
-  v.alpha = float(trial % 3 == 0 ? 1e-3 : r.log_range(1e-3, 1));
-  v.flux = glm::vec3(float(r.log_range(1e-4, 10)));
-  v.f0 = glm::vec3(1);
-  gpu::VplBounds b = vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, trial % 7 == 0);
-  if (b.axis.w > 0) b = with_test_space(b, t.view, t.eye);
-  o.bounds = with_view_planes(b, t.view, v.pos, v.normal);
-  return o;
-}
-
-// A point the exact test may accept: inside the volume and in front of the VPL's surface.
-bool may_accept(const Volume& v, glm::vec3 p) {
-  return inside_bounds(v.bounds, p) && glm::dot(glm::dvec3(v.vpl.normal), glm::dvec3(p) - glm::dvec3(v.vpl.pos)) > 0;
-}
-
-const uint32_t kAllTests = SLC_TILE_TEST_AABB | SLC_TILE_TEST_PLANES | SLC_TILE_TEST_TANGENT | SLC_TILE_TEST_SLAB;
-
-}  // namespace
-
-// Whenever a point the exact test may accept lies in a sub-frustum (sampled from the frustum and
-// from the volume), every combination of tests keeps the VPL there; with depth bins and a slab
-// even when the range's bin mask and slab (along a random normal) hold only that point. Planes and
-// AABB each reject pairs the other keeps; the tangent plane, the slab and the bins reject pairs.
-TEST(TileCulling, TestsConservative) {
-  Rng r(29);
-  const uint32_t bins = 32;
-  size_t trials = 0, witnessed = 0, missed = 0;
-  size_t kept[16] = {}, only_planes = 0, only_aabb = 0, by_tangent = 0, by_slab = 0, by_bins = 0;
-  for (int trial = 0; trial < 20000; ++trial) {
-    Tile t = random_tile(r, r.u() < 0.5 ? 1.3 : 20);
-    Volume v = random_volume(r, t, trial);
-    if (!(v.bounds.sphere.w > 0)) continue;
-    glm::vec4 sphere = view_sphere(v.bounds, t.view);
-    for (int k = 0; k < 2; ++k) {
-      glm::vec3 witness(NAN);
-      for (int i = 0; i < 200 && std::isnan(witness.x); ++i) {
-        glm::vec3 p = point_in_frustum(r, t, t.depth[k]);
-        if (may_accept(v, p)) witness = p;
-      }
-      for (int i = 0; i < 200 && std::isnan(witness.x); ++i) {
-        glm::vec3 p = point_in_volume(r, v.bounds);
-        if (may_accept(v, p) && in_frustum(t, t.depth[k], p)) witness = p;
-      }
-      ++trials;
-      TileCulling c{tile_frustum(t.slopes),
-                    tile_depth_range(t.depth[0].x, t.depth[0].y),
-                    tile_depth_range(t.depth[1].x, t.depth[1].y),
-                    true,
-                    0,
-                    0,
-                    t.depth[0].x,
-                    0};
-      c.bin_scale = depth_bin_scale(t.depth[0].x, t.depth[1].y, bins);
-      // The range's bins: the witness's only, or (no witness) a random bin of the range.
-      float d = std::isnan(witness.x) ? float(r.range(t.depth[k].x, t.depth[k].y)) : float(-to_view(t, witness).z);
-      (k ? c.bins_b : c.bins_a) = 1u << depth_bin(d, c.z_min, c.bin_scale, bins);
-      // The range's slab: the witness's n.p only, or (no witness) that of a random frustum point.
-      c.slab_n = glm::vec3(r.unit());
-      glm::vec3 p = std::isnan(witness.x) ? point_in_frustum(r, t, t.depth[k]) : witness;
-      (k ? c.slab_b : c.slab_a) = glm::vec2(glm::dot(c.slab_n, p));
-      bool hit[16];
-      for (uint32_t tests = 0; tests < 16; ++tests) hit[tests] = candidate_test(sphere, v.bounds, c, tests, 0)[k];
-      bool binned = candidate_test(sphere, v.bounds, c, kAllTests, bins)[k];
-      for (uint32_t tests = 0; tests < 16; ++tests) kept[tests] += hit[tests];
-      only_planes += hit[SLC_TILE_TEST_AABB] && !hit[SLC_TILE_TEST_PLANES];
-      only_aabb += hit[SLC_TILE_TEST_PLANES] && !hit[SLC_TILE_TEST_AABB];
-      by_tangent += hit[0] && !hit[SLC_TILE_TEST_TANGENT];
-      by_slab += hit[0] && !hit[SLC_TILE_TEST_SLAB];
-      by_bins += hit[kAllTests] && !binned;
-      if (std::isnan(witness.x)) continue;
-      ++witnessed;
-      bool lost = !binned;
-      for (bool h : hit) lost |= !h;
-      if (lost && ++missed < 10) ADD_FAILURE() << "trial " << trial << " range " << k << " kind " << v.vpl.kind;
-    }
-  }
-  printf(
-      "  %zu pairs, %zu witnessed: kept by sphere %zu, +aabb %zu, +planes %zu, +both %zu, +all %zu; planes alone "
-      "reject %zu the AABB keeps, the AABB %zu; tangent plane rejects %zu, slab %zu, bins %zu\n",
-      trials, witnessed, kept[0], kept[1], kept[2], kept[3], kept[kAllTests], only_planes, only_aabb, by_tangent,
-      by_slab, by_bins);
-  EXPECT_EQ(missed, 0u);
-  EXPECT_GT(witnessed, trials / 5);
-  EXPECT_GT(only_planes, 0u);
-  EXPECT_GT(only_aabb, 0u);
-  EXPECT_GT(by_tangent, trials / 100);
-  EXPECT_GT(by_slab, trials / 100);
-  EXPECT_GT(by_bins, 0u);  // only where the one bin misses the volume: no witness there
-}
 
 namespace {
 
@@ -296,7 +187,8 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
       const char* test;
       uint32_t tests, bins, groups;
     };
-    for (Case k : {Case{"planes", kAllTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 1}, Case{"all", kAllTests, 16, 2}}) {
+    for (Case k :
+         {Case{"planes", kAllTileTests & ~uint32_t(SLC_TILE_TEST_AABB), 0, 1}, Case{"all", kAllTileTests, 16, 2}}) {
       Frame t = render_stats(scene, s, "tiled",
                              {{"tile", tile},
                               {"tile_test", k.test},

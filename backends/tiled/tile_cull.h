@@ -1,6 +1,6 @@
 // Tile-vs-volume tests of the tiled backend, in C++: shaders/tiled/tile_cull.glsl mirrors it formula
-// for formula (same names, same guards); tests/test_tiled.cpp and test_tile_culling.cpp hold them
-// conservative and equal.
+// for formula (same names, same guards); tests/test_tile_test.cpp holds them conservative on sampled
+// points, test_tiled.cpp and test_tile_culling.cpp the GLSL equal to them.
 //
 // A tile's sub-frustum: the screen rectangle of its pixels, as view-space slopes x/depth and
 // y/depth (view space looks down -z, depth = -z), between two view depths. What depends on the

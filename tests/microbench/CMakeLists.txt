@@ -1,7 +1,9 @@
 # Google Benchmark microbenchmarks: the shared core on the CPU and every backend's GPU passes.
 # See README.md here.
-add_executable(slc_microbench_core bench_core.cpp)
-target_link_libraries(slc_microbench_core PRIVATE slc_bench benchmark::benchmark)
+add_executable(slc_microbench_core bench_core.cpp)  # CPU only: the core and tiled/tile_cull.h
+target_link_libraries(slc_microbench_core PRIVATE slc_core benchmark::benchmark)
+target_include_directories(slc_microbench_core PRIVATE ${CMAKE_SOURCE_DIR}/backends)
+add_dependencies(unit_tests slc_microbench_core)
 
 add_executable(slc_microbench_gpu bench_gpu.cpp)
 target_link_libraries(slc_microbench_gpu PRIVATE slc_bench benchmark::benchmark)
