@@ -41,15 +41,7 @@ foreach(src ${TEST_SOURCES})
     slc_test_flags(${name} slc_bench)
     set(label gpu)
   endif()
-  # TileCull.RotationTightens stays out of the sanitizer build until a miss it finds there is fixed:
-  # in clang's build its random trials come out in another order (unspecified operand order), and it
-  # meets one witnessed spheroid/tile pair of ~5700 that the rotated test rejects; the Release build
-  # does too with Rng seeds 13, 14 or 16 instead of 11 (a conservativeness miss, not fixed yet).
-  set(filter "*")
-  if(SLC_SANITIZE AND name STREQUAL test_tile_test)
-    set(filter "-TileCull.RotationTightens")
-  endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER ${filter}
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT SLC_VALIDATION=1 TIMEOUT 600 LABELS ${label})
   if(name STREQUAL test_drivers AND SLC_SWIFTSHADER_ICD)
     target_compile_definitions(${name} PRIVATE SLC_SWIFTSHADER_ICD="${SLC_SWIFTSHADER_ICD}")

@@ -63,10 +63,10 @@ TEST(TileCull, Conservative) {
     for (int k = 0; k < 2; ++k) {
       ++trials;
       bool witness = false;
-      for (int i = 0; i < 200 && !witness; ++i) witness = inside_bounds(b, point_in_frustum(r, t, t.depth[k]));
+      for (int i = 0; i < 200 && !witness; ++i) witness = inside_volume(b, point_in_frustum(r, t, t.depth[k]));
       for (int i = 0; i < 200 && !witness; ++i) {
         glm::vec3 p = point_in_volume(r, b);
-        witness = inside_bounds(b, p) && in_frustum(t, t.depth[k], p);
+        witness = inside_volume(b, p) && in_frustum(t, t.depth[k], p);
       }
       witnessed += witness;
       rejected += !hit[k];
@@ -119,10 +119,10 @@ TEST(TileCull, RotationTightens) {
     bool hit_plain = unit_sphere_vs_frustum(plain.eye, plain_edges, depth);
     pass_rotated += hit, pass_plain += hit_plain;
     bool witness = false;
-    for (int i = 0; i < 200 && !witness; ++i) witness = inside_bounds(v, point_in_frustum(r, t, exact));
+    for (int i = 0; i < 200 && !witness; ++i) witness = inside_volume(v, point_in_frustum(r, t, exact));
     for (int i = 0; i < 200 && !witness; ++i) {
       glm::vec3 p = point_in_volume(r, v);
-      witness = inside_bounds(v, p) && in_frustum(t, exact, p);
+      witness = inside_volume(v, p) && in_frustum(t, exact, p);
     }
     witnessed += witness;
     missed += witness && !hit;
@@ -170,7 +170,7 @@ Volume random_volume(Rng& r, const Tile& t, int trial) {
 
 // A point the exact test may accept: inside the volume and in front of the VPL's surface.
 bool may_accept(const Volume& v, glm::vec3 p) {
-  return inside_bounds(v.bounds, p) && glm::dot(glm::dvec3(v.vpl.normal), glm::dvec3(p) - glm::dvec3(v.vpl.pos)) > 0;
+  return inside_volume(v.bounds, p) && glm::dot(glm::dvec3(v.vpl.normal), glm::dvec3(p) - glm::dvec3(v.vpl.pos)) > 0;
 }
 
 }  // namespace

@@ -58,6 +58,18 @@ inline bool in_frustum(const Tile& t, glm::vec2 d, glm::vec3 p) {
          v.y >= t.slopes.z * depth && v.y <= t.slopes.w * depth;
 }
 
+// Is P in the volume B, in double precision from its rows and centre, as the tile tests bound it.
+// inside_bounds (float) cancels m.p against the stored offset m.w: for a needle far from the origin
+// that errs by |m| |p| eps, more than the unit sphere itself once 1/b is ~1e9 at |p| ~3, and so
+// witnesses points far outside (TileCull.RotationTightens met three such in 20000 pairs).
+inline bool inside_volume(const gpu::VplBounds& b, glm::vec3 p) {
+  glm::dvec3 d = glm::dvec3(p) - glm::dvec3(glm::vec3(b.sphere));
+  if (!(b.axis.w > 0)) return glm::dot(d, d) <= double(b.sphere.w) * double(b.sphere.w);
+  glm::dvec3 q(glm::dot(glm::dvec3(glm::vec3(b.m0)), d), glm::dot(glm::dvec3(glm::vec3(b.m1)), d),
+               glm::dot(glm::dvec3(glm::vec3(b.m2)), d));
+  return glm::dot(q, q) <= 1.0;
+}
+
 // A point of the volume: p = centre + sum u_i s_i^2 m_i inverts the stretch (rows m_i = r_i / s_i).
 inline glm::vec3 point_in_volume(Rng& r, const gpu::VplBounds& b) {
   glm::dvec3 u = r.ball(), c(glm::vec3(b.sphere));
