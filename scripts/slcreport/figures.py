@@ -5,9 +5,6 @@ import io
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-# Constrained layout fits labels and legends as the figure is drawn: savefig's bbox_inches="tight"
-# drew every figure twice (the test fixture's report: 11.5 -> 8.5 s).
-plt.rcParams["figure.constrained_layout.use"] = True
 import numpy as np  # noqa: E402
 
 from . import analysis  # noqa: E402
@@ -15,6 +12,10 @@ from .prose import num  # noqa: E402
 
 
 def figure_png(fig):
+    # One tight_layout pass fits labels and legends: savefig's bbox_inches="tight" drew every figure
+    # twice, and constrained layout's two passes were half of the drawing, profiled (the fixture's report,
+    # 2 runs each alternated: constrained 12.3, 15.1 s; tight_layout 10.4, 11.1 s).
+    fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
