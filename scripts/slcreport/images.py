@@ -11,27 +11,13 @@ from matplotlib.colors import LinearSegmentedColormap
 from PIL import Image
 
 from . import ROOT
-from .results import ResultsError
+from .results import ResultsError, resolve_image
 
 KEY = 0.18  # Reinhard key value: the exposure maps the log-average luminance to this
 GAMMA = 2.2
 ERROR_CMAP = colormaps["inferno"]
 # False positives: white (none) through yellow and orange to red and magenta (many).
 FP_CMAP = LinearSegmentedColormap.from_list("fp", ["#ffffff", "#ffe14d", "#ff8c1a", "#e8141c", "#b0108f"])
-
-
-def resolve_image(run, kind):
-    """Path of image KIND of RUN (sections.Run), or None when the run has none. Relative paths: against
-    the results file's folder, the working directory, then the repository root."""
-    rel = run.get("images", kind)
-    if rel is None:
-        return None
-    p = Path(rel)
-    candidates = [p] if p.is_absolute() else [Path(run.path).parent / p, Path.cwd() / p, ROOT / p]
-    for c in candidates:
-        if c.is_file():
-            return c
-    raise ResultsError(f"{run.path}: {run.field('images', kind)}: {rel}: no such image file")
 
 
 _exr_cache = {}

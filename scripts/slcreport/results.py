@@ -62,3 +62,48 @@ def get(d, *keys):
             return None
         d = d[k]
     return d
+
+
+class Run:
+    """A run record with where it came from."""
+
+    def __init__(self, doc, src, path, index):
+        self.d, self.src, self.path, self.index = doc, src, path, index
+        self.scene, self.backend, self.status = doc["scene"], doc["backend"], doc["status"]
+        self.params = doc.get("parameters", {})
+
+    def field(self, *keys):
+        return f"runs[{self.index}]" + "".join(f".{k}" for k in keys)
+
+    def get(self, *keys):
+        return get(self.d, *keys)
+
+    def config(self, drop=()):
+        return json.dumps({k: v for k, v in self.params.items() if k not in drop}, sort_keys=True)
+
+
+def resolve_image(run, kind):
+    """Path of image KIND of RUN, or None when the run has none. Relative paths: against the results
+    file's folder, the working directory, then the repository root."""
+    rel = run.get("images", kind)
+    if rel is None:
+        return None
+    p = Path(rel)
+    candidates = [p] if p.is_absolute() else [Path(run.path).parent / p, Path.cwd() / p, ROOT / p]
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise ResultsError(f"{run.path}: {run.field('images', kind)}: {rel}: no such image file")
+
+
+def load_checked(paths):
+    """The results files PATHS as (path, document) pairs, each valid and with every image it names
+    found: bad input ends here, before the report imports its drawing (matplotlib: 1.4 s)."""
+    validator = make_validator()
+    files = [(p, load_results(p, validator)) for p in paths]
+    for i, (p, d) in enumerate(files):
+        for j, r in enumerate(d["runs"]):
+            run = Run(r, i, p, j)
+            for kind in run.get("images") or {}:
+                resolve_image(run, kind)
+    return files

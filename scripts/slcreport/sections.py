@@ -5,12 +5,11 @@ import json
 from . import analysis, figures
 from . import backends as backends_list
 from .document import Doc, Img
-from .images import (KEY, GAMMA, counts_png, error_png, exposure_for, png_bytes, read_exr, resolve_image, robust_max,
-                     tone_map)
+from .images import KEY, GAMMA, counts_png, error_png, exposure_for, png_bytes, read_exr, robust_max, tone_map
 from .prose import (bias_cell, cell, config_text, count, describe, exact, finding_sentences, fmt,
                     interval_text, lobes, ms_cell, num, quoted_ratios, ranking, ratio_text, slashes, span,
                     times, vpl_count_sentence)
-from .results import load_results, make_validator
+from .results import Run
 
 MAX_GRIDS = 24  # image grids shown at most
 MAX_LINES = 16  # runs per per-frame plot at most
@@ -20,24 +19,6 @@ TITLES = {"findings": "Findings", "device": "Device and build", "equal-error": "
           "backends": "(c) Culling backends against tiled per error bound (the same image)",
           "seeds": "(d) Error of the K-seed mean against K", "times": "Backend times per scene", "images": "Images",
           "frames": "Per-frame times", "temporal": "Temporal stability"}
-
-
-class Run:
-    """A run record with where it came from."""
-
-    def __init__(self, doc, src, path, index):
-        self.d, self.src, self.path, self.index = doc, src, path, index
-        self.scene, self.backend, self.status = doc["scene"], doc["backend"], doc["status"]
-        self.params = doc.get("parameters", {})
-
-    def field(self, *keys):
-        return f"runs[{self.index}]" + "".join(f".{k}" for k in keys)
-
-    def get(self, *keys):
-        return analysis.get(self.d, *keys)
-
-    def config(self, drop=()):
-        return json.dumps({k: v for k, v in self.params.items() if k not in drop}, sort_keys=True)
 
 
 class Context:
@@ -473,13 +454,9 @@ SECTIONS = [
 ]
 
 
-def build(paths, folder):
-    """The report of the results files PATHS, written into FOLDER (report.html, report.md, PNGs)."""
-    validator = make_validator()
-    c = Context([(p, load_results(p, validator)) for p in paths])
-    for run in c.runs:  # a missing image ends the report before any of its work, not after
-        for kind in run.get("images") or {}:
-            resolve_image(run, kind)
+def build(files, folder):
+    """The report of FILES (results.load_checked), written into FOLDER (report.html, report.md, PNGs)."""
+    c = Context(files)
     doc = Doc(folder)
     doc.h1("slcbench report")
     doc.p(f"{len(c.runs)} runs from {len(c.files)} results file(s). Times in ms (GPU timestamps), memory in MiB; "

@@ -1,7 +1,7 @@
 // Tile-vs-volume tests of the tiled backend: a VPL's volume against a tile's sub-frustum.
 // Mirrors backends/tiled/tile_cull.h formula for formula (same names, same guards);
-// tests/test_tiled.cpp and test_tile_culling.cpp hold the C++ version conservative and the two in
-// agreement.
+// tests/test_tile_test.cpp holds the C++ version conservative on sampled points, test_tiled.cpp and
+// test_tile_culling.cpp the two in agreement.
 //
 // A tile's sub-frustum: the screen rectangle of its pixels, as view-space slopes x/depth and
 // y/depth (view space looks down -z, depth = -z), between two view depths. What depends on the
