@@ -13,7 +13,7 @@ endif()
 # itself), test_ellipsoid (one case, 74 s there) and test_reference_cache (file logic that no driver
 # touches, and sweeps that the other binaries run there too), each whole or without its costliest
 # cases. The 19 binaries but test_drivers, whole, took 1195 s on SwiftShader (measured with both cores busy), as long as
-# the rest of the suite; this set takes about 290 s. What is left out (seconds there) runs on
+# the rest of the suite; this set takes about 250 s. What is left out (seconds there) runs on
 # lavapipe, and each left-out property has a cheaper case here on the same path: statistical
 # convergence (Core.StochasticMean 40, Core.FixedRangeBias 39, the two Beckmann convergences 24 + 29,
 # ToolRecord.Seeds 28), the widest parameter grids (TiledGpu.MatchesUnculled 67 and BatchesAndTileShapes
@@ -26,7 +26,7 @@ endif()
 # bits missed a pixel's VPL; docs/device-check.md).
 set(SLC_SWIFTSHADER_FILTERS
   "test_batching=*-Batching.BandedPassesEqualOneDispatchBitForBit"
-  "test_beckmann_gpu=Beckmann.GlslEqualsCpp:Beckmann.OneBounceMatchesQuadrature"
+  "test_beckmann_gpu=Beckmann.GlslEqualsCpp:Beckmann.OneBounceMatchesQuadrature:Beckmann.CullingBackendsEqualUnculled"
   "test_clustered=*"
   "test_core=*-Core.StochasticMeanConvergesToReference:Core.FixedRangeBiasDoesNotFall"
   "test_determinism=*"
