@@ -3,7 +3,8 @@ include(GoogleTest)
 #   unit   CPU only, linking the scene layer and below (and header-only CPU mirrors such as
 #          tiled/tile_cull.h): the sanitizer build runs these (target unit_tests).
 #   host   CPU only, the plan logic of the harness: they link all of it, GPU layers included, which
-#          would double the sanitizer build's compile time (205 of 510 s of CPU), so only Release runs them.
+#          would more than double the sanitizer build (205 s of CPU to compile beside its 153), so only
+#          the Release build runs them.
 #   gpu    every other test_*.cpp: a Vulkan device, under the validation layer.
 set(SLC_UNIT_TESTS test_bound_slack test_bounds test_estimator test_beckmann test_scene test_tile_test)
 set(SLC_HOST_TESTS test_plans test_shard test_parameters)
