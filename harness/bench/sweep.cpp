@@ -311,10 +311,9 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   const char* lose = getenv("SLC_INJECT_DEVICE_LOST");
   // With repeats > 1 the backends of one configuration (adjacent in the plan's order) render
   // together in one run_all, so that each round of repeats times them in turn: their images go to
-  // the first one's folder. Records of the others wait here for their turn.
-  // The runs of one configuration render in turn, each round over all (repeats). A backend's own
-  // options count: a variant after its backend (clustered, then clustered with cluster_assign
-  // compute) is a configuration of its own, though config_id without a backend names no options.
+  // the first one's folder. Records of the others wait here for their turn. A backend's own options
+  // count: a variant after its backend (clustered, then clustered with cluster_assign compute) is a
+  // configuration of its own, though config_id without a backend names no options.
   auto same_but_backend = [](RunOptions a, RunOptions b) {
     a.backends = b.backends = {""};
     return config_id(a) == config_id(b) && a.backend == b.backend;
