@@ -11,7 +11,7 @@ namespace slc {
 
 namespace {
 constexpr uint32_t kDefaultBatch = 2048;  // 2 lists of 256 bytes: one batch for 65536 VPLs at N = 8
-constexpr uint32_t kSharedReserve = 64;   // the group's depth bounds
+constexpr uint32_t kSharedReserve = 128;  // the group's depth bounds, bins, slab and list counts
 constexpr uint32_t kMaxTile = 128;        // at most 16 pixels of state per thread at 1024 threads
 
 // Ballot list bits ("auto") where the device has them, but not on a CPU device: there a subgroup
@@ -82,7 +82,9 @@ struct Tiled : Backend {
         std::min(props.limits.maxComputeWorkGroupInvocations, props.limits.maxComputeWorkGroupSize[0]);
     // One thread per pixel where the device allows it, else each thread covers several.
     threads = uint32_t(std::min<uint64_t>(uint64_t(tile) * tile, max_threads));
-    uint32_t fits = (device.info.shared_memory - kSharedReserve) / (2 * sizeof(uint32_t)) * 32;  // two bit masks
+    // Bits per candidate: one in each of the two lists and, with the pixel test, a 32-bit entry in each.
+    uint32_t bits = 2 + (pixel_test ? 2 * 32 : 0);
+    uint32_t fits = (device.info.shared_memory - kSharedReserve) * 8 / bits / 32 * 32;
     batch = batch_size ? batch_size : std::min(kDefaultBatch, fits);
     if (batch < 32 || batch % 32 || batch > fits)
       throw Error(

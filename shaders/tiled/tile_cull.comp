@@ -54,6 +54,10 @@ shared uint depth_min, depth_max, depth_max2, depth_min2;
 const uint WORDS = BATCH / 32;
 shared uint list_a[WORDS];  // sub-frustum A: depths [min, max2], pixels at or before halfZ
 shared uint list_b[WORDS];  // sub-frustum B: depths [min2, max], pixels beyond halfZ
+// With the pixel test, each list's entries in ascending order (their bits' batch offsets) and count.
+const uint ENTRIES = PIXEL_TEST == 1u ? BATCH : 1u;
+shared uint entries_a[ENTRIES], entries_b[ENTRIES];
+shared uint count_a, count_b;
 shared uint bins_a, bins_b;  // depth bins holding pixels of A, of B
 shared vec3 slab_n;          // the slab's normal: the tile's first pixel's, 0 if it has no geometry
 shared uint slab_a_lo, slab_a_hi, slab_b_lo, slab_b_hi;  // n.p over A's, B's pixels, as ordered_bits
@@ -107,24 +111,58 @@ void cull_batch(TileCulling t, uint list, uint batch, uint size) {
   barrier();
 }
 
+// Adds VPL J's exact Russian-roulette estimate at surface S to SUM.
+void shade_vpl(inout vec3 sum, inout uvec4 counted, Surface s, uint j, bool fixed_range) {
+  Vpl v = vpls[j];
+  Contribution c = surface_contribution(s, v, frame.culling.y);
+  bool ok;
+  sum += rr_estimate(c, xi_of(v), frame.culling.x, fixed_range, ok);
+  if (STATS == 1) counted = count_vpl(counted, v, ok);
+}
+
+// The pixel test's lists: each list's bits of a batch of SIZE candidates as ascending entries,
+// word W's at the popcount of the words before it.
+void list_entries(uint size) {
+  uint words = (size + 31) / 32;
+  for (uint w = gl_LocalInvocationIndex; w < words; w += THREADS) {
+    uint a = 0u, b = 0u;
+    for (uint v = 0; v < w; ++v) a += bitCount(list_a[v]), b += bitCount(list_b[v]);
+    for (uint bits = list_a[w]; bits != 0u; bits &= bits - 1u) entries_a[a++] = w * 32 + findLSB(bits);
+    for (uint bits = list_b[w]; bits != 0u; bits &= bits - 1u) entries_b[b++] = w * 32 + findLSB(bits);
+    if (w == words - 1) count_a = a, count_b = b;
+  }
+  barrier();
+}
+
 // Adds the batch's VPLs of one pixel's list (B beyond HALF_Z) to SUM, in ascending order: candidate
-// BATCH + b of LIST is bit b of the lists.
+// BATCH + b of LIST is bit b of the lists. With the pixel test a pixel takes its list 32 entries
+// at a time, marks those whose volume holds its point, then shades the marked: each lane of a
+// SIMD row walks only its own marks, where a test inside one shared walk would run the exact
+// test whenever any lane's point is inside (on lavapipe 1.6x slower than no pixel test).
 void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, float half_z, uint list, uint batch,
                  uint size) {
   if (!(depth > 0.0)) return;
   bool in_b = depth > half_z;
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
+  if (PIXEL_TEST == 1u) {
+    uint count = in_b ? count_b : count_a;
+    for (uint first = 0; first < count; first += 32) {
+      uint marks = 0u;
+      for (uint k = 0; k < min(32u, count - first); ++k) {
+        uint j = candidate_vpl(list, batch + (in_b ? entries_b[first + k] : entries_a[first + k]));
+        if (inside_bounds(bounds[j], s.p) && in_front_of_vpl(vpls[j].pos.xyz, vpls[j].normal.xyz, s.p))
+          marks |= 1u << k;
+      }
+      for (; marks != 0u; marks &= marks - 1u) {
+        uint k = first + findLSB(marks);
+        shade_vpl(sum, counted, s, candidate_vpl(list, batch + (in_b ? entries_b[k] : entries_a[k])), fixed_range);
+      }
+    }
+    return;
+  }
   for (uint w = 0; w < (size + 31) / 32; ++w) {
     uint bits = in_b ? list_b[w] : list_a[w];
-    for (; bits != 0u; bits &= bits - 1u) {
-      uint j = candidate_vpl(list, batch + w * 32 + findLSB(bits));
-      Vpl v = vpls[j];
-      if (PIXEL_TEST == 1u && !(inside_bounds(bounds[j], s.p) && in_front_of_vpl(v.pos.xyz, v.normal.xyz, s.p))) continue;
-      Contribution c = surface_contribution(s, v, frame.culling.y);
-      bool ok;
-      sum += rr_estimate(c, xi_of(v), frame.culling.x, fixed_range, ok);
-      if (STATS == 1) counted = count_vpl(counted, v, ok);
-    }
+    for (; bits != 0u; bits &= bits - 1u) shade_vpl(sum, counted, s, candidate_vpl(list, batch + w * 32 + findLSB(bits)), fixed_range);
   }
 }
 
@@ -139,6 +177,7 @@ void main() {
     bins_a = 0u, bins_b = 0u;
     slab_a_lo = slab_b_lo = 0xffffffffu, slab_a_hi = slab_b_hi = 0u;
     covered = 0u;
+    count_a = 0u, count_b = 0u;
   }
   barrier();
 
@@ -222,10 +261,12 @@ void main() {
   // pass ran 1.3x slower (640x360), the loop's state apparently kept in the coroutine frame.
   for (; batch + BATCH < size; batch += BATCH) {
     cull_batch(culling, list, batch, BATCH);
+    if (PIXEL_TEST == 1u) list_entries(BATCH);
     for (uint i = 0; i < PIXELS; ++i) shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, list, batch, BATCH);
     barrier();  // the lists are read before the next batch clears them
   }
   cull_batch(culling, list, batch, size - batch);
+  if (PIXEL_TEST == 1u) list_entries(size - batch);
   for (uint i = 0; i < PIXELS; ++i)
     shade_batch(sum[i], counted[i], surface[i], depth[i], half_z, list, batch, size - batch);
 
