@@ -199,9 +199,9 @@ const std::vector<Parameter> kTiledParameters = {
      .rule = {.kind = Rule::Text, .choices = {"volume", "none"}},
      .fallback = "none",
      .help = "tiled: volume: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume "
-             "and in front of its VPL's surface (the per-pixel floor of VPLs/pixel; slower on lavapipe, whose SIMD "
-             "lanes run the exact test when any "
-             "lane needs it); none: every entry of the tile's list does (the paper)"},
+             "and in front of its VPL's surface (the per-pixel floor of VPLs/pixel; each pixel marks its entries, then "
+             "shades its marks; on lavapipe as fast as none on glossy scenes, 1.3x slower on diffuse cornell-box); "
+             "none: every entry of the tile's list does (the paper)"},
     {.key = "tile_groups",
      .flag = "--tile-groups",
      .plan = "tile_groups",

@@ -137,8 +137,9 @@ void list_entries(uint size) {
 // Adds the batch's VPLs of one pixel's list (B beyond HALF_Z) to SUM, in ascending order: candidate
 // BATCH + b of LIST is bit b of the lists. With the pixel test a pixel takes its list 32 entries
 // at a time, marks those whose volume holds its point, then shades the marked: each lane of a
-// SIMD row walks only its own marks, where a test inside one shared walk would run the exact
-// test whenever any lane's point is inside (on lavapipe 1.6x slower than no pixel test).
+// SIMD row walks only its own marks, where a test inside one shared walk ran the exact test
+// whenever any lane's point was inside: 675 -> 402 ms on roughness-plane (alpha 0.1) and
+// 758 -> 517 ms on glossy-ring (lavapipe, 640x360, RSM 128, medians of 4 alternated runs).
 void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, float half_z, uint list, uint batch,
                  uint size) {
   if (!(depth > 0.0)) return;
