@@ -125,15 +125,17 @@ TEST(TiledGpu, BatchesAndTileShapes) {
     uint32_t tile, batch;
     const char* pixel_test = "none";
   };
-  for (Case k : {Case{96, 64, 1, 16, 32}, Case{96, 64, 1, 64, 0}, Case{100, 70, 3, 24, 64}, Case{100, 70, 1, 7, 0},
-                 Case{96, 64, 1, 16, 64, "volume"}, Case{96, 64, 1, 64, 0, "volume"}, Case{100, 70, 3, 24, 0, "volume"}}) {
+  for (Case k :
+       {Case{96, 64, 1, 16, 32}, Case{96, 64, 1, 64, 0}, Case{100, 70, 3, 24, 64}, Case{100, 70, 1, 7, 0},
+        Case{96, 64, 1, 16, 64, "volume"}, Case{96, 64, 1, 64, 0, "volume"}, Case{100, 70, 3, 24, 0, "volume"}}) {
     FrameSettings s = small_frame(scene, k.w, k.h, 32, k.n);
     BackendOptions o;
     o["tile"] = k.tile;
     o["pixel_test"] = k.pixel_test;
     Frame t = render_stats(scene, s, "tiled", o, k.batch), u = render_stats(scene, s, "unculled");
-    expect_same(t, u, fmt::format("{}x{} N {} tile {} batch {} pixel_test {} ({})", k.w, k.h, k.n, k.tile, k.batch,
-                                  k.pixel_test, t.report.dump()));
+    expect_same(t, u,
+                fmt::format("{}x{} N {} tile {} batch {} pixel_test {} ({})", k.w, k.h, k.n, k.tile, k.batch,
+                            k.pixel_test, t.report.dump()));
   }
 }
 
