@@ -163,7 +163,8 @@ void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, fl
   }
   for (uint w = 0; w < (size + 31) / 32; ++w) {
     uint bits = in_b ? list_b[w] : list_a[w];
-    for (; bits != 0u; bits &= bits - 1u) shade_vpl(sum, counted, s, candidate_vpl(list, batch + w * 32 + findLSB(bits)), fixed_range);
+    for (; bits != 0u; bits &= bits - 1u)
+      shade_vpl(sum, counted, s, candidate_vpl(list, batch + w * 32 + findLSB(bits)), fixed_range);
   }
 }
 
