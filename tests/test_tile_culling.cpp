@@ -113,7 +113,8 @@ TEST(TileCullingGpu, OptionsMatchUnculled) {
 // clipped by the tangent plane, which removes pairs in both scenes) over the pixel's subset gives it;
 // the exact test accepts at most it (the volumes hold every accepted point) and every backend
 // tests at least it (each culls with those volumes); tiled's per-pixel volume test tests exactly
-// it; and it is the same whatever the backend.
+// it, after testing each pixel's whole list against its point (pixel_tests_per_pixel: the lists
+// of tiled without it); and it is the same whatever the backend.
 TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
   for (std::string name : {"cornell-box", "glossy-ring"}) {
     Scene scene = load_scene(name);
@@ -147,6 +148,9 @@ TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
       BackendOptions options;
       bool exact;  // tests exactly the floor
     };
+    size_t covered = 0;
+    for (const gpu::GSample& g : u.samples) covered += g.pos_depth.w > 0.0f;
+    uint64_t list_entries = 0;  // tiled without the pixel test: every pixel's list
     for (const Case& k : {Case{"unculled", {}, false}, Case{"tiled", {{"pixel_test", "none"}}, false},
                           Case{"tiled", {{"pixel_test", "volume"}}, true}, Case{"splatting", {}, false},
                           Case{"clustered", {}, false}}) {
@@ -163,8 +167,11 @@ TEST(TileCullingGpu, FloorLiesBetweenAcceptedAndTested) {
       EXPECT_EQ(other_floor, 0u) << what << ": pixels whose floor differs from unculled's";
       EXPECT_EQ(above_floor, 0u) << what << ": pixels accepting more VPLs of a lobe than their floor";
       EXPECT_EQ(below_floor, 0u) << what << ": pixels testing fewer VPLs of a lobe than their floor";
+      if (k.backend == std::string("tiled") && !k.exact) list_entries = tested(t);
       if (k.exact) {
         EXPECT_EQ(not_exact, 0u) << what << ": pixels whose tested counts are not the floor";
+        EXPECT_NEAR(t.report.at("pixel_tests_per_pixel").get<double>() * double(covered), double(list_entries), 0.5)
+            << what << ": the pixel test's entries are not the lists' (those tiled without it tests)";
       }
       printf("  %-60s tested/pixel %6.2f, floor %6.2f, accepted %6.2f\n", what.c_str(),
              double(tested(t)) / t.stats.size(), double(inside) / t.stats.size(), double(accepted) / t.stats.size());

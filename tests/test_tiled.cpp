@@ -158,6 +158,29 @@ TEST(TiledGpu, TileGroupsByTheFrame) {
   }
 }
 
+// --pixel-test auto runs the volume test where the frame has glossy VPLs and one level of
+// culling, else none; volume and none run as asked; each is recorded as run.
+TEST(TiledGpu, PixelTestByTheFrame) {
+  Device& d = device();
+  struct Case {
+    const char* scene;
+    int rsm;
+    uint32_t groups;
+    const char *asked, *ran;
+  };
+  // glossy-ring at RSM 256, N 8, tile 8: 32 slots a tile pixel, groups of 4 by default.
+  for (Case k : {Case{"glossy-ring", 64, 0, "auto", "volume"}, Case{"cornell-box", 64, 0, "auto", "none"},
+                 Case{"glossy-ring", 256, 0, "auto", "none"}, Case{"glossy-ring", 256, 1, "auto", "volume"},
+                 Case{"glossy-ring", 64, 0, "none", "none"}, Case{"cornell-box", 64, 0, "volume", "volume"}}) {
+    Scene scene = load_scene(k.scene);
+    FrameSettings s = small_frame(scene, 64, 48, k.rsm, 8);
+    FrameLayout l = frame_layout(s, scene_effects(scene));
+    auto b = create_backend(d, "tiled", l,
+                            backend_options({{"tile", 8}, {"tile_groups", k.groups}, {"pixel_test", k.asked}}, l));
+    EXPECT_EQ(b->report()["pixel_test"], k.ran) << k.scene << " rsm " << k.rsm << " asked " << k.asked;
+  }
+}
+
 // Both ways of setting the lists' bits give each other's image and counts bit for bit, and the
 // unculled ones (checked at N 8, the cheapest unculled frame): one ballot per subgroup (several subgroups a word at
 // subgroup size 8, several batches) and one atomic per hit, with one level and with groups of tiles (their lists in

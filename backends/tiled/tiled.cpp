@@ -53,6 +53,18 @@ uint32_t groups_for(uint32_t asked, uint32_t subset_slots, uint32_t tile) {
   return asked == 1 ? 0 : asked;
 }
 
+// --pixel-test ASKED as run (1: volume): auto the volume test where the frame has glossy VPLs and
+// one level of culling (GROUP 0), else none. Measured on lavapipe against none, where a needle
+// spheroid meets a tile's pixels in a small part of it: faster in the default plan (glossy-ring
+// 160x96, tile 4: 0.71x [0.60-0.90x] at delta 4e-3, 0.85x [0.69-1.0x] at 2.5e-4); at 640x360 with
+// RSM 128 as fast (medians of 5 alternated runs: 454 against 464 ms on roughness-plane at alpha
+// 0.1, 487 against 502 on glossy-ring) for a quarter to a third of the exact tests; slower where
+// the volumes are spheres (cornell-box, 1.3x) or the group lists are short (roughness-plane at
+// 1920x1080 with RSM 256, groups of 4: 1.15x).
+bool pixel_test_for(const std::string& asked, bool glossy, uint32_t group) {
+  return asked == "volume" || (asked == "auto" && glossy && group == 0);
+}
+
 struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
@@ -63,7 +75,7 @@ struct Tiled : Backend {
   Pipeline cull, cull_stats, group_cull, group_cull_stats;
   // Two-level culling: each group's list of VPLs (capacity entries) and its length; tiny without.
   Buffer group_lists, group_counts;
-  Buffer work;                                      // stats frames: candidate tests (both levels), covered pixels
+  Buffer work;  // stats frames: candidate tests (both levels), covered pixels, the pixel test's list entries
   SubmitBands bands{"tile_cull", "rows of tiles"};  // bounded submits (submit_bands.h)
 
   Tiled(Device& d, const FrameLayout& l, const BackendOptions& o, uint32_t batch_size)
@@ -72,10 +84,10 @@ struct Tiled : Backend {
         tile(o.at("tile")),
         tests(tile_tests(o.at("tile_test"))),
         bins(o.at("depth_bins")),
-        pixel_test(o.at("pixel_test") == "volume"),
         capacity(l.vpl_slots / (l.interleave * l.interleave)),
         group(groups_for(o.at("tile_groups"), capacity, tile)),
         test_name(o.at("tile_test")) {
+    pixel_test = pixel_test_for(o.at("pixel_test"), l.glossy, group);
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
     uint32_t max_threads =
@@ -112,7 +124,7 @@ struct Tiled : Backend {
       group_lists = create_buffer(device, "tile_group_lists", 16);
       group_counts = create_buffer(device, "tile_group_counts", 16);
     }
-    work = create_buffer(device, "tile_work", 2 * sizeof(uint32_t), true);
+    work = create_buffer(device, "tile_work", 3 * sizeof(uint32_t), true);
     memset(work.data, 0, work.size);  // no count before the first stats frame
     const char* shader = ballot ? "tile_cull_ballot.comp" : "tile_cull.comp";
     SpecConstants spec = {threads, tile, batch, 0, tests, bins, pixel_test, group, capacity};
@@ -144,7 +156,8 @@ struct Tiled : Backend {
     });
   }
   uint64_t memory_bytes() const override { return group_lists.size + group_counts.size + work.size; }
-  // candidate_tests_per_pixel (after a stats frame): volume tests of both levels over covered pixels.
+  // After a stats frame, over covered pixels: candidate_tests_per_pixel, the volume tests of both
+  // levels; pixel_tests_per_pixel, the list entries the pixel test tested (the pixels' whole lists).
   nlohmann::json report() override {
     nlohmann::json r = {{"tile", tile},
                         {"threads", threads},
@@ -156,6 +169,7 @@ struct Tiled : Backend {
                         {"tile_groups", group}};
     const uint32_t* counted = static_cast<const uint32_t*>(work.data);
     if (counted[1] > 0) r["candidate_tests_per_pixel"] = double(counted[0]) / counted[1];
+    if (counted[1] > 0 && pixel_test) r["pixel_tests_per_pixel"] = double(counted[2]) / counted[1];
     return r;
   }
 };
@@ -196,12 +210,12 @@ const std::vector<Parameter> kTiledParameters = {
     {.key = "pixel_test",
      .flag = "--pixel-test",
      .plan = "pixel_test",
-     .rule = {.kind = Rule::Text, .choices = {"volume", "none"}},
-     .fallback = "none",
+     .rule = {.kind = Rule::Text, .choices = {"volume", "none", "auto"}},
+     .fallback = "auto",
      .help = "tiled: volume: a list entry reaches a pixel's exact test only if the pixel's point is inside its volume "
              "and in front of its VPL's surface (the per-pixel floor of VPLs/pixel; each pixel marks its entries, then "
-             "shades its marks; on lavapipe as fast as none on glossy scenes, 1.3x slower on diffuse cornell-box); "
-             "none: every entry of the tile's list does (the paper)"},
+             "shades its marks); none: every entry of the tile's list does (the paper); auto: volume where the frame "
+             "has glossy VPLs and one level of culling (measured as fast or faster there), else none"},
     {.key = "tile_groups",
      .flag = "--tile-groups",
      .plan = "tile_groups",

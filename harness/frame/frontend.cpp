@@ -170,6 +170,7 @@ FrameLayout frame_layout(const FrameSettings& s, const Effects& effects) {
   l.shading_width = l.sub_width * n;
   l.shading_height = l.sub_height * n;
   l.vpl_slots = uint32_t(vpl_slots(s, effects));
+  l.glossy = effects.glossy;
   return l;
 }
 

@@ -45,7 +45,8 @@ layout(binding = 7) writeonly buffer Stats { uvec4 stats[]; };  // per lobe: lis
 layout(binding = 8) readonly buffer Spheres { vec4 spheres[]; };  // view_sphere() per VPL
 layout(binding = 9) readonly buffer GroupLists { uint group_lists[]; };
 layout(binding = 10) readonly buffer GroupCounts { uint group_counts[]; };
-layout(binding = 11) buffer Work { uint work[]; };  // stats frames: candidate tests, covered pixels
+// Stats frames: candidate tests, covered pixels and, with the pixel test, the list entries it tested.
+layout(binding = 11) buffer Work { uint work[]; };
 // The first row of groups of this dispatch: a long pass is split into bounded submits (tiled.cpp).
 layout(push_constant) uniform Band { uint first_row; } band;
 
@@ -147,6 +148,7 @@ void shade_batch(inout vec3 sum, inout uvec4 counted, Surface s, float depth, fl
   bool fixed_range = (frame.vpl.z & SLC_FLAG_FIXED_RANGE) != 0;
   if (PIXEL_TEST == 1u) {
     uint count = in_b ? count_b : count_a;
+    if (STATS == 1) atomicAdd(work[2], count);
     for (uint first = 0; first < count; first += 32) {
       uint marks = 0u;
       for (uint k = 0; k < min(32u, count - first); ++k) {
