@@ -57,10 +57,10 @@ uint32_t groups_for(uint32_t asked, uint32_t subset_slots, uint32_t tile) {
 // one level of culling (GROUP 0), else none. Measured on lavapipe against none, where a needle
 // spheroid meets a tile's pixels in a small part of it: faster in the default plan (glossy-ring
 // 160x96, tile 4: 0.71x [0.60-0.90x] at delta 4e-3, 0.85x [0.69-1.0x] at 2.5e-4); at 640x360 with
-// RSM 128 as fast (medians of 5 alternated runs: 454 against 464 ms on roughness-plane at alpha
-// 0.1, 487 against 502 on glossy-ring) for a quarter to a third of the exact tests; slower where
-// the volumes are spheres (cornell-box, 1.3x) or the group lists are short (roughness-plane at
-// 1920x1080 with RSM 256, groups of 4: 1.15x).
+// RSM 128 no slower for a quarter to a third of the exact tests (medians of 5 alternated runs, 4
+// of 5 pairs faster: 245 against 299 ms on roughness-plane at alpha 0.1, 244 against 303 on
+// glossy-ring); slower where the volumes are spheres (cornell-box, 1.3x) or the group lists are
+// short (roughness-plane at 1920x1080 with RSM 256, groups of 4: 1.15x).
 bool pixel_test_for(const std::string& asked, bool glossy, uint32_t group) {
   return asked == "volume" || (asked == "auto" && glossy && group == 0);
 }
