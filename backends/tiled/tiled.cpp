@@ -69,7 +69,7 @@ struct Tiled : Backend {
   Device& device;
   FrameLayout layout;
   // capacity: a subset's VPL slots (vpl_slots are whole runs of N^2 texels), a group list's length.
-  uint32_t tile, threads, batch, tests, bins, pixel_test, capacity, group, group_count = 0;
+  uint32_t tile, threads, batch, tests, bins, capacity, group, pixel_test, group_count = 0;
   std::string test_name;
   bool ballot;
   Pipeline cull, cull_stats, group_cull, group_cull_stats;
@@ -86,8 +86,8 @@ struct Tiled : Backend {
         bins(o.at("depth_bins")),
         capacity(l.vpl_slots / (l.interleave * l.interleave)),
         group(groups_for(o.at("tile_groups"), capacity, tile)),
+        pixel_test(pixel_test_for(o.at("pixel_test"), l.glossy, group)),
         test_name(o.at("tile_test")) {
-    pixel_test = pixel_test_for(o.at("pixel_test"), l.glossy, group);
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(device.physical, &props);
     uint32_t max_threads =
