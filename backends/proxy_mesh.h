@@ -8,7 +8,7 @@ namespace slc {
 
 // An icosahedron split SUBDIVISIONS times (20 4^s faces, 10 4^s + 2 vertices), scaled so that
 // every face plane lies at distance >= 1 + MARGIN from the centre: it circumscribes the unit
-// sphere, so its image under a VPL's affine map circumscribes the VPL's sphere or spheroid.
+// sphere, so its image under a VPL's affine map circumscribes the VPL's sphere or ellipsoid.
 // Indexed triangles, wound counter-clockwise seen from outside.
 struct ProxyMesh {
   std::vector<glm::dvec3> vertices;

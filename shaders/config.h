@@ -39,19 +39,19 @@ struct Vpl {
 // Per-VPL culling volume, computed once per frame by vpl_bounds.comp.
 struct VplBounds {
   vec4 sphere;  // bounding sphere: centre xyz, radius w (0: the VPL reaches nothing)
-  vec4 axis;    // spheroid major axis xyz (unit), w 1 if the volume is a spheroid, else 0
-  vec4 shape;   // x semi-major a, y semi-minor b (a sphere: its radius, twice), zw unused (0)
+  vec4 axis;    // major axis xyz (unit), w 1 if the volume is an ellipsoid (m0, m1, m2), else 0
+  vec4 shape;   // semi-axes x a (axis), y b (m1: in the plane of incidence), z c <= b (m2); a sphere: r, r, r
   vec4 m0;      // rows of the stretch into unit-sphere space: p' = M (p - centre)
   vec4 m1;
   vec4 m2;
-  // Spheroids, per frame (tiled culling): the test space T = Q^T M, the stretch followed by the
+  // Ellipsoids, per frame (tiled culling): the test space T = Q^T M, the stretch followed by the
   // far-plane rotation Q; xyz of the eye T (eye - centre) and of the camera axes T x, T y, T z.
   vec4 test_eye;
   vec4 test_x;
   vec4 test_y;
   vec4 test_z;
-  // Per frame (tiled culling), view space: a spheroid's major axis times sqrt(a^2 - b^2), w b^2
-  // (zero for spheres); the VPL's tangent plane, xyz normal, w offset: it emits only towards
+  // Per frame (tiled culling), view space: an ellipsoid's major axis times sqrt(a^2 - b^2), w b^2
+  // (its spheroid (a, b, b); zero for spheres); the VPL's tangent plane, xyz normal, w offset: it emits only towards
   // points p with n.p + w > 0.
   vec4 view_axis;
   vec4 view_plane;
@@ -69,15 +69,18 @@ struct GSample {
 };
 
 // Tiled culling's tests after the bounding sphere's (a bit mask, tile_cull.glsl): the paper's
-// AABB in the spheroid's test space, the spheroid against the sub-frustum's planes, the VPL's
+// AABB in the ellipsoid's test space, its spheroid against the sub-frustum's planes, the VPL's
 // tangent plane against the sub-frustum's corners, the volume against the slab of its pixels.
 #define SLC_TILE_TEST_AABB 1
 #define SLC_TILE_TEST_PLANES 2
 #define SLC_TILE_TEST_TANGENT 4
 #define SLC_TILE_TEST_SLAB 8
 
-#define SLC_FLAG_FIXED_RANGE 1    // FrameData.vpl.z: conventional culling, xi = 1, no division
-#define SLC_FLAG_SPHERE_BOUNDS 2  // FrameData.vpl.z: glossy VPLs bounded by the sphere of max range
+#define SLC_FLAG_FIXED_RANGE 1   // FrameData.vpl.z: conventional culling, xi = 1, no division
+#define SLC_FLAG_BOUNDS_SHIFT 1  // FrameData.vpl.z >> this & 3: the glossy VPLs' volumes, SLC_BOUNDS_*
+#define SLC_BOUNDS_ELLIPSOID 0u  // the spheroid narrowed out of the plane of incidence (slc_math.h)
+#define SLC_BOUNDS_SPHEROID 1u   // the paper's spheroid, from Jakob's half-angle bound [Tokuyoshi17]
+#define SLC_BOUNDS_SPHERE 2u     // the sphere of the largest range
 
 // Everything a frame's passes share; one host-written storage buffer at binding 0 of every pass.
 struct FrameData {

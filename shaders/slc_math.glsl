@@ -229,6 +229,12 @@ Spheroid ggx_spheroid(float range, float alpha) {
   return s;
 }
 
+// Out-of-plane semi-axis factor: 1 / sqrt(1 + e sin_i^2), e the eccentricity. See slc_math.h.
+float ggx_out_of_plane_scale(float sin2_i, float alpha) {
+  float a2 = alpha * alpha;
+  return 1.0 / sqrt(1.0 + (1.0 - a2) / (1.0 + a2) * sin2_i);
+}
+
 vec3 mirror_dir(vec3 wi, vec3 n) { return 2.0 * dot(n, wi) * n - wi; }
 
 void orthonormal_basis(vec3 z, out vec3 x, out vec3 y) {
@@ -239,7 +245,7 @@ void orthonormal_basis(vec3 z, out vec3 x, out vec3 y) {
   y = vec3(b, sign_z + z.y * z.y * a, -z.y);
 }
 
-VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool sphere_bounds) {
+VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, uint bounds) {
   VplBounds o;
   o.sphere = vec4(0.0); o.axis = vec4(0.0); o.shape = vec4(0.0);
   o.m0 = vec4(0.0); o.m1 = vec4(0.0); o.m2 = vec4(0.0);
@@ -264,16 +270,23 @@ VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool 
     radius = range < scene_extent ? range : scene_extent;
     // The spheroid absorbs the half vector's float error: DIR_MARGIN / (alpha (cos_i + alpha)).
     Spheroid s = ggx_spheroid(range * (1.0 + DIR_MARGIN / (alpha * (v.cos_i + alpha))), alpha);
-    // Absolute slack: scaling by 1 + eps / b about the centre contains the eps-neighbourhood.
-    float f = m + POS_MARGIN * (pos_mag + s.a) / s.b;
-    float a = s.a * f, b = s.b * f;
-    if (!sphere_bounds && a * b * b < scene_extent * scene_extent * scene_extent && b > 1e-30) {
-      vec3 axis = mirror_dir(v.wi, v.normal), t1, t2;
-      orthonormal_basis(axis, t1, t2);
+    // t2: the plane of incidence's normal (|axis x n| = sin_i), t1 the minor axis in it.
+    vec3 axis = mirror_dir(v.wi, v.normal), t1, t2 = cross(axis, v.normal);
+    float sin2_i = dot(t2, t2);
+    float k = bounds == SLC_BOUNDS_ELLIPSOID ? ggx_out_of_plane_scale(sin2_i, alpha) : 1.0;
+    // Absolute slack: scaling by 1 + eps / c about the centre contains the eps-neighbourhood.
+    float f = m + POS_MARGIN * (pos_mag + s.a) / (k * s.b);
+    float a = s.a * f, b = s.b * f, c = k * s.b * f;
+    if (bounds != SLC_BOUNDS_SPHERE && a * b * c < scene_extent * scene_extent * scene_extent && c > 1e-30) {
+      if (sin2_i > 0.0) {
+        t2 /= sqrt(sin2_i), t1 = cross(t2, axis);
+      } else {
+        orthonormal_basis(axis, t1, t2);
+      }
       centre = v.pos + s.a * s.e * axis;
-      vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
+      vec3 r0 = axis / a, r1 = t1 / b, r2 = t2 / c;
       o.axis = vec4(axis, 1.0);
-      o.shape = vec4(a, b, 0.0, 0.0);
+      o.shape = vec4(a, b, c, 0.0);
       o.m0 = vec4(r0, -dot(r0, centre));
       o.m1 = vec4(r1, -dot(r1, centre));
       o.m2 = vec4(r2, -dot(r2, centre));
@@ -283,7 +296,7 @@ VplBounds vpl_bounds(VplData v, float xi, float delta, float scene_extent, bool 
   }
   float r = radius * m + POS_MARGIN * (pos_mag + radius);
   o.sphere = vec4(centre, r);
-  o.shape.x = r; o.shape.y = r;
+  o.shape = vec4(r, r, r, 0.0);
   return o;
 }
 

@@ -1,7 +1,7 @@
 // The per-VPL records of the culling tests: what depends on a VPL and the camera only, computed
 // once per VPL and frame (the front end's vpl_bounds.comp stores them in VplBounds) so that a
 // backend's test of a tile or cluster costs the least: the view-space bounding sphere, the
-// spheroid's test space (eye and camera axes after the stretch to the unit sphere) and its
+// ellipsoid's test space (eye and camera axes after the stretch to the unit sphere) and its
 // view-space plane records. Mirrors harness/core/vpl_records.h formula for formula.
 #ifndef SLC_VPL_RECORDS_GLSL
 #define SLC_VPL_RECORDS_GLSL
@@ -10,22 +10,22 @@
 // Row I of the view rotation is world-space camera axis I (x right, y up, z backwards).
 vec3 view_axis(mat4 view, int i) { return vec3(view[0][i], view[1][i], view[2][i]); }
 
-// The per-VPL hot record: the bounding sphere in view space, radius negated for a spheroid
+// The per-VPL hot record: the bounding sphere in view space, radius negated for an ellipsoid
 // (whose own test follows a hit), 0 if the VPL reaches nothing.
 vec4 view_sphere(VplBounds b, mat4 view) {
   vec3 c = (view * vec4(b.sphere.xyz, 1.0)).xyz;
   return vec4(c, b.axis.w > 0.0 ? -b.sphere.w : b.sphere.w);
 }
 
-// The far-plane rotation Q of a spheroid's test space (applied as v * Q), taking the stretched
-// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T,
-// so a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every
+// The far-plane rotation Q of an ellipsoid's test space (applied as v * Q), taking the stretched
+// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/c) R^T,
+// so a normal n maps to M^-T n = diag(a, b, c) R^T n = (a^2 m0.n, b^2 m1.n, c^2 m2.n). Every
 // tile's far plane has the normal FORWARD, so Q depends on the VPL and the camera only. Any
 // rotation keeps the test conservative (the unit sphere is invariant), so a degenerate normal
 // falls back to Q = I.
 mat3 far_plane_rotation(VplBounds b, vec3 forward) {
   vec3 n = vec3(b.shape.x * b.shape.x * dot(b.m0.xyz, forward), b.shape.y * b.shape.y * dot(b.m1.xyz, forward),
-                b.shape.y * b.shape.y * dot(b.m2.xyz, forward));
+                b.shape.z * b.shape.z * dot(b.m2.xyz, forward));
   float len = length(n);
   if (!(len > 0.0) || isinf(len)) return mat3(1.0);
   n /= len;
@@ -64,8 +64,9 @@ TestSpace stored_test_space(VplBounds b) {
 }
 
 // B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
-// the VPL's position POS and normal NORMAL: the spheroid's scaled major axis and b^2, and the
-// tangent plane (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
+// the VPL's position POS and normal NORMAL: the scaled major axis and b^2 of the spheroid (a, b, b),
+// which holds the ellipsoid (a, b, c <= b), and the tangent plane (a lobe never emits below its
+// surface: I(w) has the factor max(n.w, 0)).
 VplBounds with_view_planes(VplBounds b, mat4 view, vec3 pos, vec3 normal) {
   mat3 r = mat3(view);
   float k = b.axis.w > 0.0 ? sqrt(max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0)) : 0.0;

@@ -317,7 +317,7 @@ TEST(Beckmann, CullingBackendsEqualUnculled) {
   Scene plane = load_scene("roughness-plane-beckmann");
   for (Case c : {Case{0.2f, 8, false}, Case{0.2f, 1, true}, Case{1e-3f, 8, false}, Case{1.f, 1, false}}) {
     FrameSettings s = small_frame(plane, 70, 46, 24, c.n);  // not a multiple of 8: partial sub-images
-    s.sphere_bounds = c.sphere;
+    s.bounds = c.sphere ? SLC_BOUNDS_SPHERE : SLC_BOUNDS_ELLIPSOID;
     expect_backends_equal(
         with_alpha(plane, c.alpha), s,
         fmt::format("roughness-plane-beckmann alpha {} N={} {}", c.alpha, c.n, c.sphere ? "sphere" : "ellipsoid"),

@@ -66,6 +66,8 @@ const BoundsCase kCases[] = {
 };
 
 constexpr double kExtent = 10, kDelta = 0.1, kDmin = 1e-3;
+const char* const kBoundsNames[] = {"ellipsoid", "spheroid", "sphere"};  // by SLC_BOUNDS_*
+const char* const kBoundsTitles[] = {"Ellipsoid", "Spheroid", "Sphere"};
 
 struct Tally {
   long samples = 0, accepted = 0, violations = 0;
@@ -83,7 +85,7 @@ double bounds_excess(const gpu::VplBounds& b, fvec3 p) {
   return glm::length(pd - dvec3(glm::vec3(b.sphere))) / b.sphere.w;
 }
 
-Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, uint64_t seed) {
+Tally run_case(const BoundsCase& c, uint32_t bounds, int n_vpl, int n_per_vpl, uint64_t seed) {
   Rng r(seed);
   const double s = c.scale, extent = kExtent * s;
   const float delta = float(kDelta / (s * s)), dmin = float(kDmin * s), ext_f = float(extent);
@@ -99,7 +101,7 @@ Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, 
     VplF v = make_vpl(r, kind, pos, alpha, cos_i, flux);
     VplD vd = to_double(v);
     float xi = c.xi < 0 ? slc::vpl_xi(uint32_t(seed), uint32_t(j)) : float(c.xi);
-    gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, ext_f, sphere_mode);
+    gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, ext_f, bounds);
     t.spheroids += b.axis.w > 0;
     t.clamped += b.axis.w == 0 && b.sphere.w >= ext_f;
     dvec3 q(v.pos), n(v.normal);
@@ -128,9 +130,15 @@ Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, 
         ++i;
         continue;
       }
-      // A direction: around the lobe (glossy: near wr, often in the plane of incidence), or any.
+      // A direction: around the lobe (glossy: near wr, often in the plane of incidence), near wi
+      // just out of that plane (where the ellipsoid's narrowing is tight), or any.
       dvec3 w;
-      if (kind == SLC_KIND_GLOSSY && mode < 0.75) {
+      if (kind == SLC_KIND_GLOSSY && mode >= 0.75 && mode < 0.85) {
+        dvec3 x = glm::cross(vd.normal, vd.wi), y = glm::cross(vd.wi, x);  // out of the plane, in it
+        if (!(glm::length(x) > 1e-12)) x = around(vd.wi, 0, 0), y = glm::cross(vd.wi, x);
+        double out = r.log_range(1e-4, 0.3), in = 0.3 * (r.u() - 0.5);
+        w = glm::normalize(vd.wi + out * glm::normalize(x) + in * glm::normalize(y));
+      } else if (kind == SLC_KIND_GLOSSY && mode < 0.75) {
         double spread = std::min(8 * a_eff, slc::kPi);
         double ang = spread * r.u() * r.u();
         dvec3 x = glm::normalize(vd.wi - glm::dot(vd.wi, wr) * wr);  // in the plane of incidence
@@ -157,35 +165,36 @@ Tally run_case(const BoundsCase& c, bool sphere_mode, int n_vpl, int n_per_vpl, 
   return t;
 }
 
-class Conservative : public ::testing::TestWithParam<std::tuple<int, bool>> {};
+class Conservative : public ::testing::TestWithParam<std::tuple<int, uint32_t>> {};
 
 TEST_P(Conservative, AcceptedPointsInsideBounds) {
   const BoundsCase& c = kCases[std::get<0>(GetParam())];
-  bool sphere_mode = std::get<1>(GetParam());
+  uint32_t bounds = std::get<1>(GetParam());
   const int n_vpl = 100, n_per_vpl = 10000;  // 10^6 points per case
-  Tally t = run_case(c, sphere_mode, n_vpl, n_per_vpl, 1234 + 17 * std::get<0>(GetParam()));
+  Tally t = run_case(c, bounds, n_vpl, n_per_vpl, 1234 + 17 * std::get<0>(GetParam()));
   std::printf("  %-14s %-9s samples %ld accepted %ld violations %ld worst %.6g (VPLs: %d spheroids, %d scene balls)\n",
-              c.name, sphere_mode ? "sphere" : "ellipsoid", t.samples, t.accepted, t.violations, t.worst, t.spheroids,
-              t.clamped);
+              c.name, kBoundsNames[bounds], t.samples, t.accepted, t.violations, t.worst, t.spheroids, t.clamped);
   EXPECT_GE(t.samples, long(n_vpl) * n_per_vpl);
   EXPECT_GT(t.accepted, 1000) << "too few accepted samples: the test has no teeth";
-  // Most volumes must be real (not the scene ball), and ellipsoid mode must make spheroids.
+  // Most volumes must be real (not the scene ball), and the ellipsoid modes must make ellipsoids.
   // HugeFlux exists to reach the clamp to the scene ball.
   if (std::string(c.name) == "HugeFlux")
     EXPECT_GT(t.clamped, n_vpl / 2);
   else
     EXPECT_LT(t.clamped, n_vpl / 2);
-  if (!sphere_mode && c.kind != SLC_KIND_DIFFUSE) {
+  if (bounds != SLC_BOUNDS_SPHERE && c.kind != SLC_KIND_DIFFUSE) {
     EXPECT_GT(t.spheroids, n_vpl / 10);
   }
   EXPECT_EQ(t.violations, 0) << "accepted points outside the culling volume, worst " << t.worst;
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, Conservative,
-                         ::testing::Combine(::testing::Range(0, int(std::size(kCases))), ::testing::Bool()),
+                         ::testing::Combine(::testing::Range(0, int(std::size(kCases))),
+                                            ::testing::Values(SLC_BOUNDS_ELLIPSOID, SLC_BOUNDS_SPHEROID,
+                                                              SLC_BOUNDS_SPHERE)),
                          [](const auto& info) {
-                           return std::string(kCases[std::get<0>(info.param)].name) +
-                                  (std::get<1>(info.param) ? "_Sphere" : "_Ellipsoid");
+                           return std::string(kCases[std::get<0>(info.param)].name) + "_" +
+                                  kBoundsTitles[std::get<1>(info.param)];
                          });
 
 // ---------------------------------------------------------------------------------------------
@@ -333,12 +342,12 @@ TEST(HardCases, BoundsFinite) {
           for (float xi : xis)
             for (float delta : deltas)
               for (float extent : {1e-3f, 10.f, 1e4f})
-                for (bool sphere : {false, true}) {
+                for (uint32_t bounds : {SLC_BOUNDS_ELLIPSOID, SLC_BOUNDS_SPHEROID, SLC_BOUNDS_SPHERE}) {
                   VplF v = make_vpl(r, kind, dvec3(r.range(-1, 1), 2, 3) * double(extent), 0.5,
                                     std::max(double(cos_i), 1e-7), 1);
                   v.alpha = alpha, v.cos_i = cos_i;
                   v.flux = fvec3(flux, flux * 0.5f, flux * 0.25f);
-                  gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, sphere);
+                  gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, bounds);
                   ++n;
                   ASSERT_TRUE(finite_bounds(b))
                       << "kind " << kind << " flux " << flux << " alpha " << alpha << " cos_i " << cos_i << " xi " << xi
@@ -380,9 +389,9 @@ TEST(ScaleInvariance, BoundsAndContributionScale) {
       vs.pos = fvec3(dvec3(v.pos) * s);
       const float xi = slc::vpl_xi(5, uint32_t(i)), delta = 0.1f, extent = 10, dmin = 1e-2f;
       const float delta_s = float(delta / (s * s)), extent_s = float(extent * s), dmin_s = float(dmin * s);
-      for (bool sphere : {false, true}) {
-        gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, sphere);
-        gpu::VplBounds bs = slc::vpl_bounds<float>(vs, xi, delta_s, extent_s, sphere);
+      for (uint32_t bounds : {SLC_BOUNDS_ELLIPSOID, SLC_BOUNDS_SPHEROID, SLC_BOUNDS_SPHERE}) {
+        gpu::VplBounds b = slc::vpl_bounds<float>(v, xi, delta, extent, bounds);
+        gpu::VplBounds bs = slc::vpl_bounds<float>(vs, xi, delta_s, extent_s, bounds);
         ASSERT_EQ(b.axis.w, bs.axis.w);
         double R = b.sphere.w, L = R + glm::length(dvec3(glm::vec3(b.sphere)));
         EXPECT_NEAR(bs.sphere.w / s / R, 1, 1e-5);
@@ -390,6 +399,7 @@ TEST(ScaleInvariance, BoundsAndContributionScale) {
         if (b.axis.w > 0) {
           EXPECT_NEAR(bs.shape.x / s / b.shape.x, 1, 1e-5);
           EXPECT_NEAR(bs.shape.y / s / b.shape.y, 1, 1e-5);
+          EXPECT_NEAR(bs.shape.z / s / b.shape.z, 1, 1e-5);
           for (int k = 0; k < 3; ++k) EXPECT_NEAR(bs.axis[k], b.axis[k], 1e-5);
           for (auto [m, ms] : {std::pair{b.m0, bs.m0}, std::pair{b.m1, bs.m1}, std::pair{b.m2, bs.m2}}) {
             double scale = glm::length(dvec3(glm::vec3(m)));
@@ -434,7 +444,7 @@ TEST(ScaleInvariance, BoundsAndContributionScale) {
     }
   }
   EXPECT_GT(compared_c, 5000);
-  EXPECT_EQ(compared, 8000);
+  EXPECT_EQ(compared, 12000);
 }
 
 }  // namespace

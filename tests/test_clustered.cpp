@@ -42,9 +42,8 @@ struct Rng {
 
 glm::vec3 volume_point(const gpu::VplBounds& b, glm::vec3 u) {
   if (b.axis.w == 0) return glm::vec3(b.sphere) + b.sphere.w * u;
-  glm::vec3 axis(b.axis), t1, t2;
-  orthonormal_basis(axis, t1, t2);
-  return glm::vec3(b.sphere) + axis * (b.shape.x * u.x) + t1 * (b.shape.y * u.y) + t2 * (b.shape.y * u.z);
+  glm::vec3 t1 = glm::normalize(glm::vec3(b.m1)), t2 = glm::normalize(glm::vec3(b.m2));
+  return glm::vec3(b.sphere) + glm::vec3(b.axis) * (b.shape.x * u.x) + t1 * (b.shape.y * u.y) + t2 * (b.shape.z * u.z);
 }
 
 Buffer host_buffer(Device& d, const void* data, size_t size) {
@@ -282,7 +281,7 @@ TEST_P(ClusteredImage, EqualsUnculled) {
   const Case& c = GetParam();
   Scene scene = load_scene(c.scene, "");
   FrameSettings s = test::small_frame(scene, 96, 64, 32, c.interleave);
-  s.sphere_bounds = c.sphere_bounds;
+  s.bounds = c.sphere_bounds ? SLC_BOUNDS_SPHERE : SLC_BOUNDS_ELLIPSOID;
   BackendOptions options;
   options["cluster_tile"] = c.interleave == 1 ? 16 : 4;
   options["cluster_assign"] = c.assign;

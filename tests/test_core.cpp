@@ -225,10 +225,10 @@ TEST(Core, DifferentSeedsDifferentImages) {
 }
 
 // The GPU pass's volumes against slc::vpl_bounds in C++ float on the VPLs it read.
-void expect_bounds_match(const std::string& scene_name, bool fixed_range, bool sphere_bounds) {
+void expect_bounds_match(const std::string& scene_name, bool fixed_range, uint32_t bounds) {
   slc::Scene scene = slc::load_scene(scene_name);
   slc::FrameSettings settings = slc::test::small_frame(scene, 32, 24, 32, 1);
-  settings.fixed_range = fixed_range, settings.sphere_bounds = sphere_bounds;
+  settings.fixed_range = fixed_range, settings.bounds = bounds;
   settings.seed = 11;
   Session s(scene, settings, "unculled");
   s.frame(settings.seed);
@@ -242,7 +242,7 @@ void expect_bounds_match(const std::string& scene_name, bool fixed_range, bool s
   for (size_t j = 0; j < vpls.size(); ++j) {
     float xi = fixed_range ? 1.f : slc::vpl_xi(settings.seed, uint32_t(j));
     slc::VplT<float> v = slc::unpack_vpl<float>(vpls[j]);
-    gpu::VplBounds c = slc::vpl_bounds(v, xi, delta, extent, sphere_bounds), g = gpu_bounds[j];
+    gpu::VplBounds c = slc::vpl_bounds(v, xi, delta, extent, bounds), g = gpu_bounds[j];
     spheroids += c.axis.w > 0;
     double pos_mag = slc::max3(glm::abs(v.pos)) + std::max(c.sphere.w, c.shape.x);
     const glm::vec4 *cf = &c.sphere, *gf = &g.sphere;
@@ -251,7 +251,7 @@ void expect_bounds_match(const std::string& scene_name, bool fixed_range, bool s
         // Floors as in test_glsl_mirror.cpp: coordinates to 1e-6 of max|q| + radius, unit axes
         // to 1e-6, stretch-row offsets to 1e-6 of the terms of -dot(row, centre).
         double floor = 1e-30;
-        if (f == 0 || (f == 2 && l != 2)) floor = 1e-6 * pos_mag;
+        if (f == 0 || f == 2) floor = 1e-6 * pos_mag;
         if (f == 1) floor = 1e-6;
         if (f >= 3) floor = std::max(1e-30, 1e-6 * glm::length(glm::vec3(cf[f])) * (l == 3 ? pos_mag : 1.0));
         double a = gf[f][l], b = cf[f][l];
@@ -262,16 +262,17 @@ void expect_bounds_match(const std::string& scene_name, bool fixed_range, bool s
         EXPECT_TRUE(std::isfinite(a)) << scene_name << " VPL " << j;
       }
   }
-  std::printf("[core] %s%s%s: %zu VPLs (%zu spheroids), max rel diff of GPU bounds vs C++ %.3g\n", scene_name.c_str(),
-              fixed_range ? ", fixed range" : "", sphere_bounds ? ", sphere bounds" : "", vpls.size(), spheroids,
-              worst);
+  const char* names[] = {"ellipsoid", "spheroid", "sphere"};
+  std::printf("[core] %s%s, %s bounds: %zu VPLs (%zu ellipsoids), max rel diff of GPU bounds vs C++ %.3g\n",
+              scene_name.c_str(), fixed_range ? ", fixed range" : "", names[bounds], vpls.size(), spheroids, worst);
 }
 
 TEST(Core, GpuBoundsEqualCpp) {
-  expect_bounds_match("cornell-box", false, false);
-  expect_bounds_match("glossy-ring", false, false);
-  expect_bounds_match("glossy-ring", true, false);
-  expect_bounds_match("glossy-ring", false, true);
+  expect_bounds_match("cornell-box", false, SLC_BOUNDS_ELLIPSOID);
+  expect_bounds_match("glossy-ring", false, SLC_BOUNDS_ELLIPSOID);
+  expect_bounds_match("glossy-ring", true, SLC_BOUNDS_ELLIPSOID);
+  expect_bounds_match("glossy-ring", false, SLC_BOUNDS_SPHEROID);
+  expect_bounds_match("glossy-ring", false, SLC_BOUNDS_SPHERE);
 }
 
 }  // namespace

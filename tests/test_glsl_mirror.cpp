@@ -30,7 +30,7 @@ struct MirrorIn {
   vec4 n;        // receiver normal xyz, w receiver alpha
   vec4 wv;       // view direction xyz, w scene extent
   vec4 kd;       // receiver albedo rgb, w delta
-  vec4 f0;       // receiver F0 rgb, w flags (2: sphere bounds)
+  vec4 f0;       // receiver F0 rgb, w the glossy volumes (SLC_BOUNDS_*)
   vec4 scalars;  // x cos_h, y cos_b, z cos_d, w spot cos_theta
   vec4 more;     // x xi, y flux_bar of the range helpers, z beam, w cutoff
   vec4 probe;    // second point for inside_bounds
@@ -50,7 +50,7 @@ MirrorOut evaluate(const MirrorIn& m) {
   slc::VplT<T> v = slc::unpack_vpl<T>(m.vpl);
   T alpha = m.vpl.normal.w, cos_i = m.vpl.wi.w, xi = m.more.x, delta = m.kd.w, dmin = m.p.w;
   T extent = m.wv.w, amin = T(SLC_ALPHA_MIN);
-  uint32_t flags = uint32_t(m.f0.w);
+  uint32_t bounds = uint32_t(m.f0.w);
   V p(vec3(m.p)), n(vec3(m.n)), wv(vec3(m.wv)), kd(vec3(m.kd)), f0(vec3(m.f0));
   auto out = [](V a, T w) { return vec4(glm::vec3(a), float(w)); };
   MirrorOut r{};
@@ -71,7 +71,7 @@ MirrorOut evaluate(const MirrorIn& m) {
   r.o[5] = out(slc::rr_estimate(c, xi, delta, false, ok), c.ibar);
   r.o[6] =
       out(slc::rr_estimate(c, T(1), delta, true, ok_fixed), ok ? slc::rr_weight(delta, c.d2, c.ibar, false) : T(0));
-  gpu::VplBounds b = slc::vpl_bounds(v, xi, delta, extent, (flags & 2u) != 0);
+  gpu::VplBounds b = slc::vpl_bounds(v, xi, delta, extent, bounds);
   r.o[7] =
       vec4(float(slc::rr_accept(xi, delta, c.d2, c.ibar)), float(ok_fixed), float(slc::inside_bounds(b, vec3(m.p))),
            float(ok_fixed ? slc::rr_weight(delta, c.d2, c.ibar, true) : T(0)));
@@ -142,7 +142,9 @@ std::vector<MirrorIn> make_inputs() {
                 m.wv = vec4(glm::vec3(wv), extent);
                 m.kd = vec4(float(r.u()), float(r.u()), float(r.u()), delta);
                 glm::vec3 rf0 = r.u() < 0.5 ? glm::vec3(0) : glm::vec3(float(r.u()), float(r.u()), float(r.u()));
-                m.f0 = vec4(rf0, r.u() < 0.25 ? 2.f : 0.f);
+                m.f0 = vec4(rf0, float(r.u() < 0.5   ? SLC_BOUNDS_ELLIPSOID
+                                       : r.u() < 0.5 ? SLC_BOUNDS_SPHEROID
+                                                     : SLC_BOUNDS_SPHERE));
 
                 // Scalar arguments: the configuration's own cosines, or random ones.
                 glm::vec3 w = glm::vec3(u), h = glm::normalize(glm::vec3(wi) + w);
@@ -163,9 +165,8 @@ std::vector<MirrorIn> make_inputs() {
                 gpu::VplBounds b = evaluate<float>(m).bounds;
                 glm::vec3 e = glm::vec3(r.unit()) * (r.u() < 0.5 ? 0.99f : 1.01f), c(b.sphere);
                 if (b.axis.w > 0) {
-                  glm::vec3 t1, t2, axis(b.axis);
-                  slc::orthonormal_basis(axis, t1, t2);
-                  m.probe = vec4(c + b.shape.x * e.x * axis + b.shape.y * (e.y * t1 + e.z * t2), 0);
+                  glm::vec3 t1 = glm::normalize(glm::vec3(b.m1)), t2 = glm::normalize(glm::vec3(b.m2)), axis(b.axis);
+                  m.probe = vec4(c + b.shape.x * e.x * axis + b.shape.y * e.y * t1 + b.shape.z * e.z * t2, 0);
                 } else {
                   m.probe = vec4(c + b.sphere.w * e, 0);
                 }
@@ -329,7 +330,6 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
         if (f == 0 || f == 2) floor = 1e-6 * (pos_mag + extent);
         if (f == 1) floor = 1e-6;
         if (f >= 3) floor = std::max(1e-30, 1e-6 * glm::length(vec3(cf[f])) * (l == 3 ? pos_mag + extent : 1.0));
-        if (f == 2 && l == 2) floor = 1e-30;  // xi
         compare(i, std::string(bound_names[f]) + "." + "xyzw"[l], gf[f][l], cf[f][l], floor, 0);
       }
     if (gb.axis.w != cb.axis.w) fail(i, "volume type differs (spheroid vs sphere)");
@@ -339,7 +339,7 @@ TEST(GlslMirror, SharedFunctionsAgreeWithCpp) {
     for (auto [slot, pt] : {std::pair{2, vec3(m.p)}, std::pair{1, vec3(m.probe)}}) {
       float gi = slot == 2 ? g.o[7].z : g.o[9].y, ci = slot == 2 ? c.o[7].z : c.o[9].y;
       if (gi == ci) continue;
-      double semi = cb.axis.w > 0 ? cb.shape.y : cb.sphere.w;
+      double semi = cb.axis.w > 0 ? cb.shape.z : cb.sphere.w;
       double slack = 1e-4 + 8 * 1.2e-7 * (pos_mag + extent) / std::max(semi, 1e-30);
       if (std::abs(level(cb, pt) - 1) <= slack) {
         ++inside_skips;

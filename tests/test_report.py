@@ -172,7 +172,7 @@ def test_report():
                       "Per-frame times", "Temporal stability"):
             assert title in html.unescape(omitted[0]), f"{title} not listed as left out: {omitted[0]}"
         assert "<img " not in thin, "a plot of one frame"
-        for what in ["backends at one error bound", "sphere against ellipsoid", "VPL count", "seeds"]:
+        for what in ["backends at one error bound", "sphere against spheroid", "VPL count", "seeds"]:
             assert re.search(f"Missing from these results:[^<]*{what}", thin), f"the findings miss no {what}"
         d["runs"] = []
         r = report(write(tmp, "empty.json", d), "--out", Path(tmp) / "empty")
@@ -487,15 +487,20 @@ def test_findings():
     bounds = next(s for s in text if s.startswith("Bounds, glossy-ring"))
     alphas = [0.4, 0.2, 0.1, 0.05]
     a_runs = {(a, b): next(r for r in runs if r["parameters"].get("alpha") == a and r["parameters"]["bounds"] == b)
-              for a in alphas for b in ("sphere", "ellipsoid")}
+              for a in alphas for b in ("sphere", "spheroid")}
     sphere = " / ".join(fig(a_runs[(a, "sphere")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
-    ellipsoid = " / ".join(fig(a_runs[(a, "ellipsoid")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
-    assert f"spheres {sphere} against ellipsoids {ellipsoid}" in bounds, (sphere, ellipsoid, bounds)
+    spheroid = " / ".join(fig(a_runs[(a, "spheroid")]["stats"]["glossy"]["vpls_per_pixel"]) for a in alphas)
+    assert f"spheres {sphere} against spheroids (the paper's ellipsoids) {spheroid}" in bounds, (sphere, spheroid, bounds)
+    # The narrowed ellipsoid, measured at alpha 0.1 only: its count and its ratio to the spheroid's.
+    narrowed = next(r for r in runs if r["parameters"].get("alpha") == 0.1 and r["parameters"]["bounds"] == "ellipsoid")
+    n_vpp, p_vpp = narrowed["stats"]["glossy"]["vpls_per_pixel"], a_runs[(0.1, "spheroid")]["stats"]["glossy"]["vpls_per_pixel"]
+    assert (f"narrowed out of the plane of incidence (--bounds ellipsoid, the default), at alpha 0.1: {fig(n_vpp)} "
+            f"VPLs/pixel ({p_vpp / n_vpp:.2g}x fewer than the spheroid)") in bounds, bounds
     assert "paper (GTX 970, 1920x1080, 65536 VPLs): 53.6 / 111.3 / 153.1 / 156.3 against 17.5 / 17.5 / 14.7 / 11.4 " \
            "VPLs/pixel" in bounds, bounds
     assert "11.3 / 18.2 / 22.3 / 23.3 against 7.2 / 7.2 / 6.6 / 6.3 ms" in bounds, bounds
-    # Equal times of sphere and ellipsoid in the fixture: their intervals overlap, no ranking.
-    assert bounds.count("indistinguishable on this device") == 4 and "ellipsoids faster" not in bounds, bounds
+    # Equal times of the volumes in the fixture: their intervals overlap, no ranking.
+    assert bounds.count("indistinguishable on this device") == 5 and " faster" not in bounds, bounds
     # (b) VPL count at the one delta: time, counts and the K-seed bias at the smallest and largest RSM.
     vc = next(s for s in text if s.startswith("VPL count, cornell-box (16x12), tiled"))
     for kind in ("stochastic", "fixed"):

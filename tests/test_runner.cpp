@@ -259,7 +259,7 @@ TEST(ReferenceCache, KeyCoversEveryInputOfTheExactSum) {
   std::string key = reference_key(d, base, s, e);
   EXPECT_EQ(reference_key(d, load_scene("glossy-ring"), s, e), key) << "an unchanged input must reuse the reference";
   FrameSettings same = s;
-  same.seed = 9, same.delta *= 3, same.fixed_range = true, same.sphere_bounds = true;
+  same.seed = 9, same.delta *= 3, same.fixed_range = true, same.bounds = SLC_BOUNDS_SPHERE;
   EXPECT_EQ(reference_key(d, base, same, e), key) << "the exact sum depends on neither xi, delta nor the bounds";
 
   std::vector<std::pair<std::string, std::function<void(Scene&, FrameSettings&, Effects&)>>> changes = {

@@ -18,9 +18,9 @@ namespace {
 
 enum class Place { InFrustum, AroundEye, BehindEye };
 
-// A random VPL volume from vpl_bounds: diffuse spheres, GGX spheroids down to needles (alpha
-// 1e-3) and their spheres, placed at a frustum point, around the eye or behind it.
-gpu::VplBounds random_bounds(Rng& r, const Tile& t, Place place, bool glossy, bool sphere, double alpha) {
+// A random VPL volume from vpl_bounds: diffuse spheres, GGX ellipsoids and spheroids down to
+// needles (alpha 1e-3) and their spheres, placed at a frustum point, around the eye or behind it.
+gpu::VplBounds random_bounds(Rng& r, const Tile& t, Place place, bool glossy, uint32_t bounds, double alpha) {
   VplT<float> v;
   glm::vec3 forward = -view_axis(t.view, 2);
   if (place == Place::InFrustum) v.pos = point_in_frustum(r, t, {t.depth[0].x, t.depth[1].y});
@@ -37,7 +37,7 @@ gpu::VplBounds random_bounds(Rng& r, const Tile& t, Place place, bool glossy, bo
   v.alpha = float(alpha);
   v.flux = glm::vec3(float(r.log_range(1e-4, 10)));
   v.f0 = glm::vec3(1);
-  return vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, sphere);
+  return vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, bounds);
 }
 
 }  // namespace
@@ -50,9 +50,10 @@ TEST(TileCull, Conservative) {
   for (int trial = 0; trial < 30000; ++trial) {
     Tile t = random_tile(r, trial % 2 ? 20 : 1.3);
     Place place = Place(trial % 3);
-    bool glossy = trial % 4 != 0, sphere = trial % 7 == 0;
+    bool glossy = trial % 4 != 0;
+    uint32_t bounds = trial % 7 == 0 ? SLC_BOUNDS_SPHERE : trial % 3 == 0 ? SLC_BOUNDS_SPHEROID : SLC_BOUNDS_ELLIPSOID;
     double alpha = trial % 5 == 0 ? 1e-3 : r.log_range(1e-3, 1);
-    gpu::VplBounds b = random_bounds(r, t, place, glossy, sphere, alpha);
+    gpu::VplBounds b = random_bounds(r, t, place, glossy, bounds, alpha);
     if (!(b.sphere.w > 0)) continue;
     if (b.axis.w > 0) b = with_test_space(b, t.view, t.eye);
     glm::vec2 depth_a = tile_depth_range(t.depth[0].x, t.depth[0].y),
@@ -162,7 +163,10 @@ Volume random_volume(Rng& r, const Tile& t, int trial) {
   v.alpha = float(trial % 3 == 0 ? 1e-3 : r.log_range(1e-3, 1));
   v.flux = glm::vec3(float(r.log_range(1e-4, 10)));
   v.f0 = glm::vec3(1);
-  gpu::VplBounds b = vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f, trial % 7 == 0);
+  gpu::VplBounds b = vpl_bounds(v, float(r.log_range(1e-3, 1)), float(r.log_range(1e-4, 1e-1)), 100.0f,
+                                trial % 7 == 0   ? SLC_BOUNDS_SPHERE
+                                : trial % 3 == 0 ? SLC_BOUNDS_SPHEROID
+                                                 : SLC_BOUNDS_ELLIPSOID);
   if (b.axis.w > 0) b = with_test_space(b, t.view, t.eye);
   o.bounds = with_view_planes(b, t.view, v.pos, v.normal);
   return o;

@@ -99,7 +99,7 @@ TEST(TiledGpu, MatchesUnculled) {
       for (int n : {1, 8})
         for (bool fixed : {false, true}) {
           FrameSettings s = small_frame(scene, 96, 64, 32, n);
-          s.sphere_bounds = sphere, s.fixed_range = fixed;
+          s.bounds = sphere ? SLC_BOUNDS_SPHERE : SLC_BOUNDS_ELLIPSOID, s.fixed_range = fixed;
           std::string what = fmt::format("{} bounds {} N {} range {}", name, sphere ? "sphere" : "ellipsoid", n,
                                          fixed ? "fixed" : "stochastic");
           Frame t = render_stats(scene, s, "tiled"), u = render_stats(scene, s, "unculled");
@@ -275,7 +275,7 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
         ++spheroids;
         TestSpace gpu_space = stored_test_space(b);
         TestSpace cpu_space = stored_test_space(with_test_space(b, f.view, glm::vec3(f.eye)));
-        float scale = glm::length(cpu_space.eye) + 1 / b.shape.y;
+        float scale = glm::length(cpu_space.eye) + 1 / b.shape.z;
         records_off += !near(gpu_space.eye, cpu_space.eye, scale) || !near(gpu_space.x, cpu_space.x, scale) ||
                        !near(gpu_space.y, cpu_space.y, scale) || !near(gpu_space.z, cpu_space.z, scale);
       }
@@ -302,7 +302,7 @@ TEST(TiledGpu, GlslMatchesCpuRecount) {
           glm::vec4 sphere = t.spheres[j];
           if (sphere.w == 0) continue;
           glm::bvec2 hit = sphere_test(sphere, frustum, depth_a, depth_b, has_b);
-          if (sphere.w < 0 && (hit.x || hit.y)) hit = spheroid_test(t.bounds[j], hit, slopes, depth_a, depth_b);
+          if (sphere.w < 0 && (hit.x || hit.y)) hit = ellipsoid_test(t.bounds[j], hit, slopes, depth_a, depth_b);
           in_a += hit.x, in_b += hit.y;
         }
         for (size_t i : tt.pixels) {

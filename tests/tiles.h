@@ -74,9 +74,9 @@ inline bool inside_volume(const gpu::VplBounds& b, glm::vec3 p) {
 inline glm::vec3 point_in_volume(Rng& r, const gpu::VplBounds& b) {
   glm::dvec3 u = r.ball(), c(glm::vec3(b.sphere));
   if (!(b.axis.w > 0)) return glm::vec3(c + double(b.sphere.w) * u);
-  double a = b.shape.x, s = b.shape.y;
+  double a = b.shape.x, s = b.shape.y, t = b.shape.z;
   return glm::vec3(c + u.x * a * a * glm::dvec3(glm::vec3(b.m0)) + u.y * s * s * glm::dvec3(glm::vec3(b.m1)) +
-                   u.z * s * s * glm::dvec3(glm::vec3(b.m2)));
+                   u.z * t * t * glm::dvec3(glm::vec3(b.m2)));
 }
 
 }  // namespace slc::test

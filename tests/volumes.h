@@ -7,7 +7,7 @@ namespace slc::test {
 inline gpu::VplBounds sphere_volume(glm::vec3 centre, float r) {
   gpu::VplBounds b{};
   b.sphere = glm::vec4(centre, r);
-  b.shape = glm::vec4(r, r, 0, 0);
+  b.shape = glm::vec4(r, r, r, 0);
   return b;
 }
 
@@ -19,7 +19,7 @@ inline gpu::VplBounds spheroid_volume(glm::vec3 centre, glm::vec3 axis, float a,
   gpu::VplBounds o{};
   o.sphere = glm::vec4(centre, a);
   o.axis = glm::vec4(axis, 1);
-  o.shape = glm::vec4(a, b, 0, 0);
+  o.shape = glm::vec4(a, b, b, 0);
   o.m0 = glm::vec4(r0, -glm::dot(r0, centre));
   o.m1 = glm::vec4(r1, -glm::dot(r1, centre));
   o.m2 = glm::vec4(r2, -glm::dot(r2, centre));

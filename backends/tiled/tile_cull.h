@@ -63,11 +63,12 @@ inline bool sphere_vs_frustum(glm::vec3 c, float radius, const TileFrustum& t, g
   return glm::dot(e, e) <= r * r;
 }
 
-// The spheroid (view-space centre C, VIEW_AXIS as stored) against the sub-frustum's six planes.
-// Its support along a plane's normal n, how far it reaches past the plane through its centre, is
-// sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the plane is a plane at distance
-// (n.c + offset) / support from the origin, so each plane's test is exact (planes stay planes
-// under the stretch). The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
+// The spheroid (a, b, b) around the ellipsoid (view-space centre C, VIEW_AXIS as stored) against
+// the sub-frustum's six planes. Its support along a plane's normal n, how far it reaches past the
+// plane through its centre, is sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the
+// plane is a plane at distance (n.c + offset) / support from the origin, so each plane's test is
+// exact for the spheroid (planes stay planes under the stretch), and conservative for the
+// ellipsoid. The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
 inline bool spheroid_vs_planes(glm::vec3 c, glm::vec4 view_axis, const TileFrustum& t, glm::vec2 depth) {
   float m = 1.0f + kTileMargin, d = -c.z;
   glm::vec3 w(view_axis);
@@ -95,9 +96,10 @@ inline bool tangent_plane_vs_frustum(glm::vec4 plane, glm::vec4 s, glm::vec2 dep
 // The slab of a tile's surface: the range of n.p over the (world-space) pixels of a Half-Z
 // range, for one normal n of the tile's (its first pixel's). Every pixel lies in it whatever n
 // is, and where the frustum is a thick wedge over a slanted surface a plane makes it thin. A
-// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2),
-// reaches the range from its centre. The slack covers the float error of n.p and n.c, relative
-// to |n|.|c| and the volume's reach (a pixel in the volume is within its radius of the centre).
+// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2) (an
+// ellipsoid's spheroid (a, b, b), which holds it), reaches the range from its centre. The slack
+// covers the float error of n.p and n.c, relative to |n|.|c| and the volume's reach (a pixel in
+// the volume is within its radius of the centre).
 inline bool volume_vs_slab(const gpu::VplBounds& b, glm::vec3 n, glm::vec2 slab) {
   glm::vec3 c(b.sphere), w(b.axis);
   float na = glm::dot(n, w), b2 = b.shape.y * b.shape.y;
@@ -165,14 +167,14 @@ inline bool unit_sphere_vs_frustum(glm::vec3 eye, const EdgeBounds& e, glm::vec2
 }
 
 // Does the bounding sphere S (view_sphere) meet sub-frustum A (depths DEPTH_A) and, if HAS_B,
-// B (DEPTH_B) of tile T. A spheroid's hits must then pass its own test (spheroid_test).
+// B (DEPTH_B) of tile T. An ellipsoid's hits must then pass its own test (ellipsoid_test).
 inline glm::bvec2 sphere_test(glm::vec4 s, const TileFrustum& t, glm::vec2 depth_a, glm::vec2 depth_b, bool has_b) {
   float r = std::abs(s.w);
   return {sphere_vs_frustum(glm::vec3(s), r, t, depth_a), has_b && sphere_vs_frustum(glm::vec3(s), r, t, depth_b)};
 }
 
-inline glm::bvec2 spheroid_test(const gpu::VplBounds& b, glm::bvec2 hit, glm::vec4 slopes, glm::vec2 depth_a,
-                                glm::vec2 depth_b) {
+inline glm::bvec2 ellipsoid_test(const gpu::VplBounds& b, glm::bvec2 hit, glm::vec4 slopes, glm::vec2 depth_a,
+                                 glm::vec2 depth_b) {
   TestSpace s = stored_test_space(b);
   EdgeBounds e = edge_bounds(s, slopes);
   return {hit.x && unit_sphere_vs_frustum(s.eye, e, depth_a), hit.y && unit_sphere_vs_frustum(s.eye, e, depth_b)};
@@ -186,20 +188,20 @@ inline glm::bvec2 candidate_test(glm::vec4 sphere, const gpu::VplBounds& b, cons
   glm::bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
   if (!(hit.x || hit.y)) return hit;
   glm::vec3 c(sphere);
-  bool spheroid = sphere.w < 0.0f;
-  if (spheroid && (tests & SLC_TILE_TEST_PLANES))
+  bool ellipsoid = sphere.w < 0.0f;
+  if (ellipsoid && (tests & SLC_TILE_TEST_PLANES))
     hit = glm::bvec2(hit.x && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_a),
                      hit.y && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_b));
-  if (spheroid && (tests & SLC_TILE_TEST_AABB) && (hit.x || hit.y))
-    hit = spheroid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
+  if (ellipsoid && (tests & SLC_TILE_TEST_AABB) && (hit.x || hit.y))
+    hit = ellipsoid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
   if ((tests & SLC_TILE_TEST_TANGENT) && (hit.x || hit.y))
     hit = glm::bvec2(hit.x && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_a),
                      hit.y && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_b));
   if ((tests & SLC_TILE_TEST_SLAB) && (hit.x || hit.y))
     hit = glm::bvec2(hit.x && volume_vs_slab(b, t.slab_n, t.slab_a), hit.y && volume_vs_slab(b, t.slab_n, t.slab_b));
   if (bins > 0 && (hit.x || hit.y)) {
-    float hz = spheroid ? (1.0f + kTileMargin) * std::sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
-                        : std::abs(sphere.w) * (1.0f + kTileMargin);
+    float hz = ellipsoid ? (1.0f + kTileMargin) * std::sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
+                         : std::abs(sphere.w) * (1.0f + kTileMargin);
     uint32_t reach = volume_bins(c, hz, t.z_min, t.bin_scale, bins);
     hit = glm::bvec2(hit.x && (reach & t.bins_a) != 0u, hit.y && (reach & t.bins_b) != 0u);
   }

@@ -58,9 +58,11 @@ static void print_table(const std::vector<nlohmann::json>& runs) {
 // bound-slack's table: per case, the shares (%) of the paper's volume that each step removes, and
 // the paper's and the clipped volume over the accepted region.
 static void print_slack(const std::vector<nlohmann::json>& rows, int64_t samples) {
-  const char* steps[] = {"fresnel_bound", "behind_tangent_plane", "ndf", "masking", "fresnel", "sphere", "accepted"};
-  fmt::print("{:<8} {:>6} {:>7} {:>5} {:>8} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>8} {:>9}\n", "lobe", "alpha",
-             "theta_i", "F0", "Fmax", "behind", "D", "G2", "Fresnel", "sphere", "accepted", "x paper", "x clipped");
+  const char* steps[] = {"fresnel_bound", "behind_tangent_plane", "out_of_plane", "ndf", "masking", "fresnel", "sphere",
+                         "accepted"};
+  fmt::print("{:<8} {:>6} {:>7} {:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>8} {:>9}\n", "lobe", "alpha",
+             "theta_i", "F0", "Fmax", "behind", "narrow", "D", "G2", "Fresnel", "sphere", "accepted", "x paper",
+             "x clipped");
   for (const nlohmann::json& r : rows) {
     bool glossy = r["kind"] == "glossy";
     std::vector<std::string> cells;
@@ -70,16 +72,17 @@ static void print_slack(const std::vector<nlohmann::json>& rows, int64_t samples
     auto num = [&](const char* k, const char* f) {
       return glossy ? fmt::format(fmt::runtime(f), r[k].get<double>()) : std::string("-");
     };
-    fmt::print("{:<8} {:>6} {:>7} {:>5} {:>8} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>8.2f} {:>9.2f}\n",
+    fmt::print("{:<8} {:>6} {:>7} {:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>8.2f} {:>9.2f}\n",
                r["kind"].get<std::string>(), num("alpha", "{:g}"), num("incidence_deg", "{:g}"), num("f0", "{:g}"),
-               cells[0], cells[1], cells[2], cells[3], cells[4], cells[5], cells[6],
+               cells[0], cells[1], cells[2], cells[3], cells[4], cells[5], cells[6], cells[7],
                r["paper_over_accepted"].get<double>(), r["clipped_over_accepted"].get<double>());
   }
   fmt::print(
       "Shares in % of the paper's volume ({} points uniform in it, each row's 95 % intervals in --json):\n"
-      "Fmax: outside the volume with the Fresnel bound; behind: behind the VPL's tangent plane; D, G2, Fresnel:\n"
-      "outside the region with that term exact; sphere: outside the diffuse region; x paper, x clipped: the\n"
-      "paper's volume and the clipped one (Fmax, tangent plane) over the accepted region.\n",
+      "Fmax: outside the volume with the Fresnel bound; behind: behind the VPL's tangent plane; narrow: outside\n"
+      "the ellipsoid narrowed out of the plane of incidence; D, G2, Fresnel: outside the region with that term\n"
+      "exact; sphere: outside the diffuse region; x paper, x clipped: the paper's volume and the clipped one\n"
+      "(Fmax, narrowed, tangent plane: --bounds ellipsoid) over the accepted region.\n",
       samples);
 }
 

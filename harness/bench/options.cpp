@@ -90,7 +90,10 @@ RunConfig resolve(std::shared_ptr<const Scene> scene, const RunOptions& given) {
   s.rsm = given.rsm.value_or(s.rsm), s.interleave = given.interleave.value_or(s.interleave);
   s.delta = given.error_bound.value_or(s.delta), s.dmin = given.dmin.value_or(s.dmin);
   s.seed = given.seed;
-  s.fixed_range = given.range == "fixed", s.sphere_bounds = given.bounds == "sphere";
+  s.fixed_range = given.range == "fixed";
+  s.bounds = given.bounds == "sphere"     ? SLC_BOUNDS_SPHERE
+             : given.bounds == "spheroid" ? SLC_BOUNDS_SPHEROID
+                                          : SLC_BOUNDS_ELLIPSOID;
   Effects e = given.effects.empty() ? scene_effects(*scene)
                                     : parse_effects(split_commas(given.effects), "--effects");  // checked by the table
   double step = given.time_step.value_or(scene->animation ? scene->animation->frame_step : 0.0);

@@ -61,8 +61,10 @@ const std::vector<Parameter> kFrontend = {
     {"range", "--range", "ranges", "", {.kind = Rule::Text, .choices = {"stochastic", "fixed"}}, "stochastic",
      "stochastic (Russian roulette, unbiased) | fixed (conventional culling, biased)",
      set_field<&RunOptions::range>, get_field<&RunOptions::range>},
-    {"bounds", "--bounds", "bounds", "", {.kind = Rule::Text, .choices = {"ellipsoid", "sphere"}}, "ellipsoid",
-     "ellipsoid | sphere (glossy VPL volumes)",
+    {"bounds", "--bounds", "bounds", "", {.kind = Rule::Text, .choices = {"ellipsoid", "spheroid", "sphere"}},
+     "ellipsoid",
+     "ellipsoid (the paper's spheroid narrowed out of the plane of incidence) | spheroid (the paper's) | sphere "
+     "(glossy VPL volumes)",
      set_field<&RunOptions::bounds>, get_field<&RunOptions::bounds>},
     {"seed", "--seed", "seeds", "seed", {.kind = Rule::Integer, .min = 0, .max = 4294967295.0}, 1,
      "seed of xi (of frame 0; frame k > 0 gets a hash of seed and k)",

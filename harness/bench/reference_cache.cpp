@@ -53,7 +53,7 @@ static const std::string& code_key() {
 std::string reference_key(const Device& device, const Scene& scene, const ReferenceId& id) {
   const Effects& effects = id.effects;
   FrameSettings s = id.settings;
-  s.seed = 1, s.delta = 1, s.fixed_range = false, s.sphere_bounds = false;  // no xi, no culling
+  s.seed = 1, s.delta = 1, s.fixed_range = false, s.bounds = SLC_BOUNDS_ELLIPSOID;  // no xi, no culling
   FrameLayout layout = frame_layout(s, effects);
   gpu::FrameData frame = frame_data(scene, s, layout, s.seed);
   uint64_t vertices = 1469598103934665603ull;

@@ -55,14 +55,15 @@ SlackShares bound_slack(const SlackCase& c, int64_t samples, uint64_t seed) {
   double g1_cos = ggx_g1_over_cos(v.cos_i, v.alpha), flux_fmax = fresnel_flux_bar(v.flux, v.f0, v.cos_i);
   Spheroid<double> paper = ggx_spheroid(ggx_range(1.0, v.cos_i, v.alpha, 1.0, 1.0), v.alpha);
   Spheroid<double> fmax = ggx_spheroid(ggx_range(flux_fmax, v.cos_i, v.alpha, 1.0, 1.0), v.alpha);
-  dvec3 axis = mirror_dir(v.wi, v.normal), t1, t2;
-  orthonormal_basis(axis, t1, t2);
+  // t2 across the plane of incidence (y, as wi lies in xz), the ellipsoid's narrowed axis.
+  dvec3 axis = mirror_dir(v.wi, v.normal), t2(0, 1, 0), t1 = glm::cross(t2, axis);
+  double k = ggx_out_of_plane_scale(1 - v.cos_i * v.cos_i, v.alpha);
   for (int64_t i = 0; i < samples; ++i) {
     dvec3 u = unit_ball(rng);
     dvec3 p = paper.a * (paper.e + u.x) * axis + paper.b * (u.y * t1 + u.z * t2);
     dvec3 e = p - fmax.a * fmax.e * axis;  // from the centre of the volume with Fmax
     double ex = glm::dot(e, axis) / fmax.a, ey = glm::dot(e, t1) / fmax.b, ez = glm::dot(e, t2) / fmax.b;
-    bool in_fmax = ex * ex + ey * ey + ez * ez <= 1;
+    bool in_fmax = ex * ex + ey * ey + ez * ez <= 1, in_narrowed = ex * ex + ey * ey + ez * ez / (k * k) <= 1;
     double d2 = glm::dot(p, p);
     dvec3 w = p / std::sqrt(d2), h = glm::normalize(v.wi + w), nxh = glm::cross(v.normal, h);
     double sin2_h = glm::dot(nxh, nxh);
@@ -70,13 +71,15 @@ SlackShares bound_slack(const SlackCase& c, int64_t samples, uint64_t seed) {
     bool ndf = flux_fmax * g1_cos / 4 * ggx_d_sin2(sin2_h, v.alpha) > d2;           // G1, Fmax
     bool masking = flux_fmax * ggx_f_cos_sin2(v.cos_i, w.z, sin2_h, v.alpha) > d2;  // Fmax
     bool accepted = max3(lobe_intensity(v, w, SLC_NDF_GGX)) > d2;                   // exact
-    s.out_of_order += (accepted && !(front && masking)) || (front && masking && !ndf) || (front && ndf && !in_fmax);
-    (!in_fmax    ? s.fresnel_bound
-     : !front    ? s.behind
-     : !ndf      ? s.ndf
-     : !masking  ? s.masking
-     : !accepted ? s.fresnel
-                 : s.accepted) += 1;
+    s.out_of_order += (accepted && !(front && masking)) || (front && masking && !ndf) ||
+                      (front && ndf && !in_narrowed) || (in_narrowed && !in_fmax);
+    (!in_fmax       ? s.fresnel_bound
+     : !front       ? s.behind
+     : !in_narrowed ? s.out_of_plane
+     : !ndf         ? s.ndf
+     : !masking     ? s.masking
+     : !accepted    ? s.fresnel
+                    : s.accepted) += 1;
   }
   return s;
 }
@@ -88,18 +91,20 @@ nlohmann::json bound_slack_json(const SlackCase& c, const SlackShares& s) {
   bool glossy = c.kind == SLC_KIND_GLOSSY;
   nlohmann::json shares = {{"behind_tangent_plane", share(s.behind)}, {"accepted", share(s.accepted)}};
   if (glossy) {
-    shares["fresnel_bound"] = share(s.fresnel_bound), shares["ndf"] = share(s.ndf);
+    shares["fresnel_bound"] = share(s.fresnel_bound), shares["out_of_plane"] = share(s.out_of_plane);
+    shares["ndf"] = share(s.ndf);
     shares["masking"] = share(s.masking), shares["fresnel"] = share(s.fresnel);
   } else {
     shares["sphere"] = share(s.sphere);
   }
   double accepted = std::max(double(s.accepted), 1.0);
-  nlohmann::json o = {{"kind", glossy ? "glossy" : "diffuse"},
-                      {"samples", s.samples},
-                      {"shares", shares},
-                      // The paper's volume and this project's (Fmax, clipped) over the accepted region.
-                      {"paper_over_accepted", double(s.samples) / accepted},
-                      {"clipped_over_accepted", double(s.samples - s.fresnel_bound - s.behind) / accepted}};
+  nlohmann::json o = {
+      {"kind", glossy ? "glossy" : "diffuse"},
+      {"samples", s.samples},
+      {"shares", shares},
+      // The paper's volume and this project's (Fmax, narrowed, clipped) over the accepted region.
+      {"paper_over_accepted", double(s.samples) / accepted},
+      {"clipped_over_accepted", double(s.samples - s.fresnel_bound - s.behind - s.out_of_plane) / accepted}};
   if (glossy) o["alpha"] = c.alpha, o["incidence_deg"] = c.incidence, o["f0"] = c.f0;
   return o;
 }

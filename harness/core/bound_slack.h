@@ -2,7 +2,8 @@
 // Fmax = 1, the paper's) and tested against each step from it to the exact acceptance region,
 // d < l(w). The steps nest, and each one's share of the volume is the slack it accounts for:
 // - glossy: the Fresnel bound Fmax (fresnel_flux_bar) shrinks the spheroid; the tangent plane
-//   clips it (in_front_of_vpl); then the exact D(h) in place of D(cos(theta / 2)) [Jakob14], the
+//   clips it (in_front_of_vpl); the narrowing out of the plane of incidence (ggx_out_of_plane_scale)
+//   makes it vpl_bounds' ellipsoid; then the exact D(h) in place of D(cos(theta / 2)) [Jakob14], the
 //   exact G2(wi, w) in place of G1(wi), the exact Fresnel in place of Fmax: the accepted region;
 // - diffuse: the tangent plane clips the sphere; the rest is the sphere's own slack.
 // The receiver's term (its cosine and BRDF) is not a property of the volume (a point has no
@@ -25,6 +26,7 @@ struct SlackShares {
   int64_t samples = 0;
   int64_t fresnel_bound = 0;  // outside the volume with Fmax (glossy)
   int64_t behind = 0;         // behind the VPL's tangent plane
+  int64_t out_of_plane = 0;   // outside the ellipsoid narrowed out of the plane of incidence (glossy)
   int64_t ndf = 0;            // outside the exact-D region (glossy)
   int64_t masking = 0;        // outside the exact-G2 region (glossy)
   int64_t fresnel = 0;        // outside the exact-Fresnel region (glossy)

@@ -1,6 +1,8 @@
 // What a frame is rendered with, as plain values (no Vulkan): the frame settings and the effects
 // the front end and the record share, and the text forms the parameter table checks.
 #pragma once
+#include "config.h"
+
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -9,7 +11,7 @@
 namespace slc {
 
 struct Effects {
-  bool direct = true, diffuse = true, glossy = true;  // glossy: GGX VPLs and their spheroids
+  bool direct = true, diffuse = true, glossy = true;  // glossy: GGX VPLs and their ellipsoids
 };
 
 // A frame's settings. A scene's defaults are one (Scene::defaults: these values where its file is
@@ -19,7 +21,8 @@ struct FrameSettings {
   float delta = 5e-4f;  // the error bound (parameter error_bound), irradiance units (W/m^2 in metre scenes)
   float dmin = 0.01f;   // distance clamp, scene units
   uint32_t seed = 1;
-  bool fixed_range = false, sphere_bounds = false;  // --range fixed, --bounds sphere
+  bool fixed_range = false;                // --range fixed
+  uint32_t bounds = SLC_BOUNDS_ELLIPSOID;  // --bounds: SLC_BOUNDS_*
 };
 
 // Effect NAMES (direct, diffuse, glossy) as Effects; FIELD names the option or scene field of an

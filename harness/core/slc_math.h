@@ -337,6 +337,22 @@ Spheroid<T> ggx_spheroid(T range, T alpha) {
   return s;
 }
 
+// The spheroid's out-of-plane semi-axis factor k <= 1. With y the unit normal of the plane of
+// incidence, n = z and wi = (sin_i, 0, cos_i), expanding sin^2(h, n) = |(wi + w)_xy|^2 / |wi + w|^2
+// and sin^2(theta / 2) = (1 - wr.w) / 2 gives, exactly,
+//   sin^2(h, n) - sin^2(theta / 2) = sin_i^2 (w.y)^2 / (2 (1 + wi.w)) >= sin_i^2 (w.y)^2 / 4:
+// out of the plane the half vector turns faster than Jakob's theta / 2. Compare radial functions
+// from q (the bound is d (alpha^2 + (1 - alpha^2) sin^2 h) < const, the spheroid's with A, B =
+// (1 +- alpha^2) / 2 is d (A - B cos theta) < const): scaling the spheroid's y axis by k multiplies
+// A's term by sqrt(1 + (1/k^2 - 1)(w.y)^2) <= 1 + (1/k^2 - 1)(w.y)^2 / 2, and the exact D adds
+// at least B sin_i^2 (w.y)^2 / 2, so 1/k^2 - 1 = e sin_i^2 (e = B / A the eccentricity) keeps
+// the narrowed spheroid around the D bound's region. No smaller k does: both sides meet as w -> wi.
+template <class T>
+T ggx_out_of_plane_scale(T sin2_i, T alpha) {
+  T a2 = alpha * alpha;
+  return T(1) / std::sqrt(T(1) + (T(1) - a2) / (T(1) + a2) * sin2_i);
+}
+
 template <class T>
 vec3t<T> mirror_dir(vec3t<T> wi, vec3t<T> n) {
   return T(2) * glm::dot(n, wi) * n - wi;
@@ -352,10 +368,11 @@ void orthonormal_basis(vec3t<T> z, vec3t<T>& x, vec3t<T>& y) {
   y = vec3t<T>(b, sign + z.y * z.y * a, -z.y);
 }
 
-// Culling volume of one VPL. SCENE_EXTENT (the scene's bounding-box diagonal) clamps every
-// volume: no shading point lies farther than that from q, so the ball (q, extent) always bounds.
+// Culling volume of one VPL: BOUNDS (SLC_BOUNDS_*) says what bounds a glossy one. SCENE_EXTENT
+// (the scene's bounding-box diagonal) clamps every volume: no shading point lies farther than that
+// from q, so the ball (q, extent) always bounds.
 template <class T>
-gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool sphere_bounds) {
+gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, uint32_t bounds) {
   gpu::VplBounds o{};
   T flux_bar = max3(v.flux);
   if (!(flux_bar > T(0)) || !finite_flux(v.flux)) return o;  // reaches nothing
@@ -379,19 +396,27 @@ gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool 
     // vector h = normalize(wi + w): relative range error kDirMargin / (alpha (cos_i + alpha)),
     // which grows towards grazing incidence, where wi + w cancels.
     Spheroid<T> s = ggx_spheroid(range * (T(1) + T(kDirMargin) / (alpha * (v.cos_i + alpha))), alpha);
-    // Absolute float slack eps: the spheroid scaled about its centre by 1 + eps / b contains its
-    // eps-neighbourhood (b is its inradius).
-    T f = m + T(kPosMargin) * (pos_mag + s.a) / s.b;
-    T a = s.a * f, b = s.b * f;
-    if (!sphere_bounds && a * b * b < scene_extent * scene_extent * scene_extent && b > T(1e-30)) {
-      // The spheroid is smaller than the scene ball: use it. Here r < (2 extent^3 / alpha^2)^(1/3).
-      // (b > 1e-30 keeps 1 / b finite when the range underflows; NaN fails every test.)
-      vec3t<T> axis = mirror_dir(v.wi, v.normal), t1, t2;
-      orthonormal_basis(axis, t1, t2);
+    // t2 is the normal of the plane of incidence (|axis x n| = sin_i), t1 the minor axis in it; at
+    // normal incidence, where k = 1, any basis.
+    vec3t<T> axis = mirror_dir(v.wi, v.normal), t1, t2 = glm::cross(axis, v.normal);
+    T sin2_i = glm::dot(t2, t2);
+    T k = bounds == SLC_BOUNDS_ELLIPSOID ? ggx_out_of_plane_scale(sin2_i, alpha) : T(1);
+    // Absolute float slack eps: the ellipsoid scaled about its centre by 1 + eps / c contains its
+    // eps-neighbourhood (c = k b is its inradius).
+    T f = m + T(kPosMargin) * (pos_mag + s.a) / (k * s.b);
+    T a = s.a * f, b = s.b * f, c = k * s.b * f;
+    if (bounds != SLC_BOUNDS_SPHERE && a * b * c < scene_extent * scene_extent * scene_extent && c > T(1e-30)) {
+      // The ellipsoid is smaller than the scene ball: use it. Here r < (2 extent^3 / (alpha^2 k))^(1/3).
+      // (c > 1e-30 keeps 1 / c finite when the range underflows; NaN fails every test.)
+      if (sin2_i > T(0)) {
+        t2 /= std::sqrt(sin2_i), t1 = glm::cross(t2, axis);
+      } else {
+        orthonormal_basis(axis, t1, t2);
+      }
       centre = v.pos + s.a * s.e * axis;
-      vec3t<T> r0 = axis / a, r1 = t1 / b, r2 = t2 / b;
+      vec3t<T> r0 = axis / a, r1 = t1 / b, r2 = t2 / c;
       o.axis = glm::vec4(glm::vec3(axis), 1);
-      o.shape = glm::vec4(float(a), float(b), 0, 0);
+      o.shape = glm::vec4(float(a), float(b), float(c), 0);
       o.m0 = glm::vec4(glm::vec3(r0), float(-glm::dot(r0, centre)));
       o.m1 = glm::vec4(glm::vec3(r1), float(-glm::dot(r1, centre)));
       o.m2 = glm::vec4(glm::vec3(r2), float(-glm::dot(r2, centre)));
@@ -401,7 +426,7 @@ gpu::VplBounds vpl_bounds(const VplT<T>& v, T xi, T delta, T scene_extent, bool 
   }
   T r = radius * m + T(kPosMargin) * (pos_mag + radius);
   o.sphere = glm::vec4(glm::vec3(centre), float(r));
-  o.shape.x = o.shape.y = float(r);
+  o.shape = glm::vec4(float(r), float(r), float(r), 0);
   return o;
 }
 

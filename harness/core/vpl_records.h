@@ -1,7 +1,7 @@
 // The per-VPL records of the culling tests, in C++: what depends on a VPL and the camera only,
 // computed once per VPL and frame (the front end's vpl_bounds.comp stores them in VplBounds) so
 // that a backend's test of a tile or cluster costs the least: the view-space bounding sphere, the
-// spheroid's test space (eye and camera axes after the stretch to the unit sphere) and its
+// ellipsoid's test space (eye and camera axes after the stretch to the unit sphere) and its
 // view-space plane records. shaders/vpl_records.glsl mirrors it formula for formula.
 #pragma once
 #include "config.h"
@@ -16,23 +16,23 @@ namespace slc {
 // Row I of the view rotation is world-space camera axis I (x right, y up, z backwards).
 inline glm::vec3 view_axis(const glm::mat4& view, int i) { return {view[0][i], view[1][i], view[2][i]}; }
 
-// The per-VPL hot record: the bounding sphere in view space, radius negated for a spheroid
+// The per-VPL hot record: the bounding sphere in view space, radius negated for an ellipsoid
 // (whose own test follows a hit), 0 if the VPL reaches nothing.
 inline glm::vec4 view_sphere(const gpu::VplBounds& b, const glm::mat4& view) {
   glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(b.sphere), 1.0f));
   return glm::vec4(c, b.axis.w > 0.0f ? -b.sphere.w : b.sphere.w);
 }
 
-// The far-plane rotation Q of a spheroid's test space (applied as v * Q), taking the stretched
-// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/b) R^T,
-// so a normal n maps to M^-T n = diag(a, b, b) R^T n = (a^2 m0.n, b^2 m1.n, b^2 m2.n). Every
+// The far-plane rotation Q of an ellipsoid's test space (applied as v * Q), taking the stretched
+// far plane's normal to z. The stretch is p' = M (p - centre) with M = diag(1/a, 1/b, 1/c) R^T,
+// so a normal n maps to M^-T n = diag(a, b, c) R^T n = (a^2 m0.n, b^2 m1.n, c^2 m2.n). Every
 // tile's far plane has the normal FORWARD, so Q depends on the VPL and the camera only. Any
 // rotation keeps the test conservative (the unit sphere is invariant), so a degenerate normal
 // falls back to Q = I.
 inline glm::mat3 far_plane_rotation(const gpu::VplBounds& b, glm::vec3 forward) {
   glm::vec3 n(b.shape.x * b.shape.x * glm::dot(glm::vec3(b.m0), forward),
               b.shape.y * b.shape.y * glm::dot(glm::vec3(b.m1), forward),
-              b.shape.y * b.shape.y * glm::dot(glm::vec3(b.m2), forward));
+              b.shape.z * b.shape.z * glm::dot(glm::vec3(b.m2), forward));
   float len = glm::length(n);
   if (!(len > 0.0f) || std::isinf(len)) return glm::mat3(1.0f);
   n /= len;
@@ -70,8 +70,9 @@ inline TestSpace stored_test_space(const gpu::VplBounds& b) {
 }
 
 // B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
-// the VPL's position POS and normal NORMAL: the spheroid's scaled major axis and b^2, and the
-// tangent plane (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
+// the VPL's position POS and normal NORMAL: the scaled major axis and b^2 of the spheroid (a, b, b),
+// which holds the ellipsoid (a, b, c <= b), and the tangent plane (a lobe never emits below its
+// surface: I(w) has the factor max(n.w, 0)).
 inline gpu::VplBounds with_view_planes(gpu::VplBounds b, const glm::mat4& view, glm::vec3 pos, glm::vec3 normal) {
   glm::mat3 r(view);
   float k = b.axis.w > 0.0f ? std::sqrt(std::max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0f)) : 0.0f;

@@ -205,9 +205,9 @@ gpu::FrameData frame_data(const Scene& scene, const FrameSettings& s, const Fram
   d.culling = glm::vec4(s.delta, s.dmin, extent, 0);
   d.screen = glm::uvec4(s.width, s.height, s.interleave, s.rsm);
   d.shading = glm::uvec4(layout.shading_width, layout.shading_height, layout.sub_width, layout.sub_height);
-  d.vpl = glm::uvec4(layout.vpl_slots, seed,
-                     (s.fixed_range ? SLC_FLAG_FIXED_RANGE : 0) | (s.sphere_bounds ? SLC_FLAG_SPHERE_BOUNDS : 0),
-                     subset_generator(layout.interleave * layout.interleave));
+  d.vpl =
+      glm::uvec4(layout.vpl_slots, seed, (s.fixed_range ? SLC_FLAG_FIXED_RANGE : 0) | s.bounds << SLC_FLAG_BOUNDS_SHIFT,
+                 subset_generator(layout.interleave * layout.interleave));
   return d;
 }
 

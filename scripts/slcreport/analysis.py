@@ -355,7 +355,8 @@ def what_to_use(equal):
 
 
 def finding_bounds(runs_by_index, bk):
-    """(a) sphere against ellipsoid per alpha: glossy VPLs/pixel, FP VPLs/pixel and time."""
+    """(a) sphere against spheroid per alpha, the paper's two volumes (its "ellipsoid" is the spheroid), and
+    the ellipsoid narrowed out of the plane of incidence where measured: glossy VPLs/pixel, FP VPLs/pixel, time."""
     groups = {}
     for i, r in runs_by_index:
         p = r.get("parameters") or {}
@@ -368,12 +369,12 @@ def finding_bounds(runs_by_index, bk):
             p.get("bounds"), []).append((i, r))
     out = []
     for prob, per_alpha in groups.values():
-        if not any({"sphere", "ellipsoid"} <= set(b) for b in per_alpha.values()):
+        if not any({"sphere", "spheroid"} <= set(b) for b in per_alpha.values()):
             continue
         rows = []
         for alpha in sorted(per_alpha, reverse=True):
             row = {"alpha": alpha}
-            for bound in ("sphere", "ellipsoid"):
+            for bound in ("sphere", "spheroid", "ellipsoid"):
                 rs = per_alpha[alpha].get(bound, [])
                 if not rs:
                     row[bound] = None
@@ -383,10 +384,13 @@ def finding_bounds(runs_by_index, bk):
                 vpp, fp = glossy_stats(r)
                 row[bound] = {"runs": [j for j, _ in rs], "run": i, "glossy_vpls_per_pixel": vpp,
                               "glossy_fp_vpls_per_pixel": fp, "time_ms": t, "time_interval": interval}
-            s, e = row["sphere"], row["ellipsoid"]
-            row["sphere_over_ellipsoid"] = (s["glossy_vpls_per_pixel"] / e["glossy_vpls_per_pixel"]
-                                            if s and e and e["glossy_vpls_per_pixel"] else None)
-            row["time"] = comparison(e, s) if s and e else None  # the ellipsoid's speed-up over the sphere
+            s, p, e = row["sphere"], row["spheroid"], row["ellipsoid"]
+            row["sphere_over_spheroid"] = (s["glossy_vpls_per_pixel"] / p["glossy_vpls_per_pixel"]
+                                           if s and p and p["glossy_vpls_per_pixel"] else None)
+            row["time"] = comparison(p, s) if s and p else None  # the spheroid's speed-up over the sphere
+            row["spheroid_over_ellipsoid"] = (p["glossy_vpls_per_pixel"] / e["glossy_vpls_per_pixel"]
+                                              if p and e and e["glossy_vpls_per_pixel"] else None)
+            row["narrowing_time"] = comparison(e, p) if p and e else None  # the ellipsoid's over the spheroid
             k = next((j for j, a in enumerate(PAPER["bounds"]["alphas"]) if abs(a - alpha) < 1e-6), None)
             row["paper"] = None if k is None else {f: PAPER["bounds"][f][k] for f in PAPER["bounds"] if f != "alphas"}
             rows.append(row)

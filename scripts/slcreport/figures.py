@@ -60,16 +60,17 @@ def equal_error(ee, bk):
 
 
 def bounds(f, paper):
-    """(a) VPLs/pixel and time against alpha, sphere and ellipsoid, beside the paper's."""
+    """(a) VPLs/pixel and time against alpha: sphere, spheroid (the paper's ellipsoid) and the narrowed
+    ellipsoid where measured, beside the paper's sphere and ellipsoid."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.6, 3.6))
-    for bound, style in (("sphere", "s--"), ("ellipsoid", "o-")):
+    for bound, style in (("sphere", "s--"), ("spheroid", "o-"), ("ellipsoid", "D-")):
         pts = [(r["alpha"], r[bound]) for r in f["rows"] if r[bound]]
         ax.plot([x for x, _ in pts], [v["glossy_vpls_per_pixel"] for _, v in pts], style, label=bound)
         bx.plot([x for x, _ in pts], [v["time_ms"] for _, v in pts], style, label=bound)
     pb = paper["bounds"]
-    for bound, marker in (("sphere", "s"), ("ellipsoid", "o")):
-        ax.plot(pb["alphas"], pb[f"{bound}_vpls_per_pixel"], "k:", marker=marker, alpha=.5, label=f"paper {bound}")
-        bx.plot(pb["alphas"], pb[f"{bound}_tiled_ms"], "k:", marker=marker, alpha=.5, label=f"paper {bound}")
+    for bound, marker, label in (("sphere", "s", "paper sphere"), ("ellipsoid", "o", "paper ellipsoid (spheroid)")):
+        ax.plot(pb["alphas"], pb[f"{bound}_vpls_per_pixel"], "k:", marker=marker, alpha=.5, label=label)
+        bx.plot(pb["alphas"], pb[f"{bound}_tiled_ms"], "k:", marker=marker, alpha=.5, label=label)
     for x, y in ((ax, "VPLs / pixel"), (bx, "backend ms")):
         x.set_xscale("log")
         x.invert_xaxis()

@@ -208,20 +208,28 @@ def finding_sentences(a, doc_runs, bk):
                          f"{ranking(s, f'interleave {n}', 'interleave 1')}")
             out.append(text + ".")
     for f in a["findings"]["bounds"]:
-        rows = [r for r in f["rows"] if r["sphere"] and r["ellipsoid"]]
+        rows = [r for r in f["rows"] if r["sphere"] and r["spheroid"]]
         if not rows:
             continue
         sp = [r["sphere"] for r in rows]
-        el = [r["ellipsoid"] for r in rows]
+        el = [r["spheroid"] for r in rows]
         papers = [r["paper"] for r in rows]
         text = (f"Bounds, {f['problem']['scene']} ({f['problem'].get('width')}x{f['problem'].get('height')}, RSM "
                 f"{f['problem'].get('rsm')}) on {device}, {f['problem']['backend']}, glossy VPLs/pixel at alpha "
                 f"{slashes([r['alpha'] for r in rows])}: spheres {slashes([s['glossy_vpls_per_pixel'] for s in sp])} "
-                f"against ellipsoids {slashes([e['glossy_vpls_per_pixel'] for e in el])} "
-                f"({slashes([r['sphere_over_ellipsoid'] for r in rows], times)} fewer; counts are exact), in "
+                f"against spheroids (the paper's ellipsoids) {slashes([e['glossy_vpls_per_pixel'] for e in el])} "
+                f"({slashes([r['sphere_over_spheroid'] for r in rows], times)} fewer; counts are exact), in "
                 f"{' / '.join(ms_cell(s['time_ms'], s['time_interval']) for s in sp)} against "
                 f"{' / '.join(ms_cell(e['time_ms'], e['time_interval']) for e in el)} ms: "
-                f"{' / '.join(ranking(r['time'], 'ellipsoids', 'spheres') for r in rows)}")
+                f"{' / '.join(ranking(r['time'], 'spheroids', 'spheres') for r in rows)}")
+        narrowed = [r for r in rows if r["ellipsoid"]]
+        if narrowed:
+            text += (f"; narrowed out of the plane of incidence (--bounds ellipsoid, the default), at alpha "
+                     f"{slashes([r['alpha'] for r in narrowed])}: "
+                     f"{slashes([r['ellipsoid']['glossy_vpls_per_pixel'] for r in narrowed])} VPLs/pixel "
+                     f"({slashes([r['spheroid_over_ellipsoid'] for r in narrowed], times)} fewer than the spheroid), "
+                     f"in {' / '.join(ms_cell(r['ellipsoid']['time_ms'], r['ellipsoid']['time_interval']) for r in narrowed)} ms: "
+                     f"{' / '.join(ranking(r['narrowing_time'], 'ellipsoids', 'spheroids') for r in narrowed)}")
         if all(papers):
             paper_ratios = [p["sphere_vpls_per_pixel"] / p["ellipsoid_vpls_per_pixel"] for p in papers]
             text += (f"; paper ({paper['setup']}): {slashes([p['sphere_vpls_per_pixel'] for p in papers], exact)} "
@@ -229,10 +237,10 @@ def finding_sentences(a, doc_runs, bk):
                      f"({slashes(paper_ratios, times)}), "
                      f"{slashes([p['sphere_tiled_ms'] for p in papers], exact)} against "
                      f"{slashes([p['ellipsoid_tiled_ms'] for p in papers], exact)} ms")
-            far = [r["alpha"] for r, q in zip(rows, paper_ratios) if r["sphere_over_ellipsoid"] and
-                   not q / 2 <= r["sphere_over_ellipsoid"] <= 2 * q]
+            far = [r["alpha"] for r, q in zip(rows, paper_ratios) if r["sphere_over_spheroid"] and
+                   not q / 2 <= r["sphere_over_spheroid"] <= 2 * q]
             if far:
-                text += (f"; at alpha {slashes(far)} the sphere/ellipsoid count ratio differs from the paper's by more "
+                text += (f"; at alpha {slashes(far)} the sphere/spheroid count ratio differs from the paper's by more "
                          f"than 2x: cause not known (this scene, size and RSM are not the paper's)")
         out.append(text + ".")
     for f in a["findings"]["vpl_count"]:

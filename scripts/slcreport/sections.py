@@ -14,7 +14,7 @@ from .results import Run
 MAX_GRIDS = 24  # image grids shown at most
 MAX_LINES = 16  # runs per per-frame plot at most
 TITLES = {"findings": "Findings", "device": "Device and build", "equal-error": "Time at equal error",
-          "bounds": "(a) Sphere against ellipsoid bounds per roughness",
+          "bounds": "(a) Sphere against spheroid (the paper's ellipsoid) bounds per roughness",
           "vplcount": "(b) Time, VPLs/pixel and bias against VPL count, stochastic and fixed ranges",
           "backends": "(c) Culling backends against tiled per error bound (the same image)",
           "seeds": "(d) Error of the K-seed mean against K", "times": "Backend times per scene", "images": "Images",
@@ -103,8 +103,8 @@ def section_findings(doc, c):
         missing = []
         if not any(analysis.headline(ee, c.bk) for ee in a["equal_error"]):
             missing.append("backends at one error bound (runs of tiled and another backend, with errors)")
-        if not any(r["sphere"] and r["ellipsoid"] for f in a["findings"]["bounds"] for r in f["rows"]):
-            missing.append("sphere against ellipsoid (runs with parameters.alpha set, both bounds and stats)")
+        if not any(r["sphere"] and r["spheroid"] for f in a["findings"]["bounds"] for r in f["rows"]):
+            missing.append("sphere against spheroid (runs with parameters.alpha set, both bounds and stats)")
         if not any(vpl_count_sentence(f) for f in a["findings"]["vpl_count"]):
             missing.append("VPL count (runs at two or more RSM sizes at one error bound)")
         if not a["findings"]["seeds"]:
@@ -183,18 +183,21 @@ def section_paper_bounds(doc, c):
         doc.p("Glossy VPLs only (stats.glossy), as the paper's table counts them; ms with [min-max over repeats].")
         rows = []
         for r in f["rows"]:
-            s, e, p = r["sphere"] or {}, r["ellipsoid"] or {}, r["paper"] or {}
+            s, e, n, p = r["sphere"] or {}, r["spheroid"] or {}, r["ellipsoid"] or {}, r["paper"] or {}
             rows.append([num(r["alpha"]), num(s.get("glossy_vpls_per_pixel")), num(s.get("glossy_fp_vpls_per_pixel")),
                          ms_cell(s.get("time_ms"), s.get("time_interval")), num(e.get("glossy_vpls_per_pixel")),
                          num(e.get("glossy_fp_vpls_per_pixel")), ms_cell(e.get("time_ms"), e.get("time_interval")),
-                         times(r["sphere_over_ellipsoid"]), ratio_text(r["time"]),
+                         times(r["sphere_over_spheroid"]), ratio_text(r["time"]),
                          exact(p.get("sphere_vpls_per_pixel")), exact(p.get("ellipsoid_vpls_per_pixel")),
-                         exact(p.get("sphere_tiled_ms")), exact(p.get("ellipsoid_tiled_ms"))])
-        doc.table(["alpha", "sphere VPLs/px", "sphere FP/px", "sphere ms", "ellipsoid VPLs/px", "ellipsoid FP/px",
-                   "ellipsoid ms", "sphere/ellipsoid VPLs", "sphere/ellipsoid ms", "paper sphere", "paper ellipsoid",
-                   "paper sphere ms", "paper ellipsoid ms"], rows)
+                         exact(p.get("sphere_tiled_ms")), exact(p.get("ellipsoid_tiled_ms")),
+                         num(n.get("glossy_vpls_per_pixel")), ms_cell(n.get("time_ms"), n.get("time_interval")),
+                         times(r["spheroid_over_ellipsoid"])])
+        doc.table(["alpha", "sphere VPLs/px", "sphere FP/px", "sphere ms", "spheroid VPLs/px", "spheroid FP/px",
+                   "spheroid ms", "sphere/spheroid VPLs", "sphere/spheroid ms", "paper sphere", "paper ellipsoid",
+                   "paper sphere ms", "paper ellipsoid ms", "narrowed ellipsoid VPLs/px", "narrowed ms",
+                   "spheroid/narrowed VPLs"], rows)
         name = f"bounds-{f['problem']['scene']}.png"
-        doc.figure(Img(figures.bounds(f, a["paper"]), name, "sphere against ellipsoid"),
+        doc.figure(Img(figures.bounds(f, a["paper"]), name, "sphere against spheroid"),
                    f"{f['problem']['scene']}: VPLs/pixel (left) and tiled time (right) against alpha; dotted: the "
                    f"paper's ({a['paper']['setup']}).")
     return True

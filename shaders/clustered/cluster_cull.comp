@@ -4,7 +4,7 @@
 // no rasterizer. One group per (sub-image tile, subset) column of clusters; its threads take the
 // batch's VPLs of the subset and test each volume against every froxel of the column that its
 // depth extent reaches, with the tiled backend's tests (tile_cull.glsl): the sphere against the
-// froxel's sub-frustum, then a spheroid's planes and unit-space AABB tests and the VPL's tangent
+// froxel's sub-frustum, then an ellipsoid's planes and unit-space AABB tests and the VPL's tangent
 // plane. A hit sets the VPL's bit in the froxel's membership mask, which cluster_shade.comp walks
 // as it walks the raster path's.
 #include "cluster_common.glsl"

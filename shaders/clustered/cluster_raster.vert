@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // One instance per VPL of the draw's batch of its subset: the proxy polytope (it circumscribes the unit sphere)
-// mapped onto the VPL's sphere or spheroid. Every vertex computes its whole triangle, so the
+// mapped onto the VPL's sphere or ellipsoid. Every vertex computes its whole triangle, so the
 // triangle's view-space plane, depth range and facing reach the fragment shader as flat values
 // with or without a geometry shader.
 #include "cluster_common.glsl"
@@ -49,29 +49,27 @@ void main() {
   VplBounds b = bounds[j];
   if (!(b.sphere.w > 0.0)) return;  // reaches nothing
 
-  // Unit space -> view space: p = c + E u with E = V R diag(a, b, b) (R = I, a = b = r for a sphere).
-  // Planes: n = E^-T n_u = V R diag(1/a, 1/b, 1/b) n_u, scaled by b (the smaller semi-axis).
+  // Unit space -> view space: p = c + E u with E = V R diag(a, b, c') (R = I, a = b = c' = r for a
+  // sphere). Planes: n = E^-T n_u = V R diag(1/a, 1/b, 1/c') n_u, scaled by c' (the smallest semi-axis).
   mat3 v3 = mat3(frame.view);
   vec3 c = (frame.view * vec4(b.sphere.xyz, 1.0)).xyz;
   vec3 e0, e1, e2;
-  float sa, sb;
+  float sa, sb, sc;
   if (b.axis.w > 0.0) {
-    vec3 t1, t2;
-    orthonormal_basis(b.axis.xyz, t1, t2);
-    e0 = v3 * b.axis.xyz; e1 = v3 * t1; e2 = v3 * t2;
-    sa = b.shape.x; sb = b.shape.y;
+    e0 = v3 * b.axis.xyz; e1 = v3 * normalize(b.m1.xyz); e2 = v3 * normalize(b.m2.xyz);
+    sa = b.shape.x; sb = b.shape.y; sc = b.shape.z;
   } else {
     e0 = v3[0]; e1 = v3[1]; e2 = v3[2];
-    sa = b.sphere.w; sb = b.sphere.w;
+    sa = b.sphere.w; sb = b.sphere.w; sc = b.sphere.w;
   }
   vec3 p[3];
   for (uint i = 0u; i < 3u; ++i) {
     vec3 u = mesh[3u * tri + i].xyz;
-    p[i] = c + (e0 * (sa * u.x) + e1 * (sb * u.y) + e2 * (sb * u.z));
+    p[i] = c + (e0 * (sa * u.x) + e1 * (sb * u.y) + e2 * (sc * u.z));
   }
   vec4 pu = mesh[3u * pc.draw.y + tri];
-  vec3 np = e0 * (pu.x * sb / sa) + e1 * pu.y + e2 * pu.z;
-  float d = pu.w * sb + dot(np, c);
+  vec3 np = e0 * (pu.x * sc / sa) + e1 * (pu.y * sc / sb) + e2 * pu.z;
+  float d = pu.w * sc + dot(np, c);
   // The eye (the origin) sees the outer side iff 0 > d.
   v_plane = vec4(np, d);
   v_info = vec4(min(-p[0].z, min(-p[1].z, -p[2].z)), max(-p[0].z, max(-p[1].z, -p[2].z)), d < 0.0 ? 1.0 : 0.0, 1.0);

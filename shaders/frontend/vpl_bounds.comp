@@ -2,10 +2,10 @@
 #extension GL_GOOGLE_include_directive : require
 // Per-VPL culling volume and xi, once per frame, before any backend culls; xi also goes with the
 // VPL (flux.w), and the tiled backend's per-frame records: the view-space sphere, and a
-// spheroid's test space.
+// ellipsoid's test space.
 #include "vpl_records.glsl"  // the culling tests' per-VPL records: view sphere, test space, planes
 layout(local_size_x = SLC_GROUP_1D) in;
-// 0: the run has no glossy VPLs; every VPL takes the diffuse path and the spheroid code folds away.
+// 0: the run has no glossy VPLs; every VPL takes the diffuse path and the ellipsoid code folds away.
 layout(constant_id = 0) const uint GLOSSY_ON = 1;
 
 layout(binding = 0) readonly buffer FrameBuf { FrameData frame; };
@@ -21,7 +21,7 @@ void main() {
   float xi = fixed_range ? 1.0 : vpl_xi(frame.vpl.y, j);
   VplData v = unpack_vpl(vpls[j]);
   if (GLOSSY_ON == 0) v.kind = SLC_KIND_DIFFUSE;
-  VplBounds b = vpl_bounds(v, xi, frame.culling.x, frame.culling.z, (frame.vpl.z & SLC_FLAG_SPHERE_BOUNDS) != 0);
+  VplBounds b = vpl_bounds(v, xi, frame.culling.x, frame.culling.z, (frame.vpl.z >> SLC_FLAG_BOUNDS_SHIFT) & 3u);
   if (b.axis.w > 0.0) b = with_test_space(b, frame.view, frame.eye.xyz);
   b = with_view_planes(b, frame.view, v.pos, v.normal);
   bounds[j] = b;

@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // Splatting [Dachsbacher06]: the proxy mesh (circumscribing the unit sphere) becomes VPL j's
-// bounding sphere or spheroid, projected into the sub-image of j's interleave subset.
+// bounding sphere or ellipsoid, projected into the sub-image of j's interleave subset.
 #include "common.glsl"
 layout(push_constant) uniform Push { uint subset; } pc;
 
@@ -50,10 +50,9 @@ void main() {
   vec3 world;
   float eps = dilation(b);
   if (b.axis.w > 0.0) {
-    vec3 t1, t2;  // any frame around the axis: the spheroid is symmetric about it
-    orthonormal_basis(b.axis.xyz, t1, t2);
+    vec3 t1 = normalize(b.m1.xyz), t2 = normalize(b.m2.xyz);  // the minor axes, b's and c's
     world = b.sphere.xyz + b.axis.xyz * ((b.shape.x + eps) * in_pos.x) + t1 * ((b.shape.y + eps) * in_pos.y) +
-            t2 * ((b.shape.y + eps) * in_pos.z);
+            t2 * ((b.shape.z + eps) * in_pos.z);
   } else {
     world = b.sphere.xyz + (b.sphere.w + eps) * in_pos.xyz;
   }

@@ -11,7 +11,7 @@ struct MirrorIn {
   vec4 n;        // receiver normal xyz, w receiver GGX alpha
   vec4 wv;       // receiver view direction xyz, w scene extent
   vec4 kd;       // receiver albedo rgb, w delta
-  vec4 f0;       // receiver F0 rgb, w flags (1 fixed range, 2 sphere bounds)
+  vec4 f0;       // receiver F0 rgb, w the glossy volumes (SLC_BOUNDS_*)
   vec4 scalars;  // x cos_h, y cos_b, z cos_d, w spot cos_theta
   vec4 more;     // x xi, y flux_bar of the range helpers, z beam, w cutoff
   vec4 probe;    // xyz a second point for inside_bounds
@@ -33,7 +33,6 @@ void main() {
   MirrorIn m = inputs[i];
   VplData v = unpack_vpl(m.vpl);
   float alpha = m.vpl.normal.w, cos_i = m.vpl.wi.w, xi = m.more.x, delta = m.kd.w, dmin = m.p.w;
-  uint flags = uint(m.f0.w);
   MirrorOut r;
   for (int k = 0; k < 10; ++k) r.o[k] = vec4(0.0);
 
@@ -54,7 +53,7 @@ void main() {
   r.o[6].xyz = rr_estimate(c, 1.0, delta, true, ok_fixed);
   // rr_weight is 1 / P(z) of a survivor: evaluated where the test accepts (ibar > 0).
   r.o[6].w = ok ? rr_weight(delta, c.d2, c.ibar, false) : 0.0;
-  VplBounds b = vpl_bounds(v, xi, delta, m.wv.w, (flags & 2u) != 0u);
+  VplBounds b = vpl_bounds(v, xi, delta, m.wv.w, uint(m.f0.w));
   r.o[7] = vec4(float(rr_accept(xi, delta, c.d2, c.ibar)), float(ok_fixed), float(inside_bounds(b, m.p.xyz)),
                 ok_fixed ? rr_weight(delta, c.d2, c.ibar, true) : 0.0);
   float range = diffuse_range(m.more.y, delta, xi);

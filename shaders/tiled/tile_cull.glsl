@@ -57,11 +57,12 @@ bool sphere_vs_frustum(vec3 c, float radius, TileFrustum t, vec2 depth) {
   return dot(e, e) <= r * r;
 }
 
-// The spheroid (view-space centre C, VIEW_AXIS as stored) against the sub-frustum's six planes.
-// Its support along a plane's normal n, how far it reaches past the plane through its centre, is
-// sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the plane is a plane at distance
-// (n.c + offset) / support from the origin, so each plane's test is exact (planes stay planes
-// under the stretch). The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
+// The spheroid (a, b, b) around the ellipsoid (view-space centre C, VIEW_AXIS as stored) against
+// the sub-frustum's six planes. Its support along a plane's normal n, how far it reaches past the
+// plane through its centre, is sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the
+// plane is a plane at distance (n.c + offset) / support from the origin, so each plane's test is
+// exact for the spheroid (planes stay planes under the stretch), and conservative for the
+// ellipsoid. The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
 bool spheroid_vs_planes(vec3 c, vec4 view_axis, TileFrustum t, vec2 depth) {
   float m = 1.0 + TILE_MARGIN, d = -c.z;
   vec3 w = view_axis.xyz;
@@ -89,9 +90,10 @@ bool tangent_plane_vs_frustum(vec4 plane, vec4 s, vec2 depth) {
 // The slab of a tile's surface: the range of n.p over the (world-space) pixels of a Half-Z
 // range, for one normal n of the tile's (its first pixel's). Every pixel lies in it whatever n
 // is, and where the frustum is a thick wedge over a slanted surface a plane makes it thin. A
-// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2),
-// reaches the range from its centre. The slack covers the float error of n.p and n.c, relative
-// to |n|.|c| and the volume's reach (a pixel in the volume is within its radius of the centre).
+// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2) (an
+// ellipsoid's spheroid (a, b, b), which holds it), reaches the range from its centre. The slack
+// covers the float error of n.p and n.c, relative to |n|.|c| and the volume's reach (a pixel in
+// the volume is within its radius of the centre).
 bool volume_vs_slab(VplBounds b, vec3 n, vec2 slab) {
   vec3 c = b.sphere.xyz, w = b.axis.xyz;
   float na = dot(n, w), b2 = b.shape.y * b.shape.y;
@@ -159,13 +161,13 @@ bool unit_sphere_vs_frustum(vec3 eye, EdgeBounds e, vec2 depth) {
 }
 
 // Does the bounding sphere S (view_sphere) meet sub-frustum A (depths DEPTH_A) and, if HAS_B,
-// B (DEPTH_B) of tile T. A spheroid's hits must then pass its own test (spheroid_test).
+// B (DEPTH_B) of tile T. An ellipsoid's hits must then pass its own test (ellipsoid_test).
 bvec2 sphere_test(vec4 s, TileFrustum t, vec2 depth_a, vec2 depth_b, bool has_b) {
   float r = abs(s.w);
   return bvec2(sphere_vs_frustum(s.xyz, r, t, depth_a), has_b && sphere_vs_frustum(s.xyz, r, t, depth_b));
 }
 
-bvec2 spheroid_test(VplBounds b, bvec2 hit, vec4 slopes, vec2 depth_a, vec2 depth_b) {
+bvec2 ellipsoid_test(VplBounds b, bvec2 hit, vec4 slopes, vec2 depth_a, vec2 depth_b) {
   TestSpace s = stored_test_space(b);
   EdgeBounds e = edge_bounds(s, slopes);
   return bvec2(hit.x && unit_sphere_vs_frustum(s.eye, e, depth_a), hit.y && unit_sphere_vs_frustum(s.eye, e, depth_b));
@@ -178,19 +180,19 @@ bvec2 candidate_test(vec4 sphere, VplBounds b, TileCulling t, uint tests, uint b
   bvec2 hit = sphere_test(sphere, t.frustum, t.depth_a, t.depth_b, t.has_b);
   if (!(hit.x || hit.y)) return hit;
   vec3 c = sphere.xyz;
-  bool spheroid = sphere.w < 0.0;
-  if (spheroid && (tests & SLC_TILE_TEST_PLANES) != 0u)
+  bool ellipsoid = sphere.w < 0.0;
+  if (ellipsoid && (tests & SLC_TILE_TEST_PLANES) != 0u)
     hit = bvec2(hit.x && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_a),
                 hit.y && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_b));
-  if (spheroid && (tests & SLC_TILE_TEST_AABB) != 0u && (hit.x || hit.y))
-    hit = spheroid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
+  if (ellipsoid && (tests & SLC_TILE_TEST_AABB) != 0u && (hit.x || hit.y))
+    hit = ellipsoid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
   if ((tests & SLC_TILE_TEST_TANGENT) != 0u && (hit.x || hit.y))
     hit = bvec2(hit.x && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_a),
                 hit.y && tangent_plane_vs_frustum(b.view_plane, t.frustum.slopes, t.depth_b));
   if ((tests & SLC_TILE_TEST_SLAB) != 0u && (hit.x || hit.y))
     hit = bvec2(hit.x && volume_vs_slab(b, t.slab_n, t.slab_a), hit.y && volume_vs_slab(b, t.slab_n, t.slab_b));
   if (bins > 0u && (hit.x || hit.y)) {
-    float hz = spheroid ? (1.0 + TILE_MARGIN) * sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
+    float hz = ellipsoid ? (1.0 + TILE_MARGIN) * sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
                         : abs(sphere.w) * (1.0 + TILE_MARGIN);
     uint reach = volume_bins(c, hz, t.z_min, t.bin_scale, bins);
     hit = bvec2(hit.x && (reach & t.bins_a) != 0u, hit.y && (reach & t.bins_b) != 0u);

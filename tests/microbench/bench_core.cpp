@@ -51,11 +51,11 @@ std::vector<float> make_xi() {
   return xi;
 }
 
-std::vector<gpu::VplBounds> make_bounds(int kind, float alpha, bool sphere_bounds) {
+std::vector<gpu::VplBounds> make_bounds(int kind, float alpha, uint32_t bounds) {
   std::vector<VplT<float>> vpls = make_vpls(kind, alpha);
   std::vector<float> xi = make_xi();
   std::vector<gpu::VplBounds> b(kBatch);
-  for (size_t i = 0; i < kBatch; ++i) b[i] = vpl_bounds(vpls[i], xi[i], kDelta, kExtent, sphere_bounds);
+  for (size_t i = 0; i < kBatch; ++i) b[i] = vpl_bounds(vpls[i], xi[i], kDelta, kExtent, bounds);
   return b;
 }
 
@@ -66,30 +66,30 @@ void BM_vpl_bounds_diffuse(benchmark::State& state) {
   std::vector<float> xi = make_xi();
   for (auto _ : state)
     for (size_t i = 0; i < kBatch; ++i) {
-      gpu::VplBounds b = vpl_bounds(vpls[i], xi[i], kDelta, kExtent, false);
+      gpu::VplBounds b = vpl_bounds(vpls[i], xi[i], kDelta, kExtent, SLC_BOUNDS_ELLIPSOID);
       benchmark::DoNotOptimize(b);
     }
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(kBatch));
 }
 BENCHMARK(BM_vpl_bounds_diffuse);
 
-// Args: alpha in thousandths, sphere mode (0: spheroids where smaller than the scene ball).
+// Args: alpha in thousandths, SLC_BOUNDS_* (0: ellipsoids where smaller than the scene ball).
 void BM_vpl_bounds_glossy(benchmark::State& state) {
   float alpha = float(state.range(0)) * 1e-3f;
-  bool sphere = state.range(1) != 0;
+  uint32_t bounds = uint32_t(state.range(1));
   std::vector<VplT<float>> vpls = make_vpls(SLC_KIND_GLOSSY, alpha);
   std::vector<float> xi = make_xi();
   size_t spheroids = 0;
   for (auto _ : state)
     for (size_t i = 0; i < kBatch; ++i) {
-      gpu::VplBounds b = vpl_bounds(vpls[i], xi[i], kDelta, kExtent, sphere);
+      gpu::VplBounds b = vpl_bounds(vpls[i], xi[i], kDelta, kExtent, bounds);
       benchmark::DoNotOptimize(b);
     }
-  for (size_t i = 0; i < kBatch; ++i) spheroids += vpl_bounds(vpls[i], xi[i], kDelta, kExtent, sphere).axis.w > 0;
+  for (size_t i = 0; i < kBatch; ++i) spheroids += vpl_bounds(vpls[i], xi[i], kDelta, kExtent, bounds).axis.w > 0;
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(kBatch));
   state.counters["spheroid_fraction"] = double(spheroids) / double(kBatch);
 }
-BENCHMARK(BM_vpl_bounds_glossy)->ArgNames({"alpha_milli", "sphere"})->ArgsProduct({{1, 10, 100, 300, 1000}, {0, 1}});
+BENCHMARK(BM_vpl_bounds_glossy)->ArgNames({"alpha_milli", "bounds"})->ArgsProduct({{1, 10, 100, 300, 1000}, {0, 2}});
 
 // ---- tile-vs-volume tests ----------------------------------------------------------------
 
@@ -132,7 +132,7 @@ inline size_t tile_of(size_t i, size_t iteration, size_t tile_count) { return (i
 // Arg(0) kind (0 diffuse, 1 glossy with alpha 0.1 in sphere mode).
 void BM_sphere_vs_frustum(benchmark::State& state) {
   int kind = int(state.range(0));
-  std::vector<gpu::VplBounds> b = make_bounds(kind, 0.1f, true);
+  std::vector<gpu::VplBounds> b = make_bounds(kind, 0.1f, SLC_BOUNDS_SPHERE);
   const Tiles& t = tiles();
   std::vector<glm::vec3> centres(kBatch);
   for (size_t i = 0; i < kBatch; ++i) centres[i] = glm::vec3(t.view * glm::vec4(glm::vec3(b[i].sphere), 1.0f));
@@ -159,7 +159,7 @@ BENCHMARK(BM_sphere_vs_frustum)->ArgName("glossy")->Arg(0)->Arg(1);
 void BM_spheroid_vs_frustum(benchmark::State& state) {
   float alpha = float(state.range(0)) * 1e-3f;
   bool rotate = state.range(1) != 0;
-  std::vector<gpu::VplBounds> all = make_bounds(SLC_KIND_GLOSSY, alpha, false), b;
+  std::vector<gpu::VplBounds> all = make_bounds(SLC_KIND_GLOSSY, alpha, SLC_BOUNDS_ELLIPSOID), b;
   for (const gpu::VplBounds& v : all)
     if (v.axis.w > 0) b.push_back(v);
   if (b.empty()) {
@@ -201,7 +201,7 @@ BENCHMARK(BM_spheroid_vs_frustum)->ArgNames({"alpha_milli", "rotate"})->ArgsProd
 void BM_tile_test(benchmark::State& state) {
   int kind = int(state.range(0));
   float alpha = float(state.range(1)) * 1e-3f;
-  std::vector<gpu::VplBounds> b = make_bounds(kind, alpha, false);
+  std::vector<gpu::VplBounds> b = make_bounds(kind, alpha, SLC_BOUNDS_ELLIPSOID);
   const Tiles& t = tiles();
   std::vector<glm::vec4> spheres;
   for (gpu::VplBounds& v : b) {
@@ -214,7 +214,7 @@ void BM_tile_test(benchmark::State& state) {
       size_t k = tile_of(i, iteration, t.frustums.size());
       glm::vec2 d = t.depth[k], mid = glm::vec2(0.5f * (d.x + d.y)), depth_a(d.x, mid.x), depth_b(mid.y, d.y);
       glm::bvec2 hit = sphere_test(spheres[i], t.frustums[k], depth_a, depth_b, true);
-      if (spheres[i].w < 0 && (hit.x || hit.y)) hit = spheroid_test(b[i], hit, t.frustums[k].slopes, depth_a, depth_b);
+      if (spheres[i].w < 0 && (hit.x || hit.y)) hit = ellipsoid_test(b[i], hit, t.frustums[k].slopes, depth_a, depth_b);
       hits += hit.x + hit.y;
     }
     ++iteration;
@@ -236,7 +236,7 @@ BENCHMARK(BM_tile_test)
 // alpha 0.1); points near each volume so that both outcomes occur.
 void BM_inside_bounds(benchmark::State& state) {
   int kind = int(state.range(0));
-  std::vector<gpu::VplBounds> b = make_bounds(kind, 0.1f, false);
+  std::vector<gpu::VplBounds> b = make_bounds(kind, 0.1f, SLC_BOUNDS_ELLIPSOID);
   std::mt19937 rng(7u);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   std::vector<glm::vec3> points(kBatch);
