@@ -50,10 +50,13 @@ struct VplBounds {
   vec4 test_x;
   vec4 test_y;
   vec4 test_z;
-  // Per frame (tiled culling), view space: an ellipsoid's major axis times sqrt(a^2 - b^2), w b^2
-  // (its spheroid (a, b, b); zero for spheres); the VPL's tangent plane, xyz normal, w offset: it emits only towards
-  // points p with n.p + w > 0.
+  // Per frame (tiled culling), view space: an ellipsoid's support along n is sqrt(c^2 |n|^2 +
+  // (view_axis.n)^2 + (view_minor.n)^2), view_axis xyz its major axis times sqrt(a^2 - c^2), w c^2,
+  // view_minor xyz its minor axis in the plane of incidence times sqrt(b^2 - c^2) (xyz zero for
+  // spheres, view_minor for spheroids); the VPL's tangent plane, xyz normal, w offset: it emits only
+  // towards points p with n.p + w > 0.
   vec4 view_axis;
+  vec4 view_minor;
   vec4 view_plane;
 };
 

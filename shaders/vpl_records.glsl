@@ -64,13 +64,16 @@ TestSpace stored_test_space(VplBounds b) {
 }
 
 // B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
-// the VPL's position POS and normal NORMAL: the scaled major axis and b^2 of the spheroid (a, b, b),
-// which holds the ellipsoid (a, b, c <= b), and the tangent plane (a lobe never emits below its
-// surface: I(w) has the factor max(n.w, 0)).
+// the VPL's position POS and normal NORMAL: the axes that give an ellipsoid's support, E E^T =
+// c^2 I + (a^2 - c^2) e0 e0^T + (b^2 - c^2) e1 e1^T for E = R diag(a, b, c), and the tangent plane
+// (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
 VplBounds with_view_planes(VplBounds b, mat4 view, vec3 pos, vec3 normal) {
   mat3 r = mat3(view);
-  float k = b.axis.w > 0.0 ? sqrt(max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0)) : 0.0;
-  b.view_axis = vec4(r * b.axis.xyz * k, b.shape.y * b.shape.y);
+  float a2 = b.shape.x * b.shape.x, b2 = b.shape.y * b.shape.y, c2 = b.shape.z * b.shape.z;
+  bool ellipsoid = b.axis.w > 0.0;
+  float k0 = ellipsoid ? sqrt(max(a2 - c2, 0.0)) : 0.0, k1 = ellipsoid ? sqrt(max(b2 - c2, 0.0)) : 0.0;
+  b.view_axis = vec4(r * b.axis.xyz * k0, c2);
+  b.view_minor = vec4(ellipsoid ? r * normalize(b.m1.xyz) * k1 : vec3(0.0), 0.0);
   vec3 n = r * normal, q = (view * vec4(pos, 1.0)).xyz;
   b.view_plane = vec4(n, -dot(n, q));
   return b;

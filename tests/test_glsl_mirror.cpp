@@ -40,7 +40,7 @@ struct MirrorOut {
   vec4 o[10];
   gpu::VplBounds bounds;
 };
-static_assert(sizeof(MirrorIn) == 14 * 16 && sizeof(MirrorOut) == 22 * 16);  // VplBounds: 12 vec4
+static_assert(sizeof(MirrorIn) == 14 * 16 && sizeof(MirrorOut) == 23 * 16);  // VplBounds: 13 vec4
 
 // The C++ twin of math_mirror.comp's main(), line for line, in T (float: the mirror; double:
 // the conditioning estimate below).

@@ -209,7 +209,8 @@ TEST(TileCullingGpu, GlslMatchesCpuRecount) {
         const gpu::VplBounds& b = t.bounds[j];
         gpu::VplBounds cpu = with_view_planes(b, f.view, glm::vec3(t.vpls[j].pos), glm::vec3(t.vpls[j].normal));
         auto near = [](glm::vec4 a, glm::vec4 c) { return glm::length(a - c) <= 1e-5f * (glm::length(c) + 1); };
-        records_off += !near(b.view_axis, cpu.view_axis) || !near(b.view_plane, cpu.view_plane);
+        records_off += !near(b.view_axis, cpu.view_axis) || !near(b.view_minor, cpu.view_minor) ||
+                       !near(b.view_plane, cpu.view_plane);
       }
       EXPECT_EQ(records_off, 0u) << name << " " << k.test;
       // The groups' lists, by sub-image and group origin: each VPL of the subset its group keeps.

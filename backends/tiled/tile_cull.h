@@ -63,20 +63,26 @@ inline bool sphere_vs_frustum(glm::vec3 c, float radius, const TileFrustum& t, g
   return glm::dot(e, e) <= r * r;
 }
 
-// The spheroid (a, b, b) around the ellipsoid (view-space centre C, VIEW_AXIS as stored) against
-// the sub-frustum's six planes. Its support along a plane's normal n, how far it reaches past the
-// plane through its centre, is sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the
-// plane is a plane at distance (n.c + offset) / support from the origin, so each plane's test is
-// exact for the spheroid (planes stay planes under the stretch), and conservative for the
-// ellipsoid. The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
-inline bool spheroid_vs_planes(glm::vec3 c, glm::vec4 view_axis, const TileFrustum& t, glm::vec2 depth) {
+// An ellipsoid's reach along the view depth from its centre: its support along z (see below).
+inline float ellipsoid_depth_reach(glm::vec4 view_axis, glm::vec4 view_minor) {
+  return std::sqrt(view_axis.w + view_axis.z * view_axis.z + view_minor.z * view_minor.z);
+}
+
+// The ellipsoid (view-space centre C, VIEW_AXIS and VIEW_MINOR as stored) against the sub-frustum's
+// six planes. Its support along a plane's normal n, how far it reaches past the plane through its
+// centre, is sqrt(c^2 |n|^2 + (n.u)^2 + (n.v)^2) (u, v the two axes): in unit-sphere space the plane
+// is a plane at distance (n.c + offset) / support from the origin, so each plane's test is exact
+// (planes stay planes under the stretch). The side normals (1, 0, s) have |n| = norms, near and far
+// (0, 0, 1).
+inline bool ellipsoid_vs_planes(glm::vec3 c, glm::vec4 view_axis, glm::vec4 view_minor, const TileFrustum& t,
+                                glm::vec2 depth) {
   float m = 1.0f + kTileMargin, d = -c.z;
-  glm::vec3 w(view_axis);
+  glm::vec3 u(view_axis), v(view_minor);
   glm::vec4 s = t.slopes;
-  float hz = m * std::sqrt(view_axis.w + w.z * w.z);
+  float hz = m * ellipsoid_depth_reach(view_axis, view_minor);
   if (d + hz < depth.x || d - hz > depth.y) return false;
-  glm::vec4 nw = glm::vec4(w.x, w.x, w.y, w.y) + s * w.z;  // n.w of each side, up to its sign
-  glm::vec4 h = m * glm::sqrt(view_axis.w * t.norms * t.norms + nw * nw);
+  glm::vec4 nu = glm::vec4(u.x, u.x, u.y, u.y) + s * u.z, nv = glm::vec4(v.x, v.x, v.y, v.y) + s * v.z;  // up to sign
+  glm::vec4 h = m * glm::sqrt(view_axis.w * t.norms * t.norms + nu * nu + nv * nv);
   if (c.x - s.x * d < -h.x) return false;
   if (s.y * d - c.x < -h.y) return false;
   if (c.y - s.z * d < -h.z) return false;
@@ -96,14 +102,15 @@ inline bool tangent_plane_vs_frustum(glm::vec4 plane, glm::vec4 s, glm::vec2 dep
 // The slab of a tile's surface: the range of n.p over the (world-space) pixels of a Half-Z
 // range, for one normal n of the tile's (its first pixel's). Every pixel lies in it whatever n
 // is, and where the frustum is a thick wedge over a slanted surface a plane makes it thin. A
-// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2) (an
-// ellipsoid's spheroid (a, b, b), which holds it), reaches the range from its centre. The slack
-// covers the float error of n.p and n.c, relative to |n|.|c| and the volume's reach (a pixel in
-// the volume is within its radius of the centre).
+// volume meets the slab only if its support along n (an ellipsoid's: sqrt(c^2 |n|^2 + (a^2 - c^2)
+// (n.e0)^2 + (b^2 - c^2) (n.e1)^2)) reaches the range from its centre. The slack covers the float
+// error of n.p and n.c, relative to |n|.|c| and the volume's reach (a pixel in the volume is
+// within its radius of the centre).
 inline bool volume_vs_slab(const gpu::VplBounds& b, glm::vec3 n, glm::vec2 slab) {
-  glm::vec3 c(b.sphere), w(b.axis);
-  float na = glm::dot(n, w), b2 = b.shape.y * b.shape.y;
-  float h = b.axis.w > 0.0f ? std::sqrt(b2 * glm::dot(n, n) + (b.shape.x * b.shape.x - b2) * na * na)
+  glm::vec3 c(b.sphere);
+  float a2 = b.shape.x * b.shape.x, b2 = b.shape.y * b.shape.y, c2 = b.shape.z * b.shape.z;
+  float na = glm::dot(n, glm::vec3(b.axis)), nb = b.axis.w > 0.0f ? glm::dot(n, glm::normalize(glm::vec3(b.m1))) : 0.0f;
+  float h = b.axis.w > 0.0f ? std::sqrt(c2 * glm::dot(n, n) + (a2 - c2) * na * na + (b2 - c2) * nb * nb)
                             : b.sphere.w * glm::length(n);
   float s = glm::dot(n, c), slack = kTileMargin * (h + 2.0f * (glm::dot(glm::abs(n), glm::abs(c)) + b.sphere.w));
   return !(s + h + slack < slab.x || s - h - slack > slab.y);
@@ -190,8 +197,8 @@ inline glm::bvec2 candidate_test(glm::vec4 sphere, const gpu::VplBounds& b, cons
   glm::vec3 c(sphere);
   bool ellipsoid = sphere.w < 0.0f;
   if (ellipsoid && (tests & SLC_TILE_TEST_PLANES))
-    hit = glm::bvec2(hit.x && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_a),
-                     hit.y && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_b));
+    hit = glm::bvec2(hit.x && ellipsoid_vs_planes(c, b.view_axis, b.view_minor, t.frustum, t.depth_a),
+                     hit.y && ellipsoid_vs_planes(c, b.view_axis, b.view_minor, t.frustum, t.depth_b));
   if (ellipsoid && (tests & SLC_TILE_TEST_AABB) && (hit.x || hit.y))
     hit = ellipsoid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
   if ((tests & SLC_TILE_TEST_TANGENT) && (hit.x || hit.y))
@@ -200,7 +207,7 @@ inline glm::bvec2 candidate_test(glm::vec4 sphere, const gpu::VplBounds& b, cons
   if ((tests & SLC_TILE_TEST_SLAB) && (hit.x || hit.y))
     hit = glm::bvec2(hit.x && volume_vs_slab(b, t.slab_n, t.slab_a), hit.y && volume_vs_slab(b, t.slab_n, t.slab_b));
   if (bins > 0 && (hit.x || hit.y)) {
-    float hz = ellipsoid ? (1.0f + kTileMargin) * std::sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
+    float hz = ellipsoid ? (1.0f + kTileMargin) * ellipsoid_depth_reach(b.view_axis, b.view_minor)
                          : std::abs(sphere.w) * (1.0f + kTileMargin);
     uint32_t reach = volume_bins(c, hz, t.z_min, t.bin_scale, bins);
     hit = glm::bvec2(hit.x && (reach & t.bins_a) != 0u, hit.y && (reach & t.bins_b) != 0u);

@@ -70,13 +70,17 @@ inline TestSpace stored_test_space(const gpu::VplBounds& b) {
 }
 
 // B with its view-space plane records for the camera VIEW, as vpl_bounds.comp stores them, from
-// the VPL's position POS and normal NORMAL: the scaled major axis and b^2 of the spheroid (a, b, b),
-// which holds the ellipsoid (a, b, c <= b), and the tangent plane (a lobe never emits below its
-// surface: I(w) has the factor max(n.w, 0)).
+// the VPL's position POS and normal NORMAL: the axes that give an ellipsoid's support, E E^T =
+// c^2 I + (a^2 - c^2) e0 e0^T + (b^2 - c^2) e1 e1^T for E = R diag(a, b, c), and the tangent plane
+// (a lobe never emits below its surface: I(w) has the factor max(n.w, 0)).
 inline gpu::VplBounds with_view_planes(gpu::VplBounds b, const glm::mat4& view, glm::vec3 pos, glm::vec3 normal) {
   glm::mat3 r(view);
-  float k = b.axis.w > 0.0f ? std::sqrt(std::max(b.shape.x * b.shape.x - b.shape.y * b.shape.y, 0.0f)) : 0.0f;
-  b.view_axis = glm::vec4(r * glm::vec3(b.axis) * k, b.shape.y * b.shape.y);
+  float a2 = b.shape.x * b.shape.x, b2 = b.shape.y * b.shape.y, c2 = b.shape.z * b.shape.z;
+  bool ellipsoid = b.axis.w > 0.0f;
+  float k0 = ellipsoid ? std::sqrt(std::max(a2 - c2, 0.0f)) : 0.0f,
+        k1 = ellipsoid ? std::sqrt(std::max(b2 - c2, 0.0f)) : 0.0f;
+  b.view_axis = glm::vec4(r * glm::vec3(b.axis) * k0, c2);
+  b.view_minor = glm::vec4(ellipsoid ? r * glm::normalize(glm::vec3(b.m1)) * k1 : glm::vec3(0.0f), 0.0f);
   glm::vec3 n = r * normal, q = glm::vec3(view * glm::vec4(pos, 1.0f));
   b.view_plane = glm::vec4(n, -glm::dot(n, q));
   return b;

@@ -46,7 +46,7 @@ void main() {
     if (s.w == 0.0) continue;  // reaches nothing
     VplBounds b = bounds[first + r];
     // The slices its depth extent reaches: depth_slice is monotone.
-    float d = -s.z, hz = s.w < 0.0 ? sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z) : abs(s.w);
+    float d = -s.z, hz = s.w < 0.0 ? ellipsoid_depth_reach(b.view_axis, b.view_minor) : abs(s.w);
     float reach = (1.0 + TILE_MARGIN) * hz + TILE_MARGIN * abs(d);
     uint k0 = depth_slice((d - reach) * (1.0 - CLUSTER_DEPTH_MARGIN), frame.proj, slices);
     float far_end = (d + reach) * (1.0 + CLUSTER_DEPTH_MARGIN);

@@ -57,20 +57,25 @@ bool sphere_vs_frustum(vec3 c, float radius, TileFrustum t, vec2 depth) {
   return dot(e, e) <= r * r;
 }
 
-// The spheroid (a, b, b) around the ellipsoid (view-space centre C, VIEW_AXIS as stored) against
-// the sub-frustum's six planes. Its support along a plane's normal n, how far it reaches past the
-// plane through its centre, is sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2): in unit-sphere space the
-// plane is a plane at distance (n.c + offset) / support from the origin, so each plane's test is
-// exact for the spheroid (planes stay planes under the stretch), and conservative for the
-// ellipsoid. The side normals (1, 0, s) have |n| = norms, near and far (0, 0, 1).
-bool spheroid_vs_planes(vec3 c, vec4 view_axis, TileFrustum t, vec2 depth) {
+// An ellipsoid's reach along the view depth from its centre: its support along z (see below).
+float ellipsoid_depth_reach(vec4 view_axis, vec4 view_minor) {
+  return sqrt(view_axis.w + view_axis.z * view_axis.z + view_minor.z * view_minor.z);
+}
+
+// The ellipsoid (view-space centre C, VIEW_AXIS and VIEW_MINOR as stored) against the sub-frustum's
+// six planes. Its support along a plane's normal n, how far it reaches past the plane through its
+// centre, is sqrt(c^2 |n|^2 + (n.u)^2 + (n.v)^2) (u, v the two axes): in unit-sphere space the plane
+// is a plane at distance (n.c + offset) / support from the origin, so each plane's test is exact
+// (planes stay planes under the stretch). The side normals (1, 0, s) have |n| = norms, near and far
+// (0, 0, 1).
+bool ellipsoid_vs_planes(vec3 c, vec4 view_axis, vec4 view_minor, TileFrustum t, vec2 depth) {
   float m = 1.0 + TILE_MARGIN, d = -c.z;
-  vec3 w = view_axis.xyz;
+  vec3 u = view_axis.xyz, v = view_minor.xyz;
   vec4 s = t.slopes;
-  float hz = m * sqrt(view_axis.w + w.z * w.z);
+  float hz = m * ellipsoid_depth_reach(view_axis, view_minor);
   if (d + hz < depth.x || d - hz > depth.y) return false;
-  vec4 nw = vec4(w.x, w.x, w.y, w.y) + s * w.z;  // n.w of each side, up to its sign
-  vec4 h = m * sqrt(view_axis.w * t.norms * t.norms + nw * nw);
+  vec4 nu = vec4(u.x, u.x, u.y, u.y) + s * u.z, nv = vec4(v.x, v.x, v.y, v.y) + s * v.z;  // of each side, up to sign
+  vec4 h = m * sqrt(view_axis.w * t.norms * t.norms + nu * nu + nv * nv);
   if (c.x - s.x * d < -h.x) return false;
   if (s.y * d - c.x < -h.y) return false;
   if (c.y - s.z * d < -h.z) return false;
@@ -90,14 +95,15 @@ bool tangent_plane_vs_frustum(vec4 plane, vec4 s, vec2 depth) {
 // The slab of a tile's surface: the range of n.p over the (world-space) pixels of a Half-Z
 // range, for one normal n of the tile's (its first pixel's). Every pixel lies in it whatever n
 // is, and where the frustum is a thick wedge over a slanted surface a plane makes it thin. A
-// volume meets the slab only if its support along n, sqrt(b^2 |n|^2 + (a^2 - b^2) (n.w)^2) (an
-// ellipsoid's spheroid (a, b, b), which holds it), reaches the range from its centre. The slack
-// covers the float error of n.p and n.c, relative to |n|.|c| and the volume's reach (a pixel in
-// the volume is within its radius of the centre).
+// volume meets the slab only if its support along n (an ellipsoid's: sqrt(c^2 |n|^2 + (a^2 - c^2)
+// (n.e0)^2 + (b^2 - c^2) (n.e1)^2)) reaches the range from its centre. The slack covers the float
+// error of n.p and n.c, relative to |n|.|c| and the volume's reach (a pixel in the volume is
+// within its radius of the centre).
 bool volume_vs_slab(VplBounds b, vec3 n, vec2 slab) {
-  vec3 c = b.sphere.xyz, w = b.axis.xyz;
-  float na = dot(n, w), b2 = b.shape.y * b.shape.y;
-  float h = b.axis.w > 0.0 ? sqrt(b2 * dot(n, n) + (b.shape.x * b.shape.x - b2) * na * na) : b.sphere.w * length(n);
+  vec3 c = b.sphere.xyz;
+  float a2 = b.shape.x * b.shape.x, b2 = b.shape.y * b.shape.y, c2 = b.shape.z * b.shape.z;
+  float na = dot(n, b.axis.xyz), nb = b.axis.w > 0.0 ? dot(n, normalize(b.m1.xyz)) : 0.0;
+  float h = b.axis.w > 0.0 ? sqrt(c2 * dot(n, n) + (a2 - c2) * na * na + (b2 - c2) * nb * nb) : b.sphere.w * length(n);
   float s = dot(n, c), slack = TILE_MARGIN * (h + 2.0 * (dot(abs(n), abs(c)) + b.sphere.w));
   return !(s + h + slack < slab.x || s - h - slack > slab.y);
 }
@@ -182,8 +188,8 @@ bvec2 candidate_test(vec4 sphere, VplBounds b, TileCulling t, uint tests, uint b
   vec3 c = sphere.xyz;
   bool ellipsoid = sphere.w < 0.0;
   if (ellipsoid && (tests & SLC_TILE_TEST_PLANES) != 0u)
-    hit = bvec2(hit.x && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_a),
-                hit.y && spheroid_vs_planes(c, b.view_axis, t.frustum, t.depth_b));
+    hit = bvec2(hit.x && ellipsoid_vs_planes(c, b.view_axis, b.view_minor, t.frustum, t.depth_a),
+                hit.y && ellipsoid_vs_planes(c, b.view_axis, b.view_minor, t.frustum, t.depth_b));
   if (ellipsoid && (tests & SLC_TILE_TEST_AABB) != 0u && (hit.x || hit.y))
     hit = ellipsoid_test(b, hit, t.frustum.slopes, t.depth_a, t.depth_b);
   if ((tests & SLC_TILE_TEST_TANGENT) != 0u && (hit.x || hit.y))
@@ -192,7 +198,7 @@ bvec2 candidate_test(vec4 sphere, VplBounds b, TileCulling t, uint tests, uint b
   if ((tests & SLC_TILE_TEST_SLAB) != 0u && (hit.x || hit.y))
     hit = bvec2(hit.x && volume_vs_slab(b, t.slab_n, t.slab_a), hit.y && volume_vs_slab(b, t.slab_n, t.slab_b));
   if (bins > 0u && (hit.x || hit.y)) {
-    float hz = ellipsoid ? (1.0 + TILE_MARGIN) * sqrt(b.view_axis.w + b.view_axis.z * b.view_axis.z)
+    float hz = ellipsoid ? (1.0 + TILE_MARGIN) * ellipsoid_depth_reach(b.view_axis, b.view_minor)
                         : abs(sphere.w) * (1.0 + TILE_MARGIN);
     uint reach = volume_bins(c, hz, t.z_min, t.bin_scale, bins);
     hit = bvec2(hit.x && (reach & t.bins_a) != 0u, hit.y && (reach & t.bins_b) != 0u);
