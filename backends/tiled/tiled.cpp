@@ -29,7 +29,7 @@ bool use_ballot(const Device& device, const std::string& list_bits, uint32_t thr
 }
 
 // The tests after the bounding sphere's, by --tile-test: the paper's AABB of the frustum in the
-// spheroid's test space, plane tests (the spheroid against the frustum's planes, the VPL's
+// ellipsoid's test space, plane tests (the ellipsoid against the frustum's planes, the VPL's
 // tangent plane against its corners, the volume against the slab of the tile's pixels), or all.
 uint32_t tile_tests(const std::string& name) {
   if (name == "aabb") return SLC_TILE_TEST_AABB;
@@ -196,8 +196,8 @@ const std::vector<Parameter> kTiledParameters = {
      .plan = "tile_test",
      .rule = {.kind = Rule::Text, .choices = {"aabb", "planes", "all"}},
      .fallback = "aabb",
-     .help = "tiled: tests after the bounding sphere's: aabb (the paper's: the frustum's AABB in the spheroid's "
-             "unit-sphere space), planes (the spheroid against the frustum's planes, the VPL's tangent plane against "
+     .help = "tiled: tests after the bounding sphere's: aabb (the paper's: the frustum's AABB in the ellipsoid's "
+             "unit-sphere space), planes (the ellipsoid against the frustum's planes, the VPL's tangent plane against "
              "its corners, the volume against the slab of the tile's pixels along one of their normals), all (both; "
              "-1.6 % VPLs/pixel on roughness-plane, not faster on lavapipe)"},
     {.key = "depth_bins",
