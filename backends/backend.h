@@ -25,7 +25,7 @@ struct FrameInputs {
 struct FrameLayout {  // sizes fixed for the life of a backend
   uint32_t shading_width = 0, shading_height = 0, sub_width = 0, sub_height = 0, interleave = 1;
   uint32_t vpl_slots = 0;
-  bool glossy = false;  // the frame has glossy VPLs (spheroid volumes)
+  bool glossy = false;  // the frame has glossy VPLs (ellipsoid volumes)
 };
 
 // Every backend's own parameters (the rows each registers, parameters.h) by key: a JSON object.
