@@ -47,7 +47,8 @@ class Backend {
 // 128, both scenes), and at 1920x1080 (RSM 256, glossy-ring) tiles of 4 / 8 / 16 took 11.7 / 8.5 /
 // 9.5 s; at N = 1 tiles of 16 are as fast as 8 and faster than 32.
 uint32_t default_tile(uint32_t interleave);
-// A tile side of 0 as default_tile(layout.interleave): the Parameter::resolve of tile and cluster_tile.
+// A tile side of 0 as default_tile(layout.interleave): the Parameter::resolve of cluster_tile (tiled's
+// tile halves it where its culling runs in two levels: resolve_tiled_tile, tiled.cpp).
 nlohmann::json resolve_tile(const nlohmann::json& side, const FrameLayout& layout);
 
 // Throws slc::Error on an unknown NAME (one of backend_names()).

@@ -139,22 +139,29 @@ TEST(TiledGpu, BatchesAndTileShapes) {
   }
 }
 
-// --tile-groups 0 runs groups of 4 tiles a side where a subset has at least 16 VPL slots per tile
-// pixel and one level below; 1 is one level, N >= 2 groups of N; each is recorded as run.
+// --tile-groups 0 runs groups of 32 x 32 sub-image pixels (32 / tile tiles a side, 4 to 16) where a
+// subset has at least one VPL slot per pixel of a group, and one level below; 1 is one level, N >= 2
+// groups of N; --tile 0 is 8 at N 8, but 4 where tiles of 8 would run in groups, else 16; each is
+// recorded as run.
 TEST(TiledGpu, TileGroupsByTheFrame) {
   Device& d = device();
   Scene scene = load_scene("glossy-ring");
   struct Case {
     int rsm, n;
-    uint32_t tile, asked, ran;
+    uint32_t tile, asked, ran_tile, ran_groups;
   };
   // Slots per subset: 2 lobes x rsm^2 / N^2 (rsm a multiple of N^2 here).
-  for (Case k : {Case{64, 1, 16, 0, 4}, Case{64, 8, 8, 0, 0}, Case{256, 8, 8, 0, 4}, Case{128, 8, 8, 0, 0},
-                 Case{64, 1, 16, 1, 0}, Case{64, 8, 8, 3, 3}}) {
+  for (Case k :
+       {Case{64, 1, 16, 0, 16, 4}, Case{64, 8, 8, 0, 8, 0}, Case{256, 8, 8, 0, 8, 4}, Case{128, 8, 8, 0, 8, 0},
+        Case{128, 8, 4, 0, 4, 0}, Case{256, 8, 4, 0, 4, 8}, Case{128, 8, 2, 0, 2, 0}, Case{256, 8, 2, 0, 2, 16},
+        Case{64, 1, 16, 1, 16, 0}, Case{64, 8, 8, 3, 8, 3}, Case{256, 8, 0, 0, 4, 8}, Case{128, 8, 0, 0, 8, 0},
+        Case{64, 1, 0, 0, 16, 4}, Case{32, 1, 0, 0, 16, 0}}) {
     FrameSettings s = small_frame(scene, 64, 48, k.rsm, k.n);
     FrameLayout l = frame_layout(s, scene_effects(scene));
     auto b = create_backend(d, "tiled", l, backend_options({{"tile", k.tile}, {"tile_groups", k.asked}}, l));
-    EXPECT_EQ(b->report()["tile_groups"], k.ran) << "rsm " << k.rsm << " N " << k.n << " asked " << k.asked;
+    std::string what = fmt::format("rsm {} N {} tile {} groups {}", k.rsm, k.n, k.tile, k.asked);
+    EXPECT_EQ(b->report()["tile"], k.ran_tile) << what;
+    EXPECT_EQ(b->report()["tile_groups"], k.ran_groups) << what;
   }
 }
 

@@ -43,14 +43,37 @@ uint32_t group_threads(uint32_t side, uint32_t max_threads) {
   return std::max(32u, std::min({(side * side + 31) / 32 * 32, 256u, max_threads / 32 * 32}));
 }
 
-// --tile-groups ASKED as run: 0 (auto) groups of 4 tiles a side where a subset has at least 16 VPL
-// slots per pixel of a tile, else one level; 1 one level; else ASKED. Measured on lavapipe (N 8,
-// tile 8): at 1920x1080 with RSM 256 (32 slots a tile pixel; 16 on glossy-only roughness-plane)
-// groups of 4 made the pass 2.1x faster on glossy-ring and 1.7x on roughness-plane; at 640x360 with
-// RSM 128 (8 and 4) they were no faster, and slower on cornell-box.
+// Two-level culling's groups are 32 x 32 sub-image pixels: 32 / TILE tiles a side, 4 to 16.
+uint32_t group_tiles(uint32_t tile) { return std::clamp(32 / tile, 4u, 16u); }
+
+// Culling runs in two levels by default where a subset has at least one VPL slot per pixel of a
+// group. Measured on lavapipe (N 8): at 1920x1080 with RSM 256 (2048 slots; 1024 on glossy-only
+// roughness-plane) groups of 4 tiles of 8 made the pass 2.1x faster on glossy-ring and 1.7x on
+// roughness-plane than one level; at 640x360 with RSM 128 (512) they were no faster, and slower on
+// cornell-box; at 160x96 with RSM 128 and tiles of 4, one level (with the pixel test) took 0.76-0.93x
+// the time of groups of 4 (medians of 5 frames, 3 alternated runs each, roughness-plane and glossy-ring).
+bool two_level(uint32_t subset_slots, uint32_t tile) {
+  uint32_t side = tile * group_tiles(tile);
+  return subset_slots >= side * side;
+}
+
+// --tile-groups ASKED as run: 0 (auto) group_tiles where two_level, else one level; 1 one level; else ASKED.
 uint32_t groups_for(uint32_t asked, uint32_t subset_slots, uint32_t tile) {
-  if (asked == 0) return subset_slots >= 16 * tile * tile ? 4 : 0;
+  if (asked == 0) return two_level(subset_slots, tile) ? group_tiles(tile) : 0;
   return asked == 1 ? 0 : asked;
+}
+
+// --tile 0 as run: default_tile, but tiles of 4 (in groups of 8) where tiles of 8 would run in two
+// levels. Measured on lavapipe against tiles of 8 in groups of 4, N 8, alternated runs: at
+// 1920x1080 with RSM 256 the pass took 0.56x and 0.90x as long on roughness-plane (alpha 0.1),
+// 0.95x and 0.99x on cornell-box, 1.03x and 1.06x on glossy-ring, for 54 % of the VPLs/pixel on
+// roughness-plane (FP share 83.0 -> 68.7 %), 71 % on glossy-ring and 85 % on cornell-box; at 640x360
+// with RSM 256 (the scenes' own size) 0.76-0.92x on glossy-ring, 0.93-1.05x on roughness-plane and
+// 0.86-0.97x on cornell-box (3 pairs). Groups of 4 tiles of 4 were slower than groups of 8 in 5 of 6 pairs.
+nlohmann::json resolve_tiled_tile(const nlohmann::json& side, const FrameLayout& layout) {
+  if (side != 0) return side;
+  uint32_t tile = default_tile(layout.interleave), slots = layout.vpl_slots / (layout.interleave * layout.interleave);
+  return tile == 8 && two_level(slots, tile) ? 4u : tile;
 }
 
 // --pixel-test ASKED as run (1: volume): auto the volume test where the frame has glossy VPLs and
@@ -181,9 +204,9 @@ const std::vector<Parameter> kTiledParameters = {
      .plan = "tile",
      .rule = {.kind = Rule::Integer, .min = 0, .max = kMaxTile},
      .fallback = 0,
-     .help = "tiled: tile side in sub-image pixels (N x that in screen pixels; 0: by the interleave, 8 at N >= 8, "
-             "else 16)",
-     .resolve = resolve_tile},
+     .help = "tiled: tile side in sub-image pixels (N x that in screen pixels; 0: by the interleave and the VPLs, 8 "
+             "at N >= 8, or 4 there where a subset has at least 1024 VPL slots (culled in groups of 8 tiles), else 16)",
+     .resolve = resolve_tiled_tile},
     {.key = "list_bits",
      .flag = "--list-bits",
      .plan = "list_bits",
@@ -222,8 +245,9 @@ const std::vector<Parameter> kTiledParameters = {
      .rule = {.kind = Rule::Integer, .min = 0, .max = 16},
      .fallback = 0,
      .help = "tiled: two-level culling: groups of N x N tiles cull the subset first, over their pixels' depth "
-             "range, and each tile culls only its group's list; 1: one level (the paper's); 0: groups of 4 where a "
-             "subset has at least 16 VPL slots per tile pixel (measured faster there), else one level"},
+             "range, and each tile culls only its group's list; 1: one level (the paper's); 0: groups of 32 x 32 "
+             "sub-image pixels (32 / tile tiles a side, 4 to 16) where a subset has at least one VPL slot per pixel of "
+             "a group (measured faster there), else one level"},
 };
 
 std::unique_ptr<Backend> create_tiled(Device& device, const FrameLayout& layout, const BackendOptions& options,
