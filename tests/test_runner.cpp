@@ -8,6 +8,7 @@
 #include "slc_math.h"
 #include "sweep.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/core.h>
 #include <cmath>
@@ -121,7 +122,7 @@ static std::filesystem::path fresh_dir(const std::string& name) {
 static nlohmann::json strip(nlohmann::json results) {
   results.erase("created");
   for (auto& r : results["runs"]) {
-    r.erase("times_ms"), r.erase("frame_times_ms"), r.erase("images");
+    r.erase("times_ms"), r.erase("frame_times_ms"), r.erase("repeats_started_s"), r.erase("images");
     for (auto& f : r["frames"]) f.erase("times_ms");
   }
   return results;
@@ -188,20 +189,23 @@ TEST(Sweep, ShardsMergedEqualTheWholeSweepAndResumeOnlyTheirOwnFile) {
   fs::remove_all(dir);
 }
 
-// Runs of one configuration render together, round by round (repeats > 1), but a backend's
-// variant that follows it is its own configuration: it runs with its own options.
-TEST(Sweep, AVariantAfterItsBackendRunsWithItsOwnOptions) {
+// With repeats > 1 the methods of one comparison render together, round by round: a backend's
+// variant from a later part is timed in turn with it (each round of each record begins after the
+// previous record's round and before the first record's next one), with its own options; a run
+// that differs in more than its backend (frames) is timed on its own, after them.
+TEST(Sweep, MethodsOfOneComparisonAreTimedInTurn) {
   namespace fs = std::filesystem;
   fs::path dir = fresh_dir("slc_sweepvariant");
   std::string plan = (dir / "plan.json").string();
   std::ofstream(plan) << R"({"scenes": ["glossy-ring"], "resolutions": ["32x24"], "rsm": [8], "interleave": [2],
-    "frames": 1, "warmup": 0, "repeats": 2, "errors": false, "cluster_tile": 4,
-    "parts": [{"backends": ["tiled", "clustered"]}, {"backends": ["clustered"], "cluster_assign": "compute"}]})";
+    "frames": 1, "warmup": 0, "repeats": 3, "errors": false, "cluster_tile": 4,
+    "parts": [{"backends": ["tiled", "clustered"]}, {"backends": ["unculled"], "frames": 2},
+              {"backends": ["clustered"], "cluster_assign": "compute"}]})";
   SweepOptions options{plan, (dir / "r.json").string(), "", ""};
   EXPECT_EQ(sweep(device(), options), 0);
   std::ifstream file(options.out);
   nlohmann::json r = nlohmann::json::parse(file);
-  ASSERT_EQ(r["runs"].size(), 3u);
+  ASSERT_EQ(r["runs"].size(), 4u);
   for (int i : {1, 2}) {
     std::string assign = i == 1 ? "raster" : "compute";
     EXPECT_EQ(r["runs"][i]["backend"], "clustered");
@@ -209,6 +213,12 @@ TEST(Sweep, AVariantAfterItsBackendRunsWithItsOwnOptions) {
     EXPECT_EQ(r["runs"][i]["backend_report"]["assign"], assign) << "run " << i;
   }
   EXPECT_NE(r["runs"][2]["config_id"].get<std::string>().find("cluster_assign=compute"), std::string::npos);
+  EXPECT_EQ(r["runs"][3]["backend"], "unculled");
+  std::vector<double> starts;  // the three methods' rounds in the order they began, then unculled's
+  for (int round = 0; round < 3; ++round)
+    for (int i : {0, 1, 2}) starts.push_back(r["runs"][i]["repeats_started_s"].at(round));
+  for (int round = 0; round < 3; ++round) starts.push_back(r["runs"][3]["repeats_started_s"].at(round));
+  EXPECT_TRUE(std::is_sorted(starts.begin(), starts.end())) << nlohmann::json(starts).dump();
   fs::remove_all(dir);
 }
 

@@ -205,6 +205,23 @@ TEST(Shard, ShippedPlansScaleWithShards) {
   }
 }
 
+// With repeats > 1 the methods of one comparison are timed together, round by round, so that their
+// ratios compare methods on one machine: no split divides them, in the shipped plans that time
+// repeats (default, paper), on 2 to 8 shards.
+TEST(Shard, TheMethodsOfOneComparisonShareAShard) {
+  for (const char* name : {"default", "paper"}) {
+    std::vector<RunOptions> runs = expand_plan(fmt::format("{}/scripts/plans/{}.json", SLC_SOURCE_DIR, name));
+    for (int n : {2, 4, 8}) {
+      std::vector<int> shard = assign_shards(runs, n);
+      std::map<std::string, std::set<int>> shards_of;
+      for (size_t i = 0; i < runs.size(); ++i)
+        if (runs[i].repeats > 1) shards_of[comparison_key(runs[i])].insert(shard[i]);
+      EXPECT_FALSE(shards_of.empty()) << name;
+      for (auto& [key, shards] : shards_of) EXPECT_EQ(shards.size(), 1u) << name << ", " << n << " shards: " << key;
+    }
+  }
+}
+
 // Shard files as a sweep writes them (records reduced to what merge reads), one per shard.
 struct Shards {
   fs::path dir;

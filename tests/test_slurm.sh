@@ -136,7 +136,7 @@ import json, sys
 single, merged, cancelled, final = (json.load(open(p)) for p in sys.argv[1:])
 
 def deterministic(run):  # everything but timings, image paths and the device
-    r = {k: v for k, v in run.items() if k not in ("times_ms", "frame_times_ms", "images", "device")}
+    r = {k: v for k, v in run.items() if k not in ("times_ms", "frame_times_ms", "repeats_started_s", "images", "device")}
     r["frames"] = [{k: v for k, v in f.items() if k != "times_ms"} for f in run.get("frames", [])]
     return r
 

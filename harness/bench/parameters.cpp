@@ -84,8 +84,9 @@ const std::vector<Parameter> kFrontend = {
      "untimed frames first",
      set_field<&RunOptions::warmup>, get_field<&RunOptions::warmup>},
     {"repeats", "--repeats", "repeats", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
-     "R: time the warm-up and timed frames R times, round r timing every backend of the run in turn "
-     "(times_ms.backend.repeats: each round's median; interval: their min and max)",
+     "R: time the warm-up and timed frames R times, round r timing every backend of the run (in a sweep: every "
+     "method of the comparison) in turn (times_ms.backend.repeats: each round's median; interval: their min and max; "
+     "repeats_started_s: when each began)",
      set_field<&RunOptions::repeats>, get_field<&RunOptions::repeats>},
     {"seeds", "--bias-seeds", "bias_seeds", nullptr, {.kind = Rule::Integer, .min = 1, .max = kIntMax}, 1,
      "K > 1: also the error of the K-seed mean for K = 1, 2, 4, ... (--seeds: its old spelling, deprecated)",

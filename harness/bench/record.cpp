@@ -2,6 +2,7 @@
 #include "parameters.h"
 
 #include <algorithm>
+#include <chrono>
 #include <ctime>
 #include <fmt/core.h>
 
@@ -84,9 +85,13 @@ static std::pair<std::vector<double>, std::vector<double>> frame_totals(const Re
   return {frame_total, backend_total};
 }
 
-FrameMedians frame_medians(const Rendered& r) {
+FrameMedians frame_medians(const Rendered& r, double started) {
   auto [frame_total, backend_total] = frame_totals(r);
-  return {time_stats(frame_total)["median"], time_stats(backend_total)["median"]};
+  return {time_stats(frame_total)["median"], time_stats(backend_total)["median"], started};
+}
+
+double unix_seconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 void add_repeats(json& run, const std::vector<FrameMedians>& repeats) {
@@ -98,6 +103,8 @@ void add_repeats(json& run, const std::vector<FrameMedians>& repeats) {
     t["interval"] = {*std::min_element(medians.begin(), medians.end()),
                      *std::max_element(medians.begin(), medians.end())};
   }
+  run["repeats_started_s"] = json::array();
+  for (const FrameMedians& m : repeats) run["repeats_started_s"].push_back(m.started);
 }
 
 json recorded_parameters(const RunOptions& used) {

@@ -19,13 +19,17 @@ nlohmann::json run_record(const RunConfig& config, size_t backend, const Rendere
 nlohmann::json failed_record(const RunOptions& given, const std::string& why);
 // The record's "parameters": every row of the table, as USED.
 nlohmann::json recorded_parameters(const RunOptions& used);
-// Medians over R's timed frames of the whole frame and of the backend's own passes, ms.
+// Medians over R's timed frames of the whole frame and of the backend's own passes, ms, and when
+// the round of R began (unix_seconds).
 struct FrameMedians {
-  double frame = 0, backend = 0;
+  double frame = 0, backend = 0, started = 0;
 };
-FrameMedians frame_medians(const Rendered& r);
+FrameMedians frame_medians(const Rendered& r, double started);
+// Seconds since the Unix epoch, by the system clock.
+double unix_seconds();
 // Adds each repeat's medians (round 0 first: the record's own) to RUN's times_ms.frame and
-// times_ms.backend as `repeats`, and their min and max as `interval`.
+// times_ms.backend as `repeats`, and their min and max as `interval`; when each began to
+// RUN's repeats_started_s.
 void add_repeats(nlohmann::json& run, const std::vector<FrameMedians>& repeats);
 
 }  // namespace slc

@@ -66,15 +66,23 @@ std::vector<std::string> reference_keys(const Device& device, const RunConfig& c
   return keys;
 }
 
-std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& references,
+std::vector<json> run_all(Device& device, const std::vector<const RunConfig*>& configs, ReferenceCache& references,
                           std::vector<PendingImage>* pending) {
+  const RunConfig& c = *configs.at(0);
   const Scene& scene = *c.scene;
   const RunOptions& o = c.used;
   const FrameSettings& settings = c.frame.settings;
   const Effects& effects = c.frame.effects;
-  const std::vector<std::string>& backends = c.backends;
+  // Every (config, backend) in order: each renders on the first config's frames with its own options.
+  struct Member {
+    const RunConfig* config;
+    size_t backend;
+  };
+  std::vector<Member> members;
+  for (const RunConfig* k : configs)
+    for (size_t b = 0; b < k->backends.size(); ++b) members.push_back({k, b});
   Scene instant = instant_of(c);
-  check_on_device(device, c);  // before the references: a limit fails at once
+  for (const RunConfig* k : configs) check_on_device(device, *k);  // before the references: a limit fails at once
   // The cost model's estimate (sweep's shards): pixel-VPL pairs of the frames and of the references.
   uint64_t total = frames_rendered(c) + (o.per_frame_stats ? uint64_t(o.frames) : 0);
   double slots = double(vpl_slots(settings, effects)), pixels = double(settings.width) * settings.height;
@@ -82,13 +90,15 @@ std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& re
   double n2 = double(settings.interleave * settings.interleave);
   double reference_pairs = o.errors ? pixels * slots * (settings.interleave > 1 ? 1 + 1 / n2 : 1) : 0;
   fmt::print(stderr, "  {}: {} backend(s) x {} frames: {:.3g} pixel-VPL pairs each, {:.3g} for the references{}\n",
-             scene.name, backends.size(), total, pairs, reference_pairs, o.errors ? " (unless cached)" : "");
+             scene.name, members.size(), total, pairs, reference_pairs, o.errors ? " (unless cached)" : "");
 
   std::vector<PendingImage> images;
   std::vector<json> runs;
-  std::vector<std::vector<FrameMedians>> repeats(backends.size());
-  for (size_t b = 0; b < backends.size(); ++b) {
-    const std::string& name = backends[b];
+  std::vector<std::vector<FrameMedians>> repeats(members.size());
+  for (size_t m = 0; m < members.size(); ++m) {
+    const RunConfig& k = *members[m].config;
+    size_t b = members[m].backend;
+    const std::string& name = k.backends[b];
     Progress progress{scene.name + " " + name, total, o.allow_long};
     const Rendered* ref = o.errors ? &reference_for(device, references, instant, c.references[0]) : nullptr;
     RenderHooks hooks{.progress = &progress};
@@ -98,10 +108,11 @@ std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& re
       hooks.on_frame = [&](int, const Frontend& f) {
         temporal.add(static_cast<const float*>(f.indirect.data), size_t(settings.width) * settings.height * 4);
       };
-    if (b == 0) capture_arm();  // --capture: the first frame of the first backend, after the references
-    Rendered r = render(device, scene, c.frame, name, hooks);
-    json run = run_record(c, b, r);
-    repeats[b].push_back(frame_medians(r));
+    if (m == 0) capture_arm();  // --capture: the first frame of the first backend, after the references
+    double started = unix_seconds();
+    Rendered r = render(device, scene, k.frame, name, hooks);
+    json run = run_record(k, b, r);
+    repeats[m].push_back(frame_medians(r, started));
     if (!temporal.flicker.empty()) {
       auto numbers = [](const std::vector<double>& v) {  // JSON has no NaN: null
         json out = json::array();
@@ -111,7 +122,8 @@ std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& re
       run["temporal"] = {{"flicker", numbers(temporal.flicker)}};
       if (ref) run["temporal"]["running_mean_rmse"] = numbers(temporal.running_mean_rmse);
     }
-    std::string stem = o.images.empty() ? "" : o.images + "/" + scene.name + "_" + name;
+    const std::string& folder = k.used.images;
+    std::string stem = folder.empty() ? "" : folder + "/" + scene.name + "_" + name;
     json paths = json::object();
     auto add = [&](const std::string& kind, const std::vector<float>& image) {
       if (stem.empty() || image.empty()) return;
@@ -133,11 +145,11 @@ std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& re
         same = &reference_for(device, references, instant, c.references[1]);
         err["indirect_vs_interleaved_reference"] = error_json(image_error(r.indirect, same->indirect));
       }
-      if (o.seeds > 1) err["seeds"] = seed_bias(device, c, name, *ref, *same, err["seed_bias"], progress);
+      if (o.seeds > 1) err["seeds"] = seed_bias(device, k, name, *ref, *same, err["seed_bias"], progress);
       run["error"] = err;
       add("error", error_image(r.indirect, ref->indirect));
       if (!stem.empty()) {
-        std::string ref_path = o.images + "/" + scene.name + "_reference_exact_indirect.exr";
+        std::string ref_path = folder + "/" + scene.name + "_reference_exact_indirect.exr";
         paths["reference_indirect"] = ref_path;
         images.push_back({ref_path, ref->indirect, settings.width, settings.height});
       }
@@ -147,12 +159,15 @@ std::vector<json> run_all(Device& device, const RunConfig& c, ReferenceCache& re
   }
   // Rounds 2..R time every backend again, one after the other, so that a drift of the machine's
   // speed reaches each backend alike; each round warms up again (a new front end and backend).
-  FrameConfig again = c.frame;
-  again.timeline.per_frame_stats = false;
   for (int round = 1; round < o.repeats; ++round)
-    for (size_t b = 0; b < backends.size(); ++b)
-      repeats[b].push_back(frame_medians(render(device, scene, again, backends[b], {.stats = false})));
-  for (size_t b = 0; b < backends.size(); ++b) add_repeats(runs[b], repeats[b]);
+    for (size_t m = 0; m < members.size(); ++m) {
+      FrameConfig again = members[m].config->frame;
+      again.timeline.per_frame_stats = false;
+      double started = unix_seconds();
+      Rendered r = render(device, scene, again, members[m].config->backends[members[m].backend], {.stats = false});
+      repeats[m].push_back(frame_medians(r, started));
+    }
+  for (size_t m = 0; m < members.size(); ++m) add_repeats(runs[m], repeats[m]);
   if (pending)
     pending->insert(pending->end(), std::make_move_iterator(images.begin()), std::make_move_iterator(images.end()));
   else

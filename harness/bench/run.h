@@ -12,17 +12,23 @@ namespace slc {
 
 struct ReferenceCache;
 
-// Runs every backend of CONFIG on the same configuration; one record per backend, measured
-// against the exact references of REFERENCES. Images are written when every backend has
-// rendered; with PENDING they are appended there instead, for the caller to write once all of its
-// work has succeeded.
+// Runs every backend of CONFIGS, in turn, on the same frames; one record per backend, in order,
+// measured against the exact references of REFERENCES. CONFIGS differ only in their backends and
+// backend options (methods of one comparison: the first one's scene, settings and references serve
+// all), and each round of --repeats times every backend of every config in turn. Images are written
+// when every backend has rendered, each to its config's folder; with PENDING they are appended
+// there instead, for the caller to write once all of its work has succeeded.
 struct PendingImage {
   std::string path;
   std::vector<float> rgba;
   int width = 0, height = 0;
 };
-std::vector<nlohmann::json> run_all(Device& device, const RunConfig& config, ReferenceCache& references,
-                                    std::vector<PendingImage>* pending = nullptr);
+std::vector<nlohmann::json> run_all(Device& device, const std::vector<const RunConfig*>& configs,
+                                    ReferenceCache& references, std::vector<PendingImage>* pending = nullptr);
+inline std::vector<nlohmann::json> run_all(Device& device, const RunConfig& config, ReferenceCache& references,
+                                           std::vector<PendingImage>* pending = nullptr) {
+  return run_all(device, {&config}, references, pending);
+}
 void write_images(const std::vector<PendingImage>& images);
 // Frames a run renders per backend: warmup, timed, the stats frame and the bias seeds' (the cost
 // model of sweep's shards and of run's estimate).

@@ -145,6 +145,12 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
+std::string comparison_key(const RunOptions& o) {
+  json p = recorded_parameters(o);
+  for (const Parameter& q : backend_parameters()) p.erase(q.key);
+  return o.scene + " " + p.dump();
+}
+
 // Runs whose exact references are the same (ReferenceId, options.h: one per scene, resolution,
 // RSM, dmin, effects, alpha and instant) form one group, which renders its reference once. A group's
 // cost estimates the pixel-VPL pairs it evaluates: per run pixels x VPL slots x frames /
@@ -160,8 +166,11 @@ Shard parse_shard(const std::string& text) {
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files) {
   struct Group {
     std::string key;
-    uint64_t reference = 0, own = 0;                // own: its runs' cost
-    std::vector<std::pair<uint64_t, size_t>> runs;  // (cost, run)
+    uint64_t reference = 0, own = 0;  // own: its runs' cost
+    // (cost, runs): a run, or the runs of one comparison timed together (repeats > 1), which no
+    // split divides.
+    std::vector<std::pair<uint64_t, std::vector<size_t>>> runs;
+    std::map<std::string, size_t> together;  // comparison_key -> its entry of runs
   };
   std::vector<Group> groups;
   std::map<std::string, size_t> index;
@@ -193,7 +202,10 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
     if (added) groups.push_back({key, 0, 0, {}});
     Group& g = groups[it->second];
     g.reference = std::max(g.reference, reference), g.own += cost;
-    g.runs.push_back({cost, i});
+    auto [unit, fresh] =
+        g.together.emplace(o.repeats > 1 ? comparison_key(o) : fmt::format("run {}", i), g.runs.size());
+    if (fresh) g.runs.push_back({0, {}});
+    g.runs[unit->second].first += cost, g.runs[unit->second].second.push_back(i);
   }
   uint64_t total = 0;
   for (const Group& g : groups) total += g.reference + g.own;
@@ -215,11 +227,11 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
     std::stable_sort(g.runs.begin(), g.runs.end(), [](auto& a, auto& b) { return a.first > b.first; });
     std::vector<Chunk> pieces(parts);
     for (size_t k = 0; k < parts; ++k) pieces[k] = {g.reference, gi, k, {}};
-    for (auto& [cost, run] : g.runs) {
+    for (auto& [cost, unit] : g.runs) {
       auto lighter = [](const Chunk& a, const Chunk& b) { return a.cost < b.cost; };
       Chunk& lightest = *std::min_element(pieces.begin(), pieces.end(), lighter);
       lightest.cost += cost;
-      lightest.runs.push_back(run);
+      lightest.runs.insert(lightest.runs.end(), unit.begin(), unit.end());
     }
     chunks.insert(chunks.end(), pieces.begin(), pieces.end());
   }
@@ -286,6 +298,17 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       mine.push_back(i);
       runs[i].images = s.images.empty() ? "" : fmt::format("{}/{:04}", s.images, i);
     }
+  // With repeats > 1 the methods of one comparison (runs that differ only in their backend and its
+  // options) render together in one run_all, so that each round of repeats times them in turn: a
+  // variant from a later part of the plan is brought up to the first of them. Records of the others
+  // wait in `rendered` for their turn.
+  for (size_t n = 0; n < mine.size(); ++n) {
+    if (runs[mine[n]].repeats < 2) continue;
+    std::string key = comparison_key(runs[mine[n]]);
+    auto later = std::stable_partition(mine.begin() + long(n) + 1, mine.end(),
+                                       [&](size_t i) { return comparison_key(runs[i]) == key; });
+    n = size_t(later - mine.begin()) - 1;
+  }
   size_t todo = mine.size();
   std::vector<std::optional<RunConfig>> configs;
   std::vector<std::string> unresolved(todo);
@@ -309,14 +332,8 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   }
   // A fault for tests: the device is lost in the runs whose config_id contains this text.
   const char* lose = getenv("SLC_INJECT_DEVICE_LOST");
-  // With repeats > 1 the backends of one configuration (adjacent in the plan's order) render
-  // together in one run_all, so that each round of repeats times them in turn: their images go to
-  // the first one's folder. Records of the others wait here for their turn. A backend's own options
-  // count: a variant after its backend (clustered, then clustered with cluster_assign compute) is a
-  // configuration of its own, though config_id without a backend names no options.
-  auto same_but_backend = [](RunOptions a, RunOptions b) {
-    a.backends = b.backends = {""};
-    return config_id(a) == config_id(b) && a.backend == b.backend;
+  auto together_with = [&](const RunOptions& a, const RunOptions& b) {
+    return a.repeats > 1 && comparison_key(a) == comparison_key(b);
   };
   std::map<size_t, json> rendered;
   for (size_t n = 0; n < todo; ++n) {
@@ -335,7 +352,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     if (configs[n] && o.errors)
       for (const ReferenceId& ref : configs[n]->references) pending.erase(ref.text());
     std::vector<size_t> together{i};
-    while (o.repeats > 1 && n + together.size() < todo && same_but_backend(o, runs[mine[n + together.size()]]))
+    while (n + together.size() < todo && together_with(o, runs[mine[n + together.size()]]))
       together.push_back(mine[n + together.size()]);
     json record;
     auto fail = [&](const std::string& why) {
@@ -345,7 +362,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     };
     if (lose && *lose && id.find(lose) != std::string::npos) device.lost = true;  // until it is created again
     // The pipeline cache keeps what a configuration compiled: kept over a sweep, it would grow with it.
-    if (n > 0 && !same_but_backend(o, runs[mine[n - 1]])) reset_pipeline_cache(device);
+    if (n > 0 && comparison_key(o) != comparison_key(runs[mine[n - 1]])) reset_pipeline_cache(device);
     try {
       if (rendered.count(i)) {
         record = std::move(rendered[i]);
@@ -353,11 +370,10 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
       } else {
         if (!configs[n]) throw Error(unresolved[n]);
         std::vector<json> records;
-        if (together.size() > 1) try {
-            RunOptions all = o;
-            all.backends.clear();
-            for (size_t j : together) all.backends.push_back(runs[j].backends[0]);
-            records = run_all(device, resolve(all, &scenes), references);
+        std::vector<const RunConfig*> all;
+        for (size_t k = 0; k < together.size() && configs[n + k]; ++k) all.push_back(&*configs[n + k]);
+        if (all.size() == together.size() && all.size() > 1) try {
+            records = run_all(device, all, references);
           } catch (const Error&) {  // alone: the others go on alone too
           }
         if (records.empty()) records = run_all(device, *configs[n], references);

@@ -31,9 +31,12 @@ nlohmann::json shard_json(const Shard& shard);
 // The shard (0-based, < COUNT) of every run: deterministic, balanced by estimated cost (pixels x
 // VPL slots x frames / interleave^2, and each exact reference once per shard that renders it); the
 // runs that share an exact reference stay in one shard unless they cost more than half a shard's
-// share (sweep.cpp).
+// share (sweep.cpp), and with repeats > 1 the runs of one comparison (comparison_key) stay in one shard.
 // FILES: where to read the scenes (null: read here, once each).
 std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, SceneFiles* files = nullptr);
+// The key the runs of one comparison share: its methods differ only in their backend and its options.
+// With repeats > 1 they are timed together, round by round (run_all), on one shard.
+std::string comparison_key(const RunOptions& o);
 
 // Runs the plan (the runs of options.shard); returns the number of runs that failed. A run that
 // loses the device (VK_ERROR_DEVICE_LOST) fails with that reason, and DEVICE is created again
