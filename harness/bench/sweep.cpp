@@ -302,11 +302,13 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   // options) render together in one run_all, so that each round of repeats times them in turn: a
   // variant from a later part of the plan is brought up to the first of them. Records of the others
   // wait in `rendered` for their turn.
+  std::vector<std::string> comparison(runs.size());
+  for (size_t i : mine) comparison[i] = comparison_key(runs[i]);
   for (size_t n = 0; n < mine.size(); ++n) {
     if (runs[mine[n]].repeats < 2) continue;
-    std::string key = comparison_key(runs[mine[n]]);
-    auto later = std::stable_partition(mine.begin() + long(n) + 1, mine.end(),
-                                       [&](size_t i) { return comparison_key(runs[i]) == key; });
+    const std::string& key = comparison[mine[n]];
+    auto later =
+        std::stable_partition(mine.begin() + long(n) + 1, mine.end(), [&](size_t i) { return comparison[i] == key; });
     n = size_t(later - mine.begin()) - 1;
   }
   size_t todo = mine.size();
@@ -332,9 +334,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
   }
   // A fault for tests: the device is lost in the runs whose config_id contains this text.
   const char* lose = getenv("SLC_INJECT_DEVICE_LOST");
-  auto together_with = [&](const RunOptions& a, const RunOptions& b) {
-    return a.repeats > 1 && comparison_key(a) == comparison_key(b);
-  };
+  auto together_with = [&](size_t a, size_t b) { return runs[a].repeats > 1 && comparison[a] == comparison[b]; };
   std::map<size_t, json> rendered;
   for (size_t n = 0; n < todo; ++n) {
     size_t i = mine[n];
@@ -352,7 +352,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     if (configs[n] && o.errors)
       for (const ReferenceId& ref : configs[n]->references) pending.erase(ref.text());
     std::vector<size_t> together{i};
-    while (n + together.size() < todo && together_with(o, runs[mine[n + together.size()]]))
+    while (n + together.size() < todo && together_with(i, mine[n + together.size()]))
       together.push_back(mine[n + together.size()]);
     json record;
     auto fail = [&](const std::string& why) {
@@ -362,7 +362,7 @@ int sweep(Device& device, const SweepOptions& s, SceneFiles* files) {
     };
     if (lose && *lose && id.find(lose) != std::string::npos) device.lost = true;  // until it is created again
     // The pipeline cache keeps what a configuration compiled: kept over a sweep, it would grow with it.
-    if (n > 0 && comparison_key(o) != comparison_key(runs[mine[n - 1]])) reset_pipeline_cache(device);
+    if (n > 0 && comparison[i] != comparison[mine[n - 1]]) reset_pipeline_cache(device);
     try {
       if (rendered.count(i)) {
         record = std::move(rendered[i]);
