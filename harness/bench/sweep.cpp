@@ -202,10 +202,10 @@ std::vector<int> assign_shards(const std::vector<RunOptions>& runs, int count, S
     if (added) groups.push_back({key, 0, 0, {}});
     Group& g = groups[it->second];
     g.reference = std::max(g.reference, reference), g.own += cost;
-    auto [unit, fresh] =
-        g.together.emplace(o.repeats > 1 ? comparison_key(o) : fmt::format("run {}", i), g.runs.size());
-    if (fresh) g.runs.push_back({0, {}});
-    g.runs[unit->second].first += cost, g.runs[unit->second].second.push_back(i);
+    size_t unit = g.runs.size();
+    if (o.repeats > 1) unit = g.together.emplace(comparison_key(o), unit).first->second;
+    if (unit == g.runs.size()) g.runs.push_back({0, {}});
+    g.runs[unit].first += cost, g.runs[unit].second.push_back(i);
   }
   uint64_t total = 0;
   for (const Group& g : groups) total += g.reference + g.own;
